@@ -1,0 +1,219 @@
+"""The .sgmt model-table format (docs/model-format.md) in pure Python: build, write, read, and an
+independent numpy evaluation that tests compare the C runtime against.
+
+A `ModelTree` holds nodes in preorder. An internal node splits on `feature` at `threshold`
+(x[feature] <= threshold goes to `left`, else `right`); a leaf has feature == -1 and refers to
+row `leaf` of `coefficients` (intercept first, then one coefficient per feature).
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+MAGIC = b"SGMT"
+FORMAT_VERSION = 1
+HEADER_BYTES = 64
+NODE_BYTES = 24
+NAME_BYTES = 32
+FLAG_CLAMP = 0x0001
+LEAF = -1
+
+_HEADER = struct.Struct("<4sHHII IIII 32s")  # magic, version, flags, total, crc, counts, name
+_NODE = struct.Struct("<iIIId")
+
+
+@dataclass
+class Node:
+    feature: int  # split feature, or LEAF
+    threshold: float = 0.0
+    left: int = 0  # child index (split) or leaf row (leaf)
+    right: int = 0
+
+
+@dataclass
+class ModelTree:
+    n_features: int
+    nodes: list[Node]
+    coefficients: np.ndarray  # (n_leaves, 1 + n_features)
+    clamp: np.ndarray | None = None  # (n_features, 2) of [lo, hi]
+    name: str = ""
+    feature_names: list[str] = field(default_factory=list)  # informational, not stored
+
+    @property
+    def n_leaves(self) -> int:
+        return int(self.coefficients.shape[0])
+
+    # --- writing -----------------------------------------------------------------------------
+    def to_bytes(self) -> bytes:
+        coef = np.ascontiguousarray(self.coefficients, dtype="<f8")
+        if coef.ndim != 2 or coef.shape[1] != self.n_features + 1:
+            raise ValueError(f"coefficients must be (n_leaves, {self.n_features + 1})")
+        name = self.name.encode("ascii")
+        if len(name) > NAME_BYTES:
+            raise ValueError(f"name {self.name!r} longer than {NAME_BYTES} bytes")
+        payload = bytearray()
+        flags = 0
+        if self.clamp is not None:
+            clamp = np.ascontiguousarray(self.clamp, dtype="<f8")
+            if clamp.shape != (self.n_features, 2):
+                raise ValueError(f"clamp must be ({self.n_features}, 2)")
+            payload += clamp.tobytes()
+            flags |= FLAG_CLAMP
+        for node in self.nodes:
+            if node.feature == LEAF:
+                payload += _NODE.pack(LEAF, node.left, 0, 0, 0.0)
+            else:
+                payload += _NODE.pack(node.feature, node.left, node.right, 0, float(node.threshold))
+        payload += coef.tobytes()
+        total = HEADER_BYTES + len(payload)
+        counted = struct.pack("<IIII32s", self.n_features, len(self.nodes), coef.shape[0],
+                              coef.size, name)
+        crc = zlib.crc32(counted + bytes(payload)) & 0xFFFFFFFF
+        return (MAGIC + struct.pack("<HHII", FORMAT_VERSION, flags, total, crc) + counted
+                + bytes(payload))
+
+    def write(self, path: str | Path) -> None:
+        """Write atomically: a reader never sees half a table."""
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_bytes(self.to_bytes())
+        tmp.replace(path)
+
+    # --- reading -----------------------------------------------------------------------------
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "ModelTree":
+        """Parse a table (structure only; the C runtime does the full validation)."""
+        if len(data) < HEADER_BYTES:
+            raise ValueError("model table truncated: shorter than its header")
+        magic, version, flags, total, crc, nf, nn, nl, nc, raw_name = _HEADER.unpack_from(data)
+        if magic != MAGIC:
+            raise ValueError("not a model table (bad magic)")
+        if version != FORMAT_VERSION:
+            raise ValueError(f"unsupported model format version {version}")
+        if total != len(data):
+            raise ValueError(f"model table size {len(data)} differs from declared {total}")
+        if zlib.crc32(data[16:]) & 0xFFFFFFFF != crc:
+            raise ValueError("model table CRC mismatch")
+        off = HEADER_BYTES
+        clamp = None
+        if flags & FLAG_CLAMP:
+            clamp = np.frombuffer(data, "<f8", 2 * nf, off).reshape(nf, 2).copy()
+            off += 16 * nf
+        nodes = []
+        for i in range(nn):
+            feature, a, b, _, value = _NODE.unpack_from(data, off + i * NODE_BYTES)
+            nodes.append(Node(feature, value, a, b) if feature != LEAF else Node(LEAF, 0.0, a, 0))
+        off += NODE_BYTES * nn
+        coef = np.frombuffer(data, "<f8", nc, off).reshape(nl, nf + 1).copy()
+        return cls(nf, nodes, coef, clamp, raw_name.rstrip(b"\0").decode("ascii"))
+
+    @classmethod
+    def read(cls, path: str | Path) -> "ModelTree":
+        return cls.from_bytes(Path(path).read_bytes())
+
+    # --- reference evaluation ----------------------------------------------------------------
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        """Vectorised numpy evaluation, independent of the C code."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != self.n_features:
+            raise ValueError(f"expected {self.n_features} features, got {X.shape[1]}")
+        if self.clamp is not None:
+            X = np.clip(X, self.clamp[:, 0], self.clamp[:, 1])
+        leaf = self.leaves_of(X, clamped=True)
+        coef = self.coefficients[leaf]
+        return coef[:, 0] + np.einsum("ij,ij->i", coef[:, 1:], X)
+
+    def leaves_of(self, X: np.ndarray, clamped: bool = False) -> np.ndarray:
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if self.clamp is not None and not clamped:
+            X = np.clip(X, self.clamp[:, 0], self.clamp[:, 1])
+        at = np.zeros(len(X), dtype=np.int64)
+        out = np.full(len(X), -1, dtype=np.int64)
+        active = np.arange(len(X))
+        while active.size:
+            nodes = at[active]
+            feat = np.array([self.nodes[n].feature for n in nodes])
+            is_leaf = feat == LEAF
+            for idx, n in zip(active[is_leaf], nodes[is_leaf]):
+                out[idx] = self.nodes[n].left
+            active = active[~is_leaf]
+            nodes = nodes[~is_leaf]
+            if not active.size:
+                break
+            feat = np.array([self.nodes[n].feature for n in nodes])
+            thr = np.array([self.nodes[n].threshold for n in nodes])
+            go_left = X[active, feat] <= thr
+            left = np.array([self.nodes[n].left for n in nodes])
+            right = np.array([self.nodes[n].right for n in nodes])
+            at[active] = np.where(go_left, left, right)
+        return out
+
+
+def preorder(tree_nodes: list[Node]) -> list[Node]:
+    """Check that nodes are a tree in preorder (left child = i + 1); raise ValueError if not."""
+    expect = 0
+    stack = [0]
+    while stack:
+        i = stack.pop()
+        if i != expect:
+            raise ValueError("nodes are not in preorder")
+        expect += 1
+        n = tree_nodes[i]
+        if n.feature != LEAF:
+            stack += [n.right, n.left]
+    if expect != len(tree_nodes):
+        raise ValueError("unreachable nodes")
+    return tree_nodes
+
+
+def random_tree(rng: np.random.Generator, n_features: int, n_leaves: int, box: tuple[float, float]
+                = (0.0, 1.0), name: str = "", clamp: bool = False, coef_scale: float = 1.0,
+                intercept: float = 0.0) -> ModelTree:
+    """A random tree in preorder with exactly n_leaves leaves, splits inside `box`. For tests
+    and benchmarks."""
+    nodes: list[Node] = []
+    leaf_rows = 0
+
+    def grow(leaves: int, lo: np.ndarray, hi: np.ndarray) -> int:
+        nonlocal leaf_rows
+        index = len(nodes)
+        if leaves == 1:
+            nodes.append(Node(LEAF, 0.0, leaf_rows))
+            leaf_rows += 1
+            return index
+        f = int(rng.integers(n_features))
+        t = float(rng.uniform(lo[f] + 0.1 * (hi[f] - lo[f]), hi[f] - 0.1 * (hi[f] - lo[f])))
+        node = Node(f, t)
+        nodes.append(node)
+        n_left = int(rng.integers(1, leaves))
+        hl = hi.copy(); hl[f] = t
+        lr = lo.copy(); lr[f] = t
+        node.left = grow(n_left, lo, hl)
+        node.right = grow(leaves - n_left, lr, hi)
+        return index
+
+    grow(n_leaves, np.full(n_features, box[0]), np.full(n_features, box[1]))
+    coef = rng.normal(0.0, coef_scale, (n_leaves, n_features + 1))
+    coef[:, 0] += intercept
+    cl = np.tile(np.array(box, dtype=float), (n_features, 1)) if clamp else None
+    return ModelTree(n_features, nodes, coef, cl, name)
+
+
+def to_c_source(data: bytes, symbol: str, header_comment: str = "") -> str:
+    """A C source file holding the table bytes as a `static const` array and its length, so
+    firmware can compile a model in and view it with sg_model_view()."""
+    if not symbol.isidentifier():
+        raise ValueError(f"{symbol!r} is not a C identifier")
+    lines = [f"/* Generated by subgoal export-c. {header_comment}".rstrip() + " */",
+             "#include <stddef.h>", "",
+             f"/* An SGMT v{FORMAT_VERSION} model table; pass both to sg_model_view(). */",
+             f"const unsigned char {symbol}[{len(data)}] = {{"]
+    for i in range(0, len(data), 12):
+        lines.append("    " + ", ".join(f"0x{b:02x}" for b in data[i:i + 12]) + ",")
+    lines += ["};", f"const size_t {symbol}_size = {len(data)};", ""]
+    return "\n".join(lines)

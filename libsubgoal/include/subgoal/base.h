@@ -1,0 +1,83 @@
+/* subgoal/base.h: the library's scalar type, status codes and error messages.
+ * Every function that can fail returns an sg_status; sg_strerror() names each code. */
+#ifndef SUBGOAL_BASE_H
+#define SUBGOAL_BASE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SG_VERSION_MAJOR 0
+#define SG_VERSION_MINOR 1
+#define SG_VERSION_PATCH 0
+
+/* The real type of all computations. Double today; a float build is a goal (DESIGN.md). */
+typedef double sg_real;
+
+/* Status codes. Values are stable: new codes are appended within their group. */
+typedef enum sg_status {
+    SG_OK = 0,
+    /* generic (1..19) */
+    SG_E_NULL = 1,            /* a required pointer argument is NULL */
+    SG_E_ARGUMENT = 2,        /* an argument is out of its documented range */
+    SG_E_WORKSPACE = 3,       /* the caller's workspace is too small */
+    SG_E_ALIGNMENT = 4,       /* the caller's workspace is not aligned to SG_ALIGN bytes */
+    SG_E_CAPACITY = 5,        /* more items than the object was sized for */
+    SG_E_NONFINITE_INPUT = 6, /* an input value is NaN or infinite */
+    /* model tables (20..39) */
+    SG_E_MODEL_MAGIC = 20,     /* the buffer does not start with "SGMT" */
+    SG_E_MODEL_VERSION = 21,   /* format version not supported by this runtime */
+    SG_E_MODEL_TRUNCATED = 22, /* buffer shorter than the header or the size it declares */
+    SG_E_MODEL_SIZE = 23,      /* declared counts do not add up to the declared size */
+    SG_E_MODEL_CRC = 24,       /* CRC-32 of the payload does not match */
+    SG_E_MODEL_CHILD = 25,     /* a child index is out of range or not after its parent */
+    SG_E_MODEL_FEATURE = 26,   /* a split's feature index is out of range */
+    SG_E_MODEL_NONFINITE = 27, /* a threshold, coefficient or clamp bound is not finite */
+    SG_E_MODEL_LEAF = 28,      /* a leaf refers to a missing row of coefficients */
+    SG_E_MODEL_CLAMP = 29,     /* a clamp range has lo > hi */
+    SG_E_MODEL_EMPTY = 30,     /* no nodes, no leaves or no features */
+    SG_E_MODEL_FLAGS = 31,     /* unknown flag bits or non-zero reserved fields */
+    SG_E_MODEL_DEPTH = 32,     /* tree deeper than SG_MODEL_MAX_DEPTH */
+    /* catalogue and chains (40..59) */
+    SG_E_UNKNOWN_ACTION = 40,  /* no action type of that name in the registry */
+    SG_E_DUPLICATE = 41,       /* an action type or parameter id defined twice */
+    SG_E_NO_MODEL = 42,        /* an action of the chain has no model */
+    SG_E_FEATURE_COUNT = 43,   /* the model's feature count differs from the action type's */
+    SG_E_RANGE_INVERTED = 44,  /* a free range has lo > hi */
+    SG_E_RANGE_EMPTY = 45,     /* a free range has lo == hi (bind the value instead) */
+    SG_E_UNDEFINED_ID = 46,    /* an action refers to a parameter id that is neither bound nor free */
+    SG_E_PARAM_COUNT = 47,     /* wrong number of parameters for the action type */
+    SG_E_BAD_TYPE = 48,        /* an action type description is inconsistent */
+    SG_E_FEATURES = 49,        /* an action's feature map failed */
+    SG_E_MODEL_NONFINITE_OUT = 50, /* a model returned a non-finite prediction */
+    SG_E_FREE_COUNT = 51,      /* the decision vector length differs from the free parameter count */
+    /* refinement (60..79): see subgoal/refine.h */
+    SG_E_BUDGET = 60,          /* an evaluation budget of zero */
+    SG_E_INFEASIBLE = 61,      /* no feasible parameter values */
+    SG_E_NOT_CONVERGED = 62,   /* budget used up before the requested guarantee */
+    /* messages (80..99): see the LCM issue */
+    SG_E_MSG_DECODE = 80,      /* a message could not be decoded */
+    SG_E_MSG_VERSION = 81,     /* a message's format version is not supported */
+    SG_E_MSG_INVALID = 82,     /* a decoded message violates its documented limits */
+    SG_STATUS_END_             /* not a code: one past the largest */
+} sg_status;
+
+/* The message of a status code: a static string, never NULL (unknown codes say so). */
+const char *sg_strerror(sg_status status);
+
+/* The short symbolic name of a code, e.g. "SG_E_MODEL_CRC" (static string, never NULL). */
+const char *sg_status_name(sg_status status);
+
+/* Workspaces handed to init functions must be aligned to this many bytes. */
+#define SG_ALIGN 8u
+
+/* Round a byte count up to SG_ALIGN (used by the size queries). */
+#define SG_ALIGN_UP(n) (((size_t)(n) + (SG_ALIGN - 1u)) & ~(size_t)(SG_ALIGN - 1u))
+
+#ifdef __cplusplus
+}
+#endif
+#endif

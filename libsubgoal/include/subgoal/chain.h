@@ -1,0 +1,109 @@
+/* subgoal/chain.h: action chains with shared parameter ids, and their predicted cost.
+ *
+ * A chain is a sequence of actions. Every parameter of an action refers to an id; consecutive
+ * actions share the ids of their intermediate state (DESIGN.md, "Parameters and chains"). Each id
+ * is bound to a value or free within a range [lo, hi]; angular ids wrap (the feature maps wrap
+ * angles, so a range such as [2.5, 3.8] crosses +-pi). The free ids, in ascending id order, form
+ * the decision vector x of the optimiser; the cost is the sum over actions of
+ * model(features(params)).
+ *
+ * A parameter may also be an affine function of an id, scale * value(id) + offset, e.g. a goal
+ * x coordinate that is "table edge minus the distance d" where d is the free id of grip.
+ *
+ * The chain lives in caller memory: sg_chain_size() tells how much, sg_chain_init() lays it out.
+ * Ids must be defined (bound or free) before an action refers to them. */
+#ifndef SUBGOAL_CHAIN_H
+#define SUBGOAL_CHAIN_H
+
+#include "subgoal/base.h"
+#include "subgoal/catalogue.h"
+#include "subgoal/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct sg_chain sg_chain;
+
+typedef struct sg_param_ref {
+    int32_t id;
+    sg_real scale;  /* must be finite and non-zero */
+    sg_real offset; /* must be finite */
+} sg_param_ref;
+
+/* Bytes needed for a chain of at most max_actions actions and max_ids parameter ids. */
+size_t sg_chain_size(size_t max_actions, size_t max_ids);
+
+/* Lays out an empty chain in mem (aligned to SG_ALIGN, at least sg_chain_size() bytes). */
+sg_status sg_chain_init(void *mem, size_t mem_bytes, size_t max_actions, size_t max_ids,
+                        sg_chain **chain);
+
+/* Removes every action and id, keeping the capacities. */
+void sg_chain_clear(sg_chain *chain);
+
+/* Binds an id to a value (defines it, or turns a free id into a bound one: receding horizon). */
+sg_status sg_chain_bind(sg_chain *chain, int32_t id, sg_real value);
+
+/* Makes an id free in [lo, hi] (defines it, or turns a bound id free). lo < hi, both finite. */
+sg_status sg_chain_set_free(sg_chain *chain, int32_t id, sg_real lo, sg_real hi, int angular);
+
+/* Appends an action whose parameter j is id ids[j] (n_ids == type->n_params). model may be NULL
+ * for now (sg_chain_set_model later), but the cost needs one. */
+sg_status sg_chain_add_action(sg_chain *chain, const sg_action_type *type, const sg_model *model,
+                              const int32_t *ids, size_t n_ids);
+
+/* As sg_chain_add_action, with parameter j = refs[j].scale * value(refs[j].id) + refs[j].offset. */
+sg_status sg_chain_add_action_refs(sg_chain *chain, const sg_action_type *type,
+                                   const sg_model *model, const sg_param_ref *refs, size_t n_refs);
+
+/* Looks the type up by name in a registry, then as sg_chain_add_action. */
+sg_status sg_chain_add_action_named(sg_chain *chain, const sg_registry *registry,
+                                    const char *type_name, const sg_model *model,
+                                    const int32_t *ids, size_t n_ids);
+
+sg_status sg_chain_set_model(sg_chain *chain, size_t action, const sg_model *model);
+
+size_t sg_chain_n_actions(const sg_chain *chain);
+size_t sg_chain_n_ids(const sg_chain *chain);
+size_t sg_chain_n_free(const sg_chain *chain);
+const sg_action_type *sg_chain_action_type(const sg_chain *chain, size_t action);
+
+/* The k-th free id of the decision vector and its range. */
+sg_status sg_chain_free_info(const sg_chain *chain, size_t k, int32_t *id, sg_real *lo,
+                             sg_real *hi, int *angular);
+
+/* Position of an id in the decision vector, or -1 if it is bound or undefined. */
+int sg_chain_free_index(const sg_chain *chain, int32_t id);
+
+/* Value and state of an id: *is_free = 1 for free ids (then *value is undefined). */
+sg_status sg_chain_id_info(const sg_chain *chain, int32_t id, int *is_free, sg_real *value);
+
+/* 1 if action `action` reads free variable k, else 0. */
+int sg_chain_action_uses_free(const sg_chain *chain, size_t action, size_t k);
+
+/* Checks everything the cost needs: every action has a model whose feature count matches. */
+sg_status sg_chain_validate(const sg_chain *chain);
+
+/* The default strategy's decision vector: for each free id, the action type's default value of
+ * the first parameter that refers to it, mapped through the reference and clamped into the range
+ * (angles are first shifted by whole turns towards the range). */
+sg_status sg_chain_default_x(const sg_chain *chain, sg_real *x, size_t n_x);
+
+/* The parameters of one action for decision vector x (to execute it, or to inspect it). */
+sg_status sg_chain_action_params(const sg_chain *chain, size_t action, const sg_real *x,
+                                 size_t n_x, sg_real *params, size_t n_params);
+
+/* Predicted cost of the whole chain for decision vector x (n_x == sg_chain_n_free()).
+ * per_action may be NULL; otherwise it receives n_per_action >= sg_chain_n_actions() values. */
+sg_status sg_chain_cost(const sg_chain *chain, const sg_real *x, size_t n_x, sg_real *total,
+                        sg_real *per_action, size_t n_per_action);
+
+/* As sg_chain_cost, over the actions [first, first + count) only (horizons, greedy). per_action
+ * may be NULL; otherwise it receives count values. */
+sg_status sg_chain_cost_range(const sg_chain *chain, size_t first, size_t count, const sg_real *x,
+                              size_t n_x, sg_real *total, sg_real *per_action);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

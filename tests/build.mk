@@ -1,0 +1,50 @@
+# C tests, sanitizer and clang builds, the install test and the fuzz targets.
+# Every tests/c/test_*.c is a program linked against libsubgoal.a (and more, see TEST_LIBS_<name>).
+C_TEST_SRC := $(sort $(wildcard tests/c/test_*.c))
+C_TEST_BINS += $(patsubst tests/c/%.c,$(BUILD)/tests/%,$(C_TEST_SRC))
+TEST_CFLAGS := -std=c99 -Wall -Wextra -Wpedantic -Werror -g -O1 -I$(SG_INC) -Itests/c
+
+$(BUILD)/tests/%: tests/c/%.c $(SG_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(DEPFLAGS) $< $(SG_LIB) -lm -o $@
+
+# The same tests built with AddressSanitizer and UndefinedBehaviorSanitizer over the library's
+# own sources (not the optimised archive), so the library code itself is instrumented.
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+.PHONY: test-sanitizers
+test-sanitizers:
+	@mkdir -p $(BUILD)/san
+	@set -e; for t in $(C_TEST_SRC); do \
+	  n=$$(basename $$t .c); \
+	  $(CC) $(TEST_CFLAGS) -Ilibsubgoal/src $(SAN_FLAGS) $$t $(SG_SRC) -lm -o $(BUILD)/san/$$n; \
+	  echo "== $(BUILD)/san/$$n (ASan+UBSan)"; ASAN_OPTIONS=detect_leaks=1 $(BUILD)/san/$$n; done
+
+# The library must build warning-free with clang too.
+.PHONY: test-clang
+test-clang:
+	@mkdir -p $(BUILD)/clang
+	@set -e; for s in $(SG_SRC); do clang $(WARN) -O2 -I$(SG_INC) -Ilibsubgoal/src -c $$s \
+	  -o $(BUILD)/clang/$$(basename $$s .c).o; done; echo "test-clang: libsubgoal builds with clang"
+
+# Install into a scratch prefix and build a firmware-style program with pkg-config.
+.PHONY: test-install
+test-install:
+	@rm -rf $(BUILD)/install-test && mkdir -p $(BUILD)/install-test
+	@$(MAKE) --no-print-directory -s install PREFIX=$(abspath $(BUILD)/install-test/prefix) >/dev/null
+	@PKG_CONFIG_PATH=$(abspath $(BUILD)/install-test/prefix)/lib/pkgconfig; export PKG_CONFIG_PATH; \
+	  $(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror tests/install/firmware.c \
+	    $$(pkg-config --cflags --libs subgoal) -o $(BUILD)/install-test/firmware && \
+	  $(BUILD)/install-test/firmware
+
+# libFuzzer on sg_model_view + predict, seeded with valid tables written by the Python exporter.
+FUZZ_SECONDS ?= 20
+FUZZ_SAN := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+.PHONY: fuzz-model
+FUZZ_STEPS += fuzz-model
+fuzz-model:
+	@mkdir -p $(BUILD)/fuzz $(BUILD)/fuzz/corpus-model
+	clang -std=c99 -g -O1 $(FUZZ_SAN) -I$(SG_INC) -Ilibsubgoal/src tests/fuzz/fuzz_model.c $(SG_SRC) \
+	  -lm -o $(BUILD)/fuzz/fuzz_model
+	$(PY) tests/fuzz/make_seeds.py $(BUILD)/fuzz/corpus-model
+	$(BUILD)/fuzz/fuzz_model -max_total_time=$(FUZZ_SECONDS) -max_len=8192 \
+	  -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-model

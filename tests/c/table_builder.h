@@ -1,0 +1,81 @@
+/* Builds small model tables in memory for C tests (the Python exporter is the real writer). */
+#ifndef SG_TEST_TABLE_BUILDER_H
+#define SG_TEST_TABLE_BUILDER_H
+
+#include <string.h>
+
+#include "subgoal/model.h"
+
+static void tb_u16(unsigned char *p, unsigned v) { p[0] = (unsigned char)v; p[1] = (unsigned char)(v >> 8); }
+static void tb_u32(unsigned char *p, uint32_t v)
+{
+    int i;
+    for (i = 0; i < 4; ++i)
+        p[i] = (unsigned char)(v >> (8 * i));
+}
+static void tb_f64(unsigned char *p, double d)
+{
+    uint64_t u;
+    int i;
+    memcpy(&u, &d, 8);
+    for (i = 0; i < 8; ++i)
+        p[i] = (unsigned char)(u >> (8 * i));
+}
+
+/* Recomputes the CRC after a test has edited the bytes. */
+static void tb_fix_crc(unsigned char *t, size_t size) { tb_u32(t + 12, sg_crc32(t + 16, size - 16)); }
+
+/* The table used across the C tests: 2 features, clamp [0, 10] each,
+ *   node0: x0 <= 5 ? node1 : node2
+ *   node1: leaf 0: 1 + 2 x0 + 0 x1
+ *   node2: x1 <= 3 ? node3 : node4
+ *   node3: leaf 1: 10 - x0 + x1
+ *   node4: leaf 2: 0.5 x1
+ * Returns its size (the buffer needs 64 + 32 + 5*24 + 9*8 = 288 bytes). */
+static size_t tb_small_table(unsigned char *t)
+{
+    const size_t nf = 2, nn = 5, nl = 3, nc = nl * (nf + 1);
+    const size_t size = 64 + 16 * nf + 24 * nn + 8 * nc;
+    unsigned char *p;
+    static const double coef[9] = {1, 2, 0, 10, -1, 1, 0, 0, 0.5};
+    static const int feat[5] = {0, -1, 1, -1, -1};
+    static const uint32_t a[5] = {1, 0, 3, 1, 2}, b[5] = {2, 0, 4, 0, 0};
+    static const double thr[5] = {5, 0, 3, 0, 0};
+    size_t i;
+    memset(t, 0, size);
+    memcpy(t, "SGMT", 4);
+    tb_u16(t + 4, 1);
+    tb_u16(t + 6, SG_MODEL_FLAG_CLAMP);
+    tb_u32(t + 8, (uint32_t)size);
+    tb_u32(t + 16, (uint32_t)nf);
+    tb_u32(t + 20, (uint32_t)nn);
+    tb_u32(t + 24, (uint32_t)nl);
+    tb_u32(t + 28, (uint32_t)nc);
+    memcpy(t + 32, "goto_pose", 9);
+    p = t + 64;
+    for (i = 0; i < nf; ++i) {
+        tb_f64(p, 0.0);
+        tb_f64(p + 8, 10.0);
+        p += 16;
+    }
+    for (i = 0; i < nn; ++i) {
+        tb_u32(p, (uint32_t)feat[i]);
+        tb_u32(p + 4, a[i]);
+        tb_u32(p + 8, b[i]);
+        tb_f64(p + 16, thr[i]);
+        p += 24;
+    }
+    for (i = 0; i < nc; ++i) {
+        tb_f64(p, coef[i]);
+        p += 8;
+    }
+    tb_fix_crc(t, size);
+    return size;
+}
+
+/* Offsets into the small table. */
+#define TB_CLAMP 64
+#define TB_NODE(i) (64 + 32 + 24 * (i))
+#define TB_COEF(k) (64 + 32 + 24 * 5 + 8 * (k))
+
+#endif
