@@ -48,3 +48,12 @@ fuzz-model:
 	$(PY) tests/fuzz/make_seeds.py $(BUILD)/fuzz/corpus-model
 	$(BUILD)/fuzz/fuzz_model -max_total_time=$(FUZZ_SECONDS) -max_len=8192 \
 	  -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-model
+
+# make bench: core timings (build/bench/core.json), built optimised.
+BENCH_STEPS += bench-core
+.PHONY: bench-core
+bench-core: $(SG_SRC)
+	@mkdir -p $(BUILD)/bench-bin
+	$(CC) -std=c99 -O2 -I$(SG_INC) -Ilibsubgoal/src tests/bench/bench_core.c $(SG_SRC) -lm -o $(BUILD)/bench-bin/bench_core
+	$(PY) tests/bench/make_core_tables.py $(BUILD)/bench-bin/t6.sgmt $(BUILD)/bench-bin/t5.sgmt
+	$(BUILD)/bench-bin/bench_core $(BUILD)/bench-bin/t6.sgmt $(BUILD)/bench-bin/t5.sgmt $(BUILD)/bench/core.json

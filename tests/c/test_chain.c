@@ -1,0 +1,190 @@
+/* Catalogue, registry and chains: layouts, user types, every chain error, costs. */
+#include <string.h>
+
+#include "check.h"
+#include "subgoal/subgoal.h"
+#include "table_builder.h"
+
+/* A user type: "lift" with 2 params (height, speed) and 2 features (the parameters themselves). */
+static const char *const k_lift_params[] = {"h", "s"};
+static const char *const k_lift_units[] = {"m", "m/s"};
+static const sg_real k_lift_defaults[] = {0.5, 0.1};
+static const unsigned char k_lift_angular[] = {0, 0};
+static sg_status lift_features(const sg_action_type *t, const sg_real *p, sg_real *f)
+{
+    const sg_real *gain = (const sg_real *)t->user;
+    f[0] = p[0] * *gain;
+    f[1] = p[1];
+    return SG_OK;
+}
+static const sg_real k_gain = 2.0;
+static const sg_action_type k_lift = {"lift", 2, k_lift_params, k_lift_units, k_lift_defaults,
+                                      k_lift_angular, 2, k_lift_params, lift_features, &k_gain};
+
+static double g_mem[2048];
+
+static void test_catalogue(void)
+{
+    size_t n = 0, i;
+    const sg_action_type *const *b = sg_builtin_types(&n);
+    const sg_action_type *slots[8], *found = NULL;
+    sg_registry reg;
+    sg_real p[8] = {0, 0, 0, 0.2, 3, 4, 0, 0.1}, f[5];
+    CHECK_EQ_INT(n, 6);
+    for (i = 0; i < n; ++i)
+        CHECK_EQ_INT(sg_action_type_check(b[i]), SG_OK);
+    CHECK_EQ_INT(sg_action_type_param_index(&sg_type_goto_pose, "phig"), 6);
+    CHECK_EQ_INT(sg_action_type_param_index(&sg_type_goto_pose, "nope"), -1);
+    CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, p, 8, f, 5), SG_OK);
+    CHECK_NEAR(f[0], 5.0, 1e-12);
+    CHECK_NEAR(f[1], atan2(4.0, 3.0), 1e-12);
+    CHECK_NEAR(f[2], -atan2(4.0, 3.0), 1e-12);
+    CHECK_NEAR(f[3], 0.2, 0.0);
+    CHECK_NEAR(f[4], 0.1, 0.0);
+    CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, p, 7, f, 5), SG_E_PARAM_COUNT);
+    p[0] = NAN;
+    CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, p, 8, f, 5), SG_E_NONFINITE_INPUT);
+
+    CHECK_EQ_INT(sg_registry_init(&reg, slots, 8), SG_OK);
+    CHECK_EQ_INT(sg_registry_add_builtins(&reg), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, &k_lift), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, &k_lift), SG_E_DUPLICATE);
+    CHECK_EQ_INT(sg_registry_find(&reg, "lift", &found), SG_OK);
+    CHECK(found == &k_lift);
+    CHECK_EQ_INT(sg_registry_find(&reg, "fly", &found), SG_E_UNKNOWN_ACTION);
+    CHECK_EQ_INT(sg_registry_add_builtins(&reg), SG_E_CAPACITY);
+    {
+        sg_action_type bad = k_lift;
+        bad.name = "bad";
+        bad.n_features = 0;
+        CHECK_EQ_INT(sg_registry_add(&reg, &bad), SG_E_BAD_TYPE);
+    }
+    CHECK_NEAR(sg_wrap_angle(3.5), 3.5 - 2 * 3.14159265358979323846, 1e-12);
+    CHECK_NEAR(sg_wrap_angle(-7.0), -7.0 + 2 * 3.14159265358979323846, 1e-12);
+    {
+        sg_real q1, q2;
+        CHECK_EQ_INT(sg_kitchen_arm_ik(0.2 + 0.5 + 0.45 - 0.01, 0.0, &q1, &q2), 1);
+        CHECK_EQ_INT(sg_kitchen_arm_ik(3.0, 0.0, &q1, &q2), 0);
+        CHECK_NEAR(q1, 0.0, 1e-4);
+        CHECK_NEAR(q2, 0.0, 1e-4);
+    }
+}
+
+static void test_chain_errors(void)
+{
+    sg_chain *c = NULL;
+    unsigned char table[512];
+    size_t tsize = tb_small_table(table);
+    sg_model m2;
+    const int32_t ids[2] = {1, 2}, bad_ids[2] = {1, 99};
+    sg_real x[1] = {0.3}, total = 0, per[2];
+
+    CHECK_EQ_INT(sg_model_view(table, tsize, &m2), SG_OK);
+    CHECK(sg_chain_size(2, 4) <= sizeof g_mem);
+    CHECK_EQ_INT(sg_chain_init(g_mem, 8, 2, 4, &c), SG_E_WORKSPACE);
+    CHECK_EQ_INT(sg_chain_init((unsigned char *)g_mem + 1, sizeof g_mem - 8, 2, 4, &c),
+                 SG_E_ALIGNMENT);
+    CHECK_EQ_INT(sg_chain_init(g_mem, sizeof g_mem, 2, 3, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 1.0, 0.0, 0), SG_E_RANGE_INVERTED);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 1.0, 1.0, 0), SG_E_RANGE_EMPTY);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, NAN, 1.0, 0), SG_E_NONFINITE_INPUT);
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 0.25), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 0.5, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 3, 1.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 4, 1.0), SG_E_CAPACITY); /* more ids than capacity */
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_lift, NULL, bad_ids, 2), SG_E_UNDEFINED_ID);
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_lift, NULL, ids, 1), SG_E_PARAM_COUNT);
+    CHECK_EQ_INT(sg_chain_add_action(c, &sg_type_goto_pose, &m2, ids, 2), SG_E_PARAM_COUNT);
+    {
+        static const int32_t eight[8] = {1, 2, 3, 1, 2, 3, 1, 2};
+        /* goto_pose has 5 features, the small table 2 */
+        CHECK_EQ_INT(sg_chain_add_action(c, &sg_type_goto_pose, &m2, eight, 8), SG_E_FEATURE_COUNT);
+    }
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_lift, NULL, ids, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_n_free(c), 1);
+    CHECK_EQ_INT(sg_chain_validate(c), SG_E_NO_MODEL);
+    CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, per, 2), SG_E_NO_MODEL);
+    CHECK_EQ_INT(sg_chain_set_model(c, 0, &m2), SG_OK);
+    CHECK_EQ_INT(sg_chain_validate(c), SG_OK);
+    CHECK_EQ_INT(sg_chain_cost(c, x, 2, &total, per, 2), SG_E_FREE_COUNT);
+    /* features (0.5, 0.3): leaf 0: 1 + 2 * 0.5 = 2 */
+    CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, per, 2), SG_OK);
+    CHECK_NEAR(total, 2.0, 1e-12);
+    {
+        const sg_param_ref refs[2] = {{3, 6.0, 0.0}, {2, 1.0, 0.0}}; /* h = 6 * 1.0: x0 = 12 -> clamp 10 */
+        const sg_param_ref zero[2] = {{3, 0.0, 0.0}, {2, 1.0, 0.0}};
+        sg_real p[2];
+        CHECK_EQ_INT(sg_chain_add_action_refs(c, &k_lift, &m2, zero, 2), SG_E_ARGUMENT);
+        CHECK_EQ_INT(sg_chain_add_action_refs(c, &k_lift, &m2, refs, 2), SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action_refs(c, &k_lift, &m2, refs, 2), SG_E_CAPACITY);
+        CHECK_EQ_INT(sg_chain_action_params(c, 1, x, 1, p, 2), SG_OK);
+        CHECK_NEAR(p[0], 6.0, 0.0);
+        /* features (12 -> 10, 0.3): x0 > 5 -> node2, x1 = 0.3 <= 3 -> leaf 1: 10 - 10 + 0.3 */
+        CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, per, 2), SG_OK);
+        CHECK_NEAR(per[1], 0.3, 1e-12);
+        CHECK_NEAR(total, 2.3, 1e-12);
+        CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, per, 1), SG_E_CAPACITY);
+        CHECK_EQ_INT(sg_chain_cost_range(c, 1, 1, x, 1, &total, NULL), SG_OK);
+        CHECK_NEAR(total, 0.3, 1e-12);
+        CHECK_EQ_INT(sg_chain_cost_range(c, 1, 2, x, 1, &total, NULL), SG_E_ARGUMENT);
+    }
+    CHECK_EQ_INT(sg_chain_action_uses_free(c, 0, 0), 1);
+    CHECK_EQ_INT(sg_chain_action_uses_free(c, 1, 0), 1);
+    {
+        sg_real d[1];
+        CHECK_EQ_INT(sg_chain_default_x(c, d, 1), SG_OK);
+        CHECK_NEAR(d[0], 0.1, 0.0); /* lift's default speed */
+    }
+    /* receding horizon: binding the free id removes it from the decision vector */
+    CHECK_EQ_INT(sg_chain_bind(c, 2, 0.4), SG_OK);
+    CHECK_EQ_INT(sg_chain_n_free(c), 0);
+    CHECK_EQ_INT(sg_chain_cost(c, NULL, 0, &total, NULL, 0), SG_OK);
+    x[0] = NAN;
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 0.5, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, NULL, 0), SG_E_NONFINITE_INPUT);
+    {
+        const sg_action_type *slots[8];
+        sg_registry reg;
+        sg_registry_init(&reg, slots, 8);
+        sg_registry_add_builtins(&reg);
+        CHECK_EQ_INT(sg_chain_add_action_named(c, &reg, "teleport", NULL, ids, 2),
+                     SG_E_UNKNOWN_ACTION);
+    }
+}
+
+static void test_free_order_and_angles(void)
+{
+    sg_chain *c = NULL;
+    int32_t id = 0;
+    sg_real lo, hi, d[2];
+    int ang = 0;
+    const int32_t a1[8] = {1, 2, 3, 4, 11, 12, 13, 14};
+    CHECK_EQ_INT(sg_chain_init(g_mem, sizeof g_mem, 2, 16, &c), SG_OK);
+    /* defined out of order: the decision vector is in ascending id order */
+    CHECK_EQ_INT(sg_chain_set_free(c, 14, 0.0, 0.3, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, 2.0, 4.0, 1), SG_OK); /* crosses +pi */
+    sg_chain_bind(c, 1, 0.0); sg_chain_bind(c, 2, 1.0); sg_chain_bind(c, 3, 0.0);
+    sg_chain_bind(c, 4, 0.0); sg_chain_bind(c, 11, 3.0); sg_chain_bind(c, 12, 1.0);
+    CHECK_EQ_INT(sg_chain_free_info(c, 0, &id, &lo, &hi, &ang), SG_OK);
+    CHECK_EQ_INT(id, 13);
+    CHECK_EQ_INT(ang, 1);
+    CHECK_EQ_INT(sg_chain_free_index(c, 14), 1);
+    CHECK_EQ_INT(sg_chain_free_index(c, 1), -1);
+    CHECK_EQ_INT(sg_chain_free_info(c, 2, &id, &lo, &hi, &ang), SG_E_ARGUMENT);
+    CHECK_EQ_INT(sg_chain_add_action(c, &sg_type_goto_pose, NULL, a1, 8), SG_OK);
+    CHECK_EQ_INT(sg_chain_default_x(c, d, 2), SG_OK);
+    /* default phig 0 is outside [2, 4]; shifted by a whole turn it is not inside either -> clamp */
+    CHECK_NEAR(d[0], 2.0, 0.0);
+    CHECK_NEAR(d[1], 0.0, 0.0);
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, 5.0, 7.0, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_default_x(c, d, 2), SG_OK);
+    CHECK_NEAR(d[0], 2.0 * 3.14159265358979323846, 1e-12); /* 0 + 2 pi lies in [5, 7] */
+}
+
+int main(void)
+{
+    test_catalogue();
+    test_chain_errors();
+    test_free_order_and_angles();
+    return check_summary("test_chain");
+}
