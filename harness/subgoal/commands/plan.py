@@ -1,0 +1,94 @@
+"""`subgoal plan`: anchor a belief state, plan with PDDL, derive causal links and print the
+executable action chain with its bound and free parameters (the paper's listing, section III-B)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from subgoal.catalogue import action_type
+from subgoal.paths import models_dir
+from subgoal.planning import plan_chain
+from subgoal.planning.examples import SCENARIOS, example_belief, random_belief
+from subgoal.planning.instantiate import WORLDS
+from subgoal.planning.planner import PlannerError
+from subgoal.tables import ModelTable
+
+EPILOG = """\
+belief states: until the simulator's episode generators are merged, the belief comes from
+subgoal.planning.examples: without --episode, the built-in example of the scenario (soccer: the
+paper's running example); with --episode K, the example displaced at random by this module's own
+generator seeded with (--seed, K) -- not the simulator's episodes.
+
+models: if DIR/<world>-<action type>.sgmt exists (e.g. models/soccer-goto_pose.sgmt) it is
+attached to the chain and the predicted durations at the default free values are printed.
+"""
+
+
+def _models(world: str, directory: Path) -> dict[str, ModelTable | None]:
+    out: dict[str, ModelTable | None] = {}
+    for sch in WORLDS[world].schemas.values():
+        path = directory / f"{world}-{sch.action_type}.sgmt"
+        if path.exists():
+            table = ModelTable.load(path)
+            if table.n_features != action_type(sch.action_type).n_features:
+                raise ValueError(f"{path}: {table.n_features} features, but action type "
+                                 f"{sch.action_type} has {action_type(sch.action_type).n_features}")
+            out[sch.action_type] = table
+    return out
+
+
+def _run(args: argparse.Namespace) -> int:
+    try:
+        return _plan(args)
+    except PlannerError as exc:
+        print(f"subgoal plan: error: {exc}", file=sys.stderr)
+        return 1
+
+
+def _plan(args: argparse.Namespace) -> int:
+    if args.episode is None:
+        belief = example_belief(args.world, args.scenario)
+        source = f"built-in example belief of {args.world} scenario {args.scenario}"
+    else:
+        belief = random_belief(args.world, args.scenario, args.episode, args.seed)
+        source = (f"{args.world} scenario {args.scenario}, episode {args.episode} of the planning "
+                  f"module's own seeded displacement (seed {args.seed})")
+    models = _models(args.world, Path(args.models))
+    result = plan_chain(args.world, belief, models, time_limit=args.time_limit)
+    if args.write_problem:
+        Path(args.write_problem).write_text(result.anchoring.problem_text())
+    print(f"subgoal plan: {source}")
+    print(f"planner: pyperplan (bfs), {len(result.plan.steps)} steps in "
+          f"{result.plan.seconds:.2f} s\n")
+    print(result.report())
+    chain = result.chain
+    if models and len(models) == len({a.type.name for a in chain.actions}):
+        total, per = chain.cost()
+        print(f"\npredicted durations at the default free values (models from {args.models}):")
+        for i, (a, t) in enumerate(zip(chain.actions, per), 1):
+            print(f"  {i:>2}: {a.label:<14} {t:8.3f} s")
+        print(f"  total {total:.3f} s")
+    elif models:
+        print(f"\n(models in {args.models} cover only {', '.join(sorted(models))}: no prediction)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plan", help="plan a scenario and print the abstract plan, causal links "
+                                    "and the executable chain with free parameters",
+                       description=__doc__, epilog=EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--world", required=True, choices=sorted(SCENARIOS))
+    p.add_argument("--scenario", type=int, default=1,
+                   help="scenario number (soccer: 1; kitchen: 1 one cup, 2 two cups)")
+    p.add_argument("--episode", type=int, default=None,
+                   help="episode K of the seeded random displacement (default: the fixed example)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the displacement (default 0)")
+    p.add_argument("--time-limit", type=float, default=30.0,
+                   help="planner time limit in seconds (default 30)")
+    p.add_argument("--models", default=str(models_dir()),
+                   help="directory with <world>-<action type>.sgmt tables (default: models/)")
+    p.add_argument("--write-problem", metavar="FILE", help="also write the PDDL problem here")
+    p.set_defaults(run=_run)

@@ -1,0 +1,494 @@
+"""Instantiation: an abstract plan with its causal links becomes an executable action chain.
+
+Section III-B of the paper. Each abstract operator maps to an executable action schema (a
+catalogue action type and how its parameters read the robot's state). The robot's state after
+step j lives in the parameter ids 10*j + slot (slots 1-4: x, y, phi, v; kitchen also 5-6: arm
+q1, q2 and 7-8: d, s, the base's distance from a table edge and its position along it); the
+start state is ids 1.. from the belief. Consecutive actions share ids: an action's start
+parameters are the ids of the state its predecessor left.
+
+Which end-state parameters are bound, and which are free in what range, follows from the links:
+  * the effects that name the action's purpose (e.g. approachBall's (robot-at ?to)) always apply;
+  * every other add effect applies only where a causal link (or the goal) consumes it, with its
+    continuous meaning for that consumer (e.g. (slow) for dribbleBall: v in [0, 0.3]);
+  * whatever no condition binds stays free in the action's own range (heading [-pi, pi],
+    speed [0, vmax], arm posture within the joint limits).
+Conditions on the same parameter intersect; a contradiction is an InstantiationError.
+
+Some parameters are affine functions of a free id, which ActionChain supports as
+(id, scale, offset) references: near a table the base's goal coordinates are
+edge + sign * d and s, and grip's lateral cup offset is a * s + b.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Union
+
+from subgoal.chain import ActionChain
+from subgoal.planning.anchoring import Anchoring, PlacePoint, SLOW_MAX
+from subgoal.planning.belief import KitchenBelief, Table
+from subgoal.planning.causal_links import CausalStructure
+from subgoal.planning.strips import Fact, GroundStep, fact_str
+from subgoal.tables import ModelTable
+
+PI = math.pi
+
+# Physical ranges (assumptions shared with the simulator; see the report of the planning task).
+SOCCER_VMAX = 2.0               # m/s, Pioneer-like robot (paper IV-A)
+DRIBBLE_VMAX = SLOW_MAX         # m/s, dribbling keeps the ball only when slow (paper III-B)
+KITCHEN_VMAX = 1.0              # m/s, B21-like base
+NEAR_TABLE = (0.40, 0.80)       # m, base centre to table edge for grip and put (paper IV-C)
+LATERAL_REACH = 0.25            # m, |lateral offset| of a cup or spot from the base for grip/put
+KITCHEN_Q1 = (-1.5, 1.5)        # rad, shoulder range the planner lets the arm use
+KITCHEN_Q2 = (-2.6, 0.0)        # rad, elbow range (elbow-right solutions of sg_kitchen_arm_ik)
+KITCHEN_CARRY = (0.0, -2.4)     # rad, the posture grip and put leave the arm in (retracted)
+PUT_INSET = 0.20                # m, default put spot behind the access edge (no delivery spot)
+
+SLOTS = {"x": 1, "y": 2, "phi": 3, "v": 4, "q1": 5, "q2": 6, "d": 7, "s": 8}
+LOCAL_SLOT = 9                  # step-local constants (grip's cx, put's px)
+
+
+class InstantiationError(ValueError):
+    """The plan cannot become an executable chain (contradicting conditions, missing meaning)."""
+
+
+# --- parameter specifications ------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Bound:
+    value: float
+
+
+@dataclass(frozen=True)
+class Free:
+    lo: float
+    hi: float
+    angular: bool = False
+
+    @property
+    def full_circle(self) -> bool:
+        return self.angular and self.hi - self.lo >= 2 * PI - 1e-12
+
+
+@dataclass(frozen=True)
+class Derived:
+    """An affine function scale * var + offset of another state variable of the same step."""
+    var: str
+    scale: float
+    offset: float
+
+
+Spec = Union[Bound, Free, Derived]
+Ref = tuple[int, float, float]
+
+
+def _wrap(a: float) -> float:
+    return (a + PI) % (2 * PI) - PI
+
+
+def _in_angular(v: float, f: Free) -> bool:
+    if f.full_circle:
+        return True
+    t = f.lo + ((v - f.lo) % (2 * PI))
+    return t <= f.hi + 1e-12
+
+
+def intersect(a: Spec, b: Spec, what: str) -> Spec:
+    """The parameter satisfying both a and b (InstantiationError if none)."""
+    if isinstance(a, Derived) or isinstance(b, Derived):
+        if a == b:
+            return a
+        raise InstantiationError(f"{what}: conditions disagree ({a} and {b})")
+    if isinstance(a, Bound) and isinstance(b, Bound):
+        if abs(a.value - b.value) <= 1e-9:
+            return a
+        raise InstantiationError(f"{what}: bound to both {a.value:g} and {b.value:g}")
+    if isinstance(a, Free) and isinstance(b, Bound):
+        a, b = b, a
+    if isinstance(a, Bound):
+        assert isinstance(b, Free)
+        ok = _in_angular(a.value, b) if b.angular else b.lo - 1e-9 <= a.value <= b.hi + 1e-9
+        if not ok:
+            raise InstantiationError(f"{what}: value {a.value:g} is outside [{b.lo:g}, {b.hi:g}]")
+        return a
+    assert isinstance(a, Free) and isinstance(b, Free)
+    if a.angular != b.angular:
+        raise InstantiationError(f"{what}: an angular and a linear range")
+    if a.angular:
+        if a.full_circle:
+            return b
+        if b.full_circle or (a.lo, a.hi) == (b.lo, b.hi):
+            return a
+        raise InstantiationError(f"{what}: cannot intersect partial angular ranges {a} and {b}")
+    lo, hi = max(a.lo, b.lo), min(a.hi, b.hi)
+    if lo > hi + 1e-12:
+        raise InstantiationError(f"{what}: ranges [{a.lo:g}, {a.hi:g}] and [{b.lo:g}, {b.hi:g}] "
+                                 f"do not overlap")
+    if hi - lo <= 1e-12:
+        return Bound(lo)
+    return Free(lo, hi)
+
+
+# --- the meaning of conditions -----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Use:
+    """A fact achieved by step `producer` and consumed by `consumer` (None: the goal)."""
+    fact: Fact
+    producer: int
+    consumer: GroundStep | None
+
+
+Meaning = Callable[[Use, Anchoring], dict[str, Spec]]
+
+
+def _point_meaning(u: Use, a: Anchoring) -> dict[str, Spec]:
+    p = a.point(u.fact[1])
+    return {"x": Bound(p.x), "y": Bound(p.y)}
+
+
+def _oriented_meaning(u: Use, a: Anchoring) -> dict[str, Spec]:
+    p = a.point(u.fact[1])
+    if p.phi is None:
+        raise InstantiationError(f"{fact_str(u.fact)}: symbol {u.fact[1]} has no heading")
+    return {"phi": Bound(p.phi)}
+
+
+def _none(u: Use, a: Anchoring) -> dict[str, Spec]:
+    return {}
+
+
+SOCCER_MEANINGS: dict[str, Meaning] = {
+    "robot-at": _point_meaning,
+    "robot-oriented": _oriented_meaning,
+    "slow": lambda u, a: {"v": Free(0.0, SLOW_MAX)},
+    "stopped": lambda u, a: {"v": Bound(0.0)},
+    "ball-at": _none,
+}
+
+
+@dataclass(frozen=True)
+class Access:
+    """The access edge of an axis-aligned table, seen by a base facing it."""
+    axis: int           # 0: the edge's normal is along x; 1: along y
+    sign: float         # +1: the robot stands on the + side
+    edge: float         # the edge line's coordinate along `axis`
+    lat_lo: float       # the edge's extent along the other axis
+    lat_hi: float
+
+    @classmethod
+    def of(cls, t: Table) -> "Access":
+        axis = 0 if t.access[1] == "x" else 1
+        sign = 1.0 if t.access[0] == "+" else -1.0
+        edge = t.centre[axis] + sign * t.size[axis] / 2
+        o = 1 - axis
+        return cls(axis, sign, edge, t.centre[o] - t.size[o] / 2, t.centre[o] + t.size[o] / 2)
+
+    @property
+    def heading(self) -> float:
+        """Heading of a base facing the table (along minus the outward normal)."""
+        return math.atan2(-self.sign, 0.0) if self.axis == 1 else (0.0 if self.sign < 0 else PI)
+
+    def base(self) -> dict[str, Spec]:
+        """Base coordinates as affine functions of d (distance) and s (lateral position)."""
+        along = Derived("d", self.sign, self.edge)
+        lateral = Derived("s", 1.0, 0.0)
+        xy = (along, lateral) if self.axis == 0 else (lateral, along)
+        return {"x": xy[0], "y": xy[1], "phi": Bound(self.heading)}
+
+    def depth(self, p: tuple[float, float]) -> float:
+        """How far the point p lies behind the edge (into the table)."""
+        return -self.sign * (p[self.axis] - self.edge)
+
+    def lateral(self, p: tuple[float, float]) -> tuple[float, float]:
+        """(a, b) with p's offset to the left of a base at lateral position s = a * s + b."""
+        o = 1 - self.axis
+        if self.axis == 1:
+            return -self.sign, self.sign * p[o]
+        return self.sign, -self.sign * p[o]
+
+    def lateral_coordinate(self, p: tuple[float, float]) -> float:
+        return p[1 - self.axis]
+
+
+def put_spot(a: Anchoring, cup: str, table: str) -> tuple[float, float]:
+    """Where put places `cup` on `table`: its delivery spot, else the middle of the access edge,
+    PUT_INSET behind it."""
+    d = a.delivery(cup)
+    if d is not None and d.table.lower() == table.lower():
+        return d.position
+    t = a.table(table)
+    acc = Access.of(t)
+    p = [0.0, 0.0]
+    p[acc.axis] = acc.edge - acc.sign * PUT_INSET
+    p[1 - acc.axis] = t.centre[1 - acc.axis]
+    return (p[0], p[1])
+
+
+def _kitchen_at(u: Use, a: Anchoring) -> dict[str, Spec]:
+    v = a.value(u.fact[1])
+    if isinstance(v, PlacePoint):
+        return {"x": Bound(v.x), "y": Bound(v.y)}
+    assert isinstance(v, Table)
+    acc = Access.of(v)
+    specs: dict[str, Spec] = {"d": Free(*NEAR_TABLE), "s": Free(acc.lat_lo, acc.lat_hi)}
+    specs.update(acc.base())
+    c = u.consumer
+    if c is not None and c.action in ("grip", "put"):
+        cup = c.args[0]
+        target = a.cup(cup).position if c.action == "grip" else put_spot(a, cup, c.args[1])
+        lat = acc.lateral_coordinate(target)
+        near = Free(lat - LATERAL_REACH, lat + LATERAL_REACH)
+        specs["s"] = intersect(specs["s"], near, f"lateral position at {u.fact[1]} for {c}")
+    return specs
+
+
+KITCHEN_MEANINGS: dict[str, Meaning] = {
+    "at": _kitchen_at,
+    "stopped": lambda u, a: {"v": Bound(0.0)},
+    "on": _none, "holding": _none, "hand-empty": _none, "connected": _none,
+}
+
+
+# --- executable action schemas -----------------------------------------------------------------
+
+@dataclass
+class StepContext:
+    step: GroundStep
+    anchoring: Anchoring
+    cur: dict[str, Ref]          # state before the step
+    end: dict[str, Ref]          # state after the step (the variables it writes)
+    local: Callable[[float], Ref]  # a bound step-local constant
+
+
+@dataclass(frozen=True)
+class ExecutableSchema:
+    operator: str                        # the PDDL operator (lower case)
+    action_type: str                     # libsubgoal catalogue type
+    label: str                           # name in listings (the paper's)
+    writes: tuple[str, ...]              # state variables the step sets
+    purpose: tuple[str, ...]             # effect predicates whose meaning always applies
+    defaults: Mapping[str, Spec]         # ranges of written variables no condition binds
+    params: Callable[[StepContext], list[Ref]]
+
+
+def _pose_params(c: StepContext) -> list[Ref]:
+    return [c.cur[k] for k in ("x", "y", "phi", "v")] + [c.end[k] for k in ("x", "y", "phi", "v")]
+
+
+def _pose_arm_params(c: StepContext) -> list[Ref]:
+    return _pose_params(c) + [c.cur["q1"], c.cur["q2"], c.end["q1"], c.end["q2"]]
+
+
+def _arm_target_params(c: StepContext) -> list[Ref]:
+    cup, table = c.step.args
+    if "d" not in c.cur or "s" not in c.cur:
+        raise InstantiationError(f"step {c.step.index} {c.step}: the base was not placed at a "
+                                 f"table by goToPose, so its distance to the edge is unknown")
+    acc = Access.of(c.anchoring.table(table))
+    target = c.anchoring.cup(cup).position if c.step.action == "grip" else \
+        put_spot(c.anchoring, cup, table)
+    a, b = acc.lateral(target)
+    sid, ss, so = c.cur["s"]
+    # lateral offset = a * value(s) + b, and value(s) = ss * id + so
+    lateral: Ref = (sid, a * ss, a * so + b)
+    return [c.cur["d"], c.local(acc.depth(target)), lateral, c.cur["q1"], c.cur["q2"]]
+
+
+_POSE_FREE = {"phi": Free(-PI, PI, True)}
+
+SOCCER_SCHEMAS: dict[str, ExecutableSchema] = {
+    "approachball": ExecutableSchema(
+        "approachball", "goto_pose", "approachBall", ("x", "y", "phi", "v"), ("robot-at",),
+        {**_POSE_FREE, "v": Free(0.0, SOCCER_VMAX)}, _pose_params),
+    "dribbleball": ExecutableSchema(
+        "dribbleball", "dribble_ball", "dribbleBall", ("x", "y", "phi", "v"), ("robot-at",),
+        {**_POSE_FREE, "v": Free(0.0, DRIBBLE_VMAX)}, _pose_params),
+}
+
+KITCHEN_SCHEMAS: dict[str, ExecutableSchema] = {
+    "gotopose": ExecutableSchema(
+        "gotopose", "goto_pose_arm", "goToPose", ("x", "y", "phi", "v", "q1", "q2", "d", "s"),
+        ("at",), {**_POSE_FREE, "v": Free(0.0, KITCHEN_VMAX), "q1": Free(*KITCHEN_Q1),
+                  "q2": Free(*KITCHEN_Q2)}, _pose_arm_params),
+    "grip": ExecutableSchema(
+        "grip", "grip", "grip", ("q1", "q2"), (),
+        {"q1": Bound(KITCHEN_CARRY[0]), "q2": Bound(KITCHEN_CARRY[1])}, _arm_target_params),
+    "put": ExecutableSchema(
+        "put", "put", "put", ("q1", "q2"), (),
+        {"q1": Bound(KITCHEN_CARRY[0]), "q2": Bound(KITCHEN_CARRY[1])}, _arm_target_params),
+}
+
+
+@dataclass(frozen=True)
+class WorldSchemas:
+    state: tuple[str, ...]              # state variables of the start state (ids 1..)
+    meanings: Mapping[str, Meaning]
+    schemas: Mapping[str, ExecutableSchema]
+
+
+WORLDS: dict[str, WorldSchemas] = {
+    "soccer": WorldSchemas(("x", "y", "phi", "v"), SOCCER_MEANINGS, SOCCER_SCHEMAS),
+    "kitchen": WorldSchemas(("x", "y", "phi", "v", "q1", "q2"), KITCHEN_MEANINGS, KITCHEN_SCHEMAS),
+}
+
+
+def _start_values(a: Anchoring) -> dict[str, float]:
+    r = a.robot
+    vals = {"x": r.x, "y": r.y, "phi": r.phi, "v": r.v}
+    if isinstance(a.belief, KitchenBelief):
+        vals.update(q1=a.belief.arm[0], q2=a.belief.arm[1])
+    return vals
+
+
+# --- the instantiation -------------------------------------------------------------------------
+
+@dataclass
+class ParamInfo:
+    """One parameter id of the chain: what it is and why."""
+    id: int
+    step: int                   # the step whose end state (or constant) it is; 0 = start
+    var: str                    # state variable, or the action parameter of a constant
+    spec: Spec                  # Bound or Free
+    reasons: list[str] = field(default_factory=list)
+
+    def __str__(self) -> str:
+        s = self.spec
+        val = f"= {s.value:.4g}" if isinstance(s, Bound) else \
+            f"in [{s.lo:.4g}, {s.hi:.4g}]{' (angular)' if s.angular else ''}"  # type: ignore[union-attr]
+        where = "start" if self.step == 0 else f"after step {self.step}"
+        return f"{self.id:>4}: {self.var:<4} {where:<13} {val:<24} {'; '.join(self.reasons)}"
+
+
+@dataclass
+class Instantiation:
+    chain: ActionChain
+    params: dict[int, ParamInfo]
+    action_types: list[str]     # catalogue type of each step
+
+    def describe(self) -> str:
+        kind = {True: "free", False: "bound"}
+        lines = []
+        for free in (True, False):
+            rows = [p for p in sorted(self.params.values(), key=lambda p: p.id)
+                    if isinstance(p.spec, Free) == free]
+            lines.append(f"{kind[free]} parameters ({len(rows)}):")
+            lines.extend(f"  {p}" for p in rows)
+        return "\n".join(lines)
+
+
+def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
+                anchoring: Anchoring,
+                models: Mapping[str, ModelTable | None] | None = None) -> Instantiation:
+    """The executable chain of a plan. `models` maps catalogue action types to model tables
+    (missing or None: no model yet; attach later with ActionChain.set_model)."""
+    if world not in WORLDS:
+        raise ValueError(f"no executable schemas for world {world!r} (known: {', '.join(WORLDS)})")
+    ws = WORLDS[world]
+    models = models or {}
+    params: dict[int, ParamInfo] = {}
+    cur: dict[str, Ref] = {}
+    for var, value in _start_values(anchoring).items():
+        pid = SLOTS[var]
+        params[pid] = ParamInfo(pid, 0, var, Bound(value), ["belief state"])
+        cur[var] = (pid, 1.0, 0.0)
+
+    # Links out of the initial state must agree with the belief (anchoring consistency).
+    for l in links.links_from(0):
+        consumer = steps[l.consumer - 1] if l.consumer <= len(steps) else None
+        meaning = _meaning(ws, l.fact)(Use(l.fact, 0, consumer), anchoring)
+        for var, spec in meaning.items():
+            if var in SLOTS and SLOTS[var] in params and not isinstance(spec, Derived):
+                intersect(params[SLOTS[var]].spec, spec,
+                          f"start {var} and {fact_str(l.fact)} of the initial state")
+
+    planned: list[tuple[str, list[Ref], str]] = []
+    for step in steps:
+        j = step.index
+        if step.action not in ws.schemas:
+            raise InstantiationError(f"step {j} {step}: no executable action for operator "
+                                     f"{step.display} in world {world}")
+        sch = ws.schemas[step.action]
+        specs: dict[str, Spec] = {}
+        reasons: dict[str, list[str]] = {}
+
+        def apply(meaning: dict[str, Spec], why: str) -> None:
+            for var, spec in meaning.items():
+                if var not in sch.writes:
+                    continue
+                specs[var] = intersect(specs[var], spec, f"step {j} {step}: {var}") \
+                    if var in specs else spec
+                reasons.setdefault(var, []).append(why)
+
+        for f in sorted(step.add):
+            if f[0] in sch.purpose:
+                apply(_meaning(ws, f)(Use(f, j, None), anchoring), f"{fact_str(f, anchoring.display)} (purpose)")
+        for l in links.links_from(j):
+            consumer = steps[l.consumer - 1] if l.consumer <= len(steps) else None
+            who = "goal" if consumer is None else f"step {l.consumer} {consumer.display}"
+            apply(_meaning(ws, l.fact)(Use(l.fact, j, consumer), anchoring),
+                  f"{fact_str(l.fact, anchoring.display)} for {who}")
+        for var in sch.writes:
+            if var in sch.defaults:
+                d = sch.defaults[var]
+                if var not in specs:
+                    specs[var] = d
+                    reasons[var] = ["free: no condition binds it" if isinstance(d, Free)
+                                    else "set by the action"]
+                elif not isinstance(specs[var], Derived):
+                    specs[var] = intersect(specs[var], d, f"step {j} {step}: {var} (action range)")
+        for var in ("x", "y"):
+            if var in sch.writes and var not in specs:
+                raise InstantiationError(f"step {j} {step}: no condition places the robot ({var})")
+
+        end: dict[str, Ref] = {}
+        for var in sch.writes:            # ids of this step's end state
+            spec = specs.get(var)
+            if spec is None or isinstance(spec, Derived):
+                continue
+            pid = 10 * j + SLOTS[var]
+            params[pid] = ParamInfo(pid, j, var, spec, reasons.get(var, []))
+            end[var] = (pid, 1.0, 0.0)
+        for var in sch.writes:
+            spec = specs.get(var)
+            if isinstance(spec, Derived):
+                if spec.var not in end:
+                    raise InstantiationError(f"step {j} {step}: {var} depends on {spec.var}, "
+                                             f"which no condition defines")
+                base_id, s0, o0 = end[spec.var]
+                end[var] = (base_id, spec.scale * s0, spec.scale * o0 + spec.offset)
+        if "x" in sch.writes:             # the base moved: stale table coordinates go
+            for var in ("d", "s"):
+                cur.pop(var, None)
+        locals_used = [0]
+
+        def local(value: float, _j: int = j, _step: GroundStep = step) -> Ref:
+            pid = 10 * _j + LOCAL_SLOT - locals_used[0]
+            locals_used[0] += 1
+            params[pid] = ParamInfo(pid, _j, "const", Bound(value),
+                                    [f"geometry of {_step} (anchoring)"])
+            return (pid, 1.0, 0.0)
+
+        refs = sch.params(StepContext(step, anchoring, dict(cur), end, local))
+        planned.append((sch.action_type, refs, sch.label))
+        cur.update(end)
+
+    chain = ActionChain(max_actions=max(1, len(planned)), max_ids=max(1, len(params)))
+    for p in sorted(params.values(), key=lambda p: p.id):
+        if isinstance(p.spec, Bound):
+            chain.bind(p.id, p.spec.value)
+        else:
+            assert isinstance(p.spec, Free)
+            chain.set_free(p.id, p.spec.lo, p.spec.hi, p.spec.angular)
+    for atype, refs, label in planned:
+        chain.add(atype, refs, models.get(atype), label=label)
+    return Instantiation(chain, params, [t for t, _, _ in planned])
+
+
+def _meaning(ws: WorldSchemas, f: Fact) -> Meaning:
+    if f[0] not in ws.meanings:
+        raise InstantiationError(f"condition {fact_str(f)} has no continuous meaning "
+                                 f"(known: {', '.join(sorted(ws.meanings))})")
+    return ws.meanings[f[0]]

@@ -1,0 +1,18 @@
+; Anchored from a kitchen belief state by subgoal.planning.anchoring.
+(define (problem kitchen-episode) (:domain kitchen)
+  (:objects cup1 - cup hall start - place tableA tableB - table)
+  (:init
+    (at start)
+    (connected hall start)
+    (connected hall tableA)
+    (connected hall tableB)
+    (connected start hall)
+    (connected start tableA)
+    (connected tableA hall)
+    (connected tableA start)
+    (connected tableB hall)
+    (on cup1 tableA)
+    (hand-empty)
+    (stopped)
+  )
+  (:goal (and (on cup1 tableB))))
