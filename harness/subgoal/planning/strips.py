@@ -270,6 +270,7 @@ def _sections(r: _Reader, top: list[SExpr], kind: str) -> tuple[Sym, list[SList]
 
 
 SUPPORTED_REQUIREMENTS = {":strips", ":typing"}
+_NOT_STRIPS = {"or", "not", "and", "forall", "exists", "when", "imply", "="}
 
 
 def parse_domain(text: str, source: str = "<domain>") -> Domain:
@@ -342,9 +343,11 @@ def _parse_action(r: _Reader, s: SList, dom: Domain) -> Action:
     variables = {v for v, _ in params}
 
     def check_atom(e: SExpr, what: str) -> Atom:
+        head = r.lst(e, what).items[:1]
+        if head and isinstance(head[0], Sym) and head[0].text in _NOT_STRIPS:
+            raise r.err(e, f"action {name.raw}: '{head[0].raw}' is not allowed here "
+                           f"(STRIPS subset: conjunctions of atoms)")
         lst, pred, args = r.atom(e, what)
-        if pred in ("or", "not", "forall", "exists", "when", "imply", "="):
-            raise r.err(lst, f"action {name.raw}: '{pred}' is not allowed here (STRIPS subset)")
         if pred not in dom.predicates:
             raise r.err(lst, f"action {name.raw}: undeclared predicate {pred}")
         if len(args) != len(dom.predicates[pred]):

@@ -1,0 +1,177 @@
+"""Free parameters and the executable chain, against hand-derived expectations."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from subgoal.catalogue import action_type
+from subgoal.cli import main
+from subgoal.model_format import random_tree
+from subgoal.planning import plan_chain
+from subgoal.planning.anchoring import anchor
+from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,
+                                     SoccerBelief, Table)
+from subgoal.planning.examples import example_belief, random_belief
+from subgoal.planning.instantiate import (KITCHEN_CARRY, Bound, Free, InstantiationError,
+                                          intersect)
+from subgoal.scenarios_paper import soccer_example_chain
+from subgoal.tables import ModelTable
+
+PI = math.pi
+
+
+def free_table(chain) -> dict[int, tuple[float, float, bool]]:
+    return {i: (round(lo, 9), round(hi, 9), ang)
+            for i, lo, hi, ang in (chain.free_info(k) for k in range(chain.n_free))}
+
+
+def test_soccer_chain_is_the_papers_listing() -> None:
+    """Section III-B: 13:phig=[-PI,PI], 14:vtrag=[0,0.3] free, everything else bound."""
+    r = plan_chain("soccer", example_belief("soccer"))
+    paper = soccer_example_chain(None, None)
+    assert r.chain.listing() == paper.listing()
+    assert free_table(r.chain) == {13: (round(-PI, 9), round(PI, 9), True), 14: (0.0, 0.3, False)}
+    assert [a.type.name for a in r.chain.actions] == ["goto_pose", "dribble_ball"]
+    assert [a.refs for a in r.chain.actions] == [a.refs for a in paper.actions]
+
+
+def test_soccer_start_at_the_ball_binds_the_dribble_start() -> None:
+    b = SoccerBelief(RobotState(3.0, 1.0, 0.5, 0.2), (3.0, 1.0), Pose2D(1.0, 3.0, 2.6))
+    r = plan_chain("soccer", b)
+    assert [a.label for a in r.chain.actions] == ["dribbleBall"]
+    assert r.chain.n_free == 0
+    assert list(r.chain.action_params(0)) == pytest.approx([3, 1, 0.5, 0.2, 1, 3, 2.6, 0])
+
+
+def test_kitchen_scenario1_free_parameters() -> None:
+    r = plan_chain("kitchen", example_belief("kitchen", 1))
+    c = r.chain
+    q1, q2 = (-1.5, 1.5, False), (-2.6, 0.0, False)
+    # tableA: access edge y = 3.2, cup1 at x = 1.2; tableB: edge x = 4.2, spot at y = 1.2
+    assert free_table(c) == {
+        15: q1, 16: q2, 17: (0.4, 0.8, False), 18: (0.95, 1.45, False),    # goto tableA
+        33: (round(-PI, 9), round(PI, 9), True), 34: (0.0, 1.0, False),    # way-point hall
+        35: q1, 36: q2,
+        45: q1, 46: q2, 47: (0.4, 0.8, False), 48: (0.95, 1.45, False)}    # goto tableB
+    goto1, grip, goto2, goto3, put = c.actions
+    assert goto1.refs[4:8] == [(18, 1.0, 0.0), (17, -1.0, 3.2), (13, 1.0, 0.0), (14, 1.0, 0.0)]
+    assert grip.refs == [(17, 1.0, 0.0), (29, 1.0, 0.0), (18, 1.0, -1.2), (15, 1.0, 0.0),
+                         (16, 1.0, 0.0)]
+    assert goto2.refs[:4] == goto1.refs[4:8]             # leaves from where goto 1 ended
+    assert goto2.refs[8:10] == [(25, 1.0, 0.0), (26, 1.0, 0.0)]   # arm as grip left it
+    assert goto3.refs[4:8] == [(47, -1.0, 4.2), (48, 1.0, 0.0), (43, 1.0, 0.0), (44, 1.0, 0.0)]
+    assert put.refs[2] == (48, -1.0, 1.2)
+    p = r.instantiation.params
+    assert p[13].spec == Bound(PI / 2) and p[43].spec == Bound(0.0)   # facing the tables
+    assert p[14].spec == Bound(0.0) and p[44].spec == Bound(0.0)      # grip/put need stopped
+    assert (p[25].spec, p[26].spec) == (Bound(KITCHEN_CARRY[0]), Bound(KITCHEN_CARRY[1]))
+    assert p[29].spec == Bound(pytest.approx(0.15)) and p[59].spec == Bound(pytest.approx(0.2))
+    assert "(stopped) for step 2 grip" in p[14].reasons
+    x = c.default_x()
+    goal = c.action_params(0, x)
+    params = c.action_params(1, x)
+    assert params[0] == pytest.approx(3.2 - goal[5])      # d is the distance of goto's goal
+    assert params[2] == pytest.approx(goal[4] - 1.2)      # the cup's offset to the left
+
+
+def _pose_after(chain, action: int, x: np.ndarray) -> tuple[float, float, float]:
+    p = chain.action_params(action, x)
+    return float(p[4]), float(p[5]), float(p[6])
+
+
+@pytest.mark.parametrize("sides", [("-y", "-x"), ("+y", "+x")])
+def test_grip_and_put_reach_the_cup_and_the_spot(sides: tuple[str, str], rng) -> None:
+    """Independent geometry: for any free values the arm target of grip (put), seen from the
+    pose the preceding goToPose ends in, is the cup (the delivery spot), and d is the distance
+    of the base from the access edge."""
+    ta = Table("tA", (1.0, 3.5), (1.2, 0.6), sides[0])
+    tb = Table("tB", (4.5, 1.0), (0.6, 1.2), sides[1])
+    cup, spot = (1.2, 3.35), (4.4, 1.2)
+    b = KitchenBelief(RobotState(0.5, 0.8, 0.3), (0.1, -2.0), (ta, tb), (Cup("c", cup, "tA"),),
+                      (Delivery("c", "tB", spot),))
+    r = plan_chain("kitchen", b)
+    c = r.chain
+    kinds = [a.type.name for a in c.actions]
+    assert kinds == ["goto_pose_arm", "grip", "goto_pose_arm", "put"]
+    lo, hi = c.bounds().T
+    for _ in range(20):
+        x = rng.uniform(lo, hi)
+        for k, table, target in ((1, ta, cup), (3, tb, spot)):
+            bx, by, bphi = _pose_after(c, k - 1, x)
+            d, depth, lateral = c.action_params(k, x)[:3]
+            fwd, left = d + depth, lateral
+            wx = bx + fwd * math.cos(bphi) - left * math.sin(bphi)
+            wy = by + fwd * math.sin(bphi) + left * math.cos(bphi)
+            assert (wx, wy) == pytest.approx(target, abs=1e-9)
+            axis = 0 if table.access[1] == "x" else 1
+            edge = table.centre[axis] + (1 if table.access[0] == "+" else -1) * table.size[axis] / 2
+            assert abs((bx, by)[axis] - edge) == pytest.approx(d)
+            assert 0.4 <= d <= 0.8 and abs(lateral) <= 0.25 + 1e-9
+
+
+def test_models_are_attached_and_costed(rng) -> None:
+    types = ("goto_pose_arm", "grip", "put")
+    models = {t: ModelTable(random_tree(rng, action_type(t).n_features, 6, (0.0, 2.0), name=t,
+                                        intercept=3.0).to_bytes()) for t in types}
+    r = plan_chain("kitchen", example_belief("kitchen", 1), models)
+    r.chain.validate()
+    x = r.chain.default_x()
+    total, per = r.chain.cost(x)
+    for k, a in enumerate(r.chain.actions):
+        f = a.type.features(r.chain.action_params(k, x))
+        assert per[k] == pytest.approx(float(models[a.type.name].predict(f)))
+    assert total == pytest.approx(per.sum())
+
+
+def test_random_episodes_instantiate() -> None:
+    for world, sc, n_actions, n_free in (("soccer", 1, 2, 2), ("kitchen", 1, 5, 12),
+                                         ("kitchen", 2, 11, 28)):
+        for ep in range(4):
+            b = random_belief(world, sc, ep, seed=1)
+            assert b != example_belief(world, sc)
+            r = plan_chain(world, b)
+            assert len(r.chain.actions) == n_actions and r.chain.n_free == n_free
+    assert random_belief("kitchen", 2, 3, 5) == random_belief("kitchen", 2, 3, 5)
+
+
+def test_intersection_of_conditions() -> None:
+    assert intersect(Free(0, 2), Free(0, 0.3), "v") == Free(0, 0.3)
+    assert intersect(Free(0, 0.3), Bound(0.0), "v") == Bound(0.0)
+    assert intersect(Free(-PI, PI, True), Free(2.5, 3.8, True), "phi") == Free(2.5, 3.8, True)
+    assert intersect(Bound(-3.0), Free(2.5, 3.8, True), "phi") == Bound(-3.0)  # wraps
+    with pytest.raises(InstantiationError, match="value 0 is outside"):
+        intersect(Bound(0.0), Free(2.5, 3.8, True), "phi")
+    with pytest.raises(InstantiationError, match="do not overlap"):
+        intersect(Free(0.4, 0.8), Free(0.9, 1.0), "d")
+    with pytest.raises(InstantiationError, match="bound to both 1 and 2"):
+        intersect(Bound(1.0), Bound(2.0), "x")
+
+
+def test_contradicting_belief_is_an_error() -> None:
+    """A cup beyond lateral reach of every base position at its table cannot be gripped."""
+    t = Table("tA", (1.0, 3.5), (1.2, 0.6), "-y")
+    b = KitchenBelief(RobotState(0, 0, 0), (0, -2.4), (t, Table("tB", (4, 1), (1, 1))),
+                      (Cup("c", (1.2, 3.35), "tA"),), (Delivery("c", "tB", (4.0, 1.0)),))
+    ok = plan_chain("kitchen", b)
+    assert ok.chain.n_free > 0
+    with pytest.raises(ValueError, match="not on table"):
+        KitchenBelief(RobotState(0, 0, 0), (0, -2.4), (t,), (Cup("c", (3.0, 3.35), "tA"),), ())
+    with pytest.raises(ValueError, match="names used twice"):
+        KitchenBelief(RobotState(0, 0, 0), (0, -2.4), (t, t), (), ())
+    with pytest.raises(TypeError):
+        anchor(object())  # type: ignore[arg-type]
+
+
+def test_cli_prints_the_listing(capsys) -> None:
+    assert main(["plan", "--world", "kitchen", "--scenario", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "built-in example belief of kitchen scenario 2" in out
+    assert "11: (put " in out and "11: put(" in out and "free parameters (28):" in out
+    assert main(["plan", "--world", "soccer", "--episode", "4", "--seed", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "episode 4" in out and "14:vg=[0,0.3]" in out
+    assert main(["plan", "--world", "kitchen", "--scenario", "3"]) == 1
+    assert "has scenarios 1, 2, not 3" in capsys.readouterr().err
