@@ -175,3 +175,19 @@ def test_cli_prints_the_listing(capsys) -> None:
     assert "episode 4" in out and "14:vg=[0,0.3]" in out
     assert main(["plan", "--world", "kitchen", "--scenario", "3"]) == 1
     assert "has scenarios 1, 2, not 3" in capsys.readouterr().err
+
+
+def test_bind_measured_state_for_receding_horizon() -> None:
+    r = plan_chain("kitchen", example_belief("kitchen", 1))
+    inst = r.instantiation
+    assert inst.state_after[1]["y"] == (17, -1.0, 3.2)
+    # the base stopped 0.55 m in front of table A's edge, 0.1 m left of the cup
+    ids = inst.bind_state(1, {"x": 1.1, "y": 3.2 - 0.55, "phi": PI / 2, "v": 0.0,
+                              "q1": 0.2, "q2": -1.0})
+    assert ids == [13, 14, 15, 16, 17, 18]
+    assert 17 not in r.chain.free_ids and r.chain.n_free == 12 - 4
+    grip = r.chain.action_params(1)
+    assert list(grip) == pytest.approx([0.55, 0.15, 1.1 - 1.2, 0.2, -1.0])
+    assert inst.params[17].spec == Bound(pytest.approx(0.55))
+    with pytest.raises(ValueError, match="no variable 'd'"):
+        inst.bind_state(3, {"d": 0.5})

@@ -62,6 +62,8 @@ def _plan(args: argparse.Namespace) -> int:
     print(f"subgoal plan: {source}")
     print(f"planner: pyperplan (bfs), {len(result.plan.steps)} steps in "
           f"{result.plan.seconds:.2f} s\n")
+    if args.show_problem:
+        print(result.anchoring.problem_text())
     print(result.report())
     chain = result.chain
     if models and len(models) == len({a.type.name for a in chain.actions}):
@@ -91,4 +93,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--models", default=str(models_dir()),
                    help="directory with <world>-<action type>.sgmt tables (default: models/)")
     p.add_argument("--write-problem", metavar="FILE", help="also write the PDDL problem here")
+    p.add_argument("--show-problem", action="store_true", help="print the PDDL problem too")
     p.set_defaults(run=_run)

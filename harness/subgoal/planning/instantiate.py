@@ -367,6 +367,33 @@ class Instantiation:
     chain: ActionChain
     params: dict[int, ParamInfo]
     action_types: list[str]     # catalogue type of each step
+    # state_after[j]: state variable -> (id, scale, offset) after step j (0: the start state)
+    state_after: list[dict[str, Ref]] = field(default_factory=list)
+
+    def bind_state(self, step: int, values: Mapping[str, float]) -> list[int]:
+        """Receding horizon: bind the measured state after `step` (e.g. {"x": .., "y": ..,
+        "phi": .., "v": ..}) into the chain. A variable that is an affine function of an id
+        binds that id to (value - offset) / scale. Returns the ids bound."""
+        if not 0 <= step < len(self.state_after):
+            raise ValueError(f"no step {step} (the plan has {len(self.state_after) - 1} steps)")
+        state = self.state_after[step]
+        bound: dict[int, float] = {}
+        for var, value in values.items():
+            if var not in state:
+                raise ValueError(f"the state after step {step} has no variable {var!r} "
+                                 f"(it has {', '.join(state)})")
+            pid, scale, offset = state[var]
+            v = (float(value) - offset) / scale
+            if pid in bound and abs(bound[pid] - v) > 1e-9:
+                raise ValueError(f"measured {var} gives id {pid} = {v:g}, but another variable "
+                                 f"gave {bound[pid]:g}")
+            bound[pid] = v
+        for pid, v in bound.items():
+            self.chain.bind(pid, v)
+            info = self.params[pid]
+            info.spec = Bound(v)
+            info.reasons = info.reasons + [f"measured after step {step}"]
+        return sorted(bound)
 
     def describe(self) -> str:
         kind = {True: "free", False: "bound"}
@@ -405,6 +432,7 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
                           f"start {var} and {fact_str(l.fact)} of the initial state")
 
     planned: list[tuple[str, list[Ref], str]] = []
+    history: list[dict[str, Ref]] = [dict(cur)]
     for step in steps:
         j = step.index
         if step.action not in ws.schemas:
@@ -474,6 +502,7 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
         refs = sch.params(StepContext(step, anchoring, dict(cur), end, local))
         planned.append((sch.action_type, refs, sch.label))
         cur.update(end)
+        history.append(dict(cur))
 
     chain = ActionChain(max_actions=max(1, len(planned)), max_ids=max(1, len(params)))
     for p in sorted(params.values(), key=lambda p: p.id):
@@ -484,7 +513,7 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
             chain.set_free(p.id, p.spec.lo, p.spec.hi, p.spec.angular)
     for atype, refs, label in planned:
         chain.add(atype, refs, models.get(atype), label=label)
-    return Instantiation(chain, params, [t for t, _, _ in planned])
+    return Instantiation(chain, params, [t for t, _, _ in planned], history)
 
 
 def _meaning(ws: WorldSchemas, f: Fact) -> Meaning:
