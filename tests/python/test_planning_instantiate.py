@@ -191,3 +191,61 @@ def test_bind_measured_state_for_receding_horizon() -> None:
     assert inst.params[17].spec == Bound(pytest.approx(0.55))
     with pytest.raises(ValueError, match="no variable 'd'"):
         inst.bind_state(3, {"d": 0.5})
+
+
+def test_arm_geometry_matches_the_c_header() -> None:
+    from subgoal.paths import REPO
+    from subgoal.planning.instantiate import KITCHEN_LINK1, KITCHEN_LINK2, KITCHEN_SHOULDER_X
+    header = (REPO / "libsubgoal/include/subgoal/catalogue.h").read_text()
+    for name, value in (("SHOULDER_X", KITCHEN_SHOULDER_X), ("LINK1", KITCHEN_LINK1),
+                        ("LINK2", KITCHEN_LINK2)):
+        assert f"#define SG_KITCHEN_{name} {value:.2f}" in header
+
+
+def _reachable(x: float, y: float) -> bool:
+    from subgoal import _native
+    from subgoal._native import ffi
+    q1, q2 = ffi.new("double *"), ffi.new("double *")
+    return bool(_native.lib().sg_kitchen_arm_ik(x, y, q1, q2))
+
+
+def test_deep_cup_shrinks_the_distance_range(rng) -> None:
+    t = Table("tA", (1.0, 3.5), (1.2, 1.0), "-y")          # edge y = 3.0, cup 0.45 m behind it
+    b = KitchenBelief(RobotState(0, 0, 0), (0, -2.4), (t, Table("tB", (4, 1), (1, 1))),
+                      (Cup("c", (1.0, 3.45), "tA"),), (Delivery("c", "tB", (4.0, 0.7)),))
+    r = plan_chain("kitchen", b)
+    p = r.instantiation.params
+    d_hi = math.sqrt(0.93 ** 2 - 0.25 ** 2) + 0.2 - 0.45
+    assert p[17].spec == Free(0.4, pytest.approx(d_hi))
+    assert [a.label for a in r.chain.actions] == ["goToPose", "grip", "goToPose", "put"]
+    assert "arm reach" not in " ".join(p[37].reasons) and p[37].spec == Free(0.4, 0.8)
+    lo, hi = r.chain.bounds().T
+    for x in [lo, hi] + [rng.uniform(lo, hi) for _ in range(20)]:
+        d, depth, lateral = r.chain.action_params(1, x)[:3]
+        assert _reachable(d + depth, lateral)
+    deeper = KitchenBelief(b.robot, b.arm, b.tables, (Cup("c", (1.0, 3.8), "tA"),), b.deliveries)
+    with pytest.raises(InstantiationError, match="beyond the arm's reach"):
+        plan_chain("kitchen", deeper)
+
+
+def test_anchoring_facts() -> None:
+    def facts(v: float) -> list:
+        return anchor(SoccerBelief(RobotState(0, 1, 0, v), (3, 1), Pose2D(1, 3, 2.6))).init
+    assert facts(0.0) == [("robot-at", "startpose"), ("ball-at", "ballpos"), ("slow",),
+                          ("stopped",)]
+    assert facts(0.3) == [("robot-at", "startpose"), ("ball-at", "ballpos"), ("slow",)]
+    assert facts(0.31) == [("robot-at", "startpose"), ("ball-at", "ballpos")]
+    a = anchor(SoccerBelief(RobotState(0, 1, 0), (3, 1), Pose2D(1, 3, 2.6)))
+    assert (a.point("goalpose").x, a.point("goalpose").phi) == (1, 2.6)
+    assert a.point("ballpos").phi is None
+    t = Table("tA", (1.0, 3.5), (1.2, 0.6))
+    k = anchor(KitchenBelief(RobotState(0, 0, 0, 0.5), (0, 0), (t, Table("tB", (4, 1), (1, 1))),
+                             (Cup("Mug", (1.0, 3.4), "tA"),), (Delivery("Mug", "tB", (4, 1)),)))
+    assert ("stopped",) not in k.init and ("hand-empty",) in k.init
+    assert [f for f in k.init if f[0] == "connected"] == [
+        ("connected", a_, b_) for a_ in ("start", "ta", "tb") for b_ in ("start", "ta", "tb")
+        if a_ != b_]
+    assert k.goal == [("on", "mug", "tb")] and k.cup("MUG").position == (1.0, 3.4)
+    assert "(on Mug tA)" in k.problem_text()
+    with pytest.raises(KeyError, match="no symbol 'sofa'"):
+        k.value("sofa")

@@ -133,3 +133,10 @@ def test_unknown_world_and_bad_arguments() -> None:
         domain_path("arm")
     with pytest.raises(ValueError, match="unknown search"):
         solve(domain_path("soccer"), SOCCER_PROBLEM, search="dfs")
+
+
+def test_solve_takes_paths_as_strings() -> None:
+    p = solve(str(domain_path("kitchen")), str(PDDL_DIR / "kitchen-s1-example-problem.pddl"))
+    assert len(p.steps) == 5 and p.problem.source.endswith("kitchen-s1-example-problem.pddl")
+    with pytest.raises(FileNotFoundError, match="no such PDDL file"):
+        solve(domain_path("kitchen"), "nowhere.pddl")

@@ -151,8 +151,8 @@ def anchor_kitchen(b: KitchenBelief) -> Anchoring:
         edges = {(a, c) for a in places for c in places if a != c}
     else:
         edges = set()
-        for a, c in b.connections:
-            edges |= {(a.lower(), c.lower()), (c.lower(), a.lower())}
+        for p, q in b.connections:
+            edges |= {(p.lower(), q.lower()), (q.lower(), p.lower())}
     init: list[Fact] = [("at", "start")]
     init += [("connected", a, c) for a, c in sorted(edges)]
     init += [("on", c.name.lower(), c.table.lower()) for c in sorted(b.cups, key=lambda c: c.name)]

@@ -45,6 +45,12 @@ KITCHEN_Q1 = (-1.5, 1.5)        # rad, shoulder range the planner lets the arm u
 KITCHEN_Q2 = (-2.6, 0.0)        # rad, elbow range (elbow-right solutions of sg_kitchen_arm_ik)
 KITCHEN_CARRY = (0.0, -2.4)     # rad, the posture grip and put leave the arm in (retracted)
 PUT_INSET = 0.20                # m, default put spot behind the access edge (no delivery spot)
+# The kitchen arm's geometry, as in libsubgoal/include/subgoal/catalogue.h (SG_KITCHEN_*): the
+# shoulder sits SHOULDER_X ahead of the base centre; two links. A test checks they agree.
+KITCHEN_SHOULDER_X = 0.20
+KITCHEN_LINK1 = 0.50
+KITCHEN_LINK2 = 0.45
+REACH_MARGIN = 0.02             # m, stay this far inside the arm's full stretch
 
 SLOTS = {"x": 1, "y": 2, "phi": 3, "v": 4, "q1": 5, "q2": 6, "d": 7, "s": 8}
 LOCAL_SLOT = 9                  # step-local constants (grip's cx, put's px)
@@ -242,6 +248,16 @@ def _kitchen_at(u: Use, a: Anchoring) -> dict[str, Spec]:
         lat = acc.lateral_coordinate(target)
         near = Free(lat - LATERAL_REACH, lat + LATERAL_REACH)
         specs["s"] = intersect(specs["s"], near, f"lateral position at {u.fact[1]} for {c}")
+        # the arm must reach the target from every base position the ranges allow
+        reach = KITCHEN_LINK1 + KITCHEN_LINK2 - REACH_MARGIN
+        d_hi = math.sqrt(reach ** 2 - LATERAL_REACH ** 2) + KITCHEN_SHOULDER_X - acc.depth(target)
+        if d_hi < NEAR_TABLE[0]:
+            raise InstantiationError(
+                f"{c}: the target {target} lies {acc.depth(target):.2f} m behind the edge of "
+                f"{u.fact[1]}, beyond the arm's reach from {NEAR_TABLE[0]:.2f} m")
+        if d_hi < NEAR_TABLE[1]:
+            specs["d"] = intersect(specs["d"], Free(NEAR_TABLE[0], d_hi),
+                                   f"distance to {u.fact[1]} for {c} (arm reach)")
     return specs
 
 
@@ -473,20 +489,20 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
 
         end: dict[str, Ref] = {}
         for var in sch.writes:            # ids of this step's end state
-            spec = specs.get(var)
-            if spec is None or isinstance(spec, Derived):
+            own = specs.get(var)
+            if own is None or isinstance(own, Derived):
                 continue
             pid = 10 * j + SLOTS[var]
-            params[pid] = ParamInfo(pid, j, var, spec, reasons.get(var, []))
+            params[pid] = ParamInfo(pid, j, var, own, reasons.get(var, []))
             end[var] = (pid, 1.0, 0.0)
         for var in sch.writes:
-            spec = specs.get(var)
-            if isinstance(spec, Derived):
-                if spec.var not in end:
-                    raise InstantiationError(f"step {j} {step}: {var} depends on {spec.var}, "
+            der = specs.get(var)
+            if isinstance(der, Derived):
+                if der.var not in end:
+                    raise InstantiationError(f"step {j} {step}: {var} depends on {der.var}, "
                                              f"which no condition defines")
-                base_id, s0, o0 = end[spec.var]
-                end[var] = (base_id, spec.scale * s0, spec.scale * o0 + spec.offset)
+                base_id, s0, o0 = end[der.var]
+                end[var] = (base_id, der.scale * s0, der.scale * o0 + der.offset)
         if "x" in sch.writes:             # the base moved: stale table coordinates go
             for var in ("d", "s"):
                 cur.pop(var, None)

@@ -83,8 +83,12 @@ def _last_error_line(text: str) -> str:
 
 
 def _text(x: str | Path) -> tuple[str, str]:
-    """(text, source name) of a path or of PDDL text."""
+    """(text, source name) of a path, or of PDDL text (a str with a parenthesis in it)."""
+    if isinstance(x, str) and "(" not in x:
+        x = Path(x)
     if isinstance(x, Path):
+        if not x.exists():
+            raise FileNotFoundError(f"{x}: no such PDDL file")
         return x.read_text(), str(x)
     return x, "<problem>"
 

@@ -288,15 +288,16 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
                 if q.text not in SUPPORTED_REQUIREMENTS:
                     raise r.err(q, f"requirement {q.raw} is not supported (only :strips :typing)")
         elif key.text == ":types":
-            for t, parent in r.typed_list(body, variables=False):
-                if t.text == "object":
+            for tsym, parent in r.typed_list(body, variables=False):
+                if tsym.text == "object":
                     continue
-                dom.types[t.text] = parent
+                dom.types[tsym.text] = parent
+                # a parent used before (or without) its own declaration is a child of object
                 dom.types.setdefault(parent, "object" if parent != "object" else None)
         elif key.text == ":constants":
-            for c, t in r.typed_list(body, variables=False):
-                dom.constants[c.text] = t
-                dom.display[c.text] = c.raw
+            for csym, ctype in r.typed_list(body, variables=False):
+                dom.constants[csym.text] = ctype
+                dom.display[csym.text] = csym.raw
         elif key.text == ":predicates":
             for p in body:
                 lst = r.lst(p, "a predicate (name ?arg - type ...)")
@@ -305,7 +306,7 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
                 pname = r.sym(lst.items[0], "a predicate name")
                 if pname.text in dom.predicates:
                     raise r.err(pname, f"predicate {pname.raw} declared twice")
-                dom.predicates[pname.text] = [t for _, t in r.typed_list(lst.items[1:], True)]
+                dom.predicates[pname.text] = [typ for _, typ in r.typed_list(lst.items[1:], True)]
                 dom.display[pname.text] = pname.raw
         elif key.text == ":action":
             a = _parse_action(r, s, dom)
@@ -314,9 +315,6 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
             dom.actions[a.name] = a
         else:
             raise r.err(key, f"section {key.raw} is not supported in this STRIPS subset")
-    for t, parent in dom.types.items():
-        if parent is not None and parent not in dom.types:
-            raise PddlError(source, 1, 1, f"type {t} has the undeclared parent {parent}")
     if not dom.actions:
         raise PddlError(source, name.line, name.col, f"domain {name.raw} has no actions")
     return dom
