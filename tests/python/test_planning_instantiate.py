@@ -249,3 +249,28 @@ def test_anchoring_facts() -> None:
     assert "(on Mug tA)" in k.problem_text()
     with pytest.raises(KeyError, match="no symbol 'sofa'"):
         k.value("sofa")
+
+
+def test_cli_with_models_and_chain_file(tmp_path, rng, capsys) -> None:
+    for t in ("goto_pose", "dribble_ball"):
+        tree = random_tree(rng, action_type(t).n_features, 5, (0.0, 3.0), name=t, intercept=4.0)
+        (tmp_path / f"soccer-{t}.sgmt").write_bytes(tree.to_bytes())
+    out = tmp_path / "chain.json"
+    assert main(["plan", "--world", "soccer", "--models", str(tmp_path),
+                 "--chain-out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "predicted durations at the default free values" in text
+    total = float(text.split("  total ")[1].split()[0])
+    assert main(["cost", str(out)]) == 0          # the chain file round-trips through `cost`
+    assert float(capsys.readouterr().out.split("total ")[-1].split()[0]) == pytest.approx(total)
+    spec = __import__("json").loads(out.read_text())
+    assert spec["params"]["14"] == {"range": [0.0, 0.3], "angular": False}
+    assert spec["actions"][0]["model"] == "soccer-goto_pose.sgmt"
+
+
+def test_kitchen_chain_dict_round_trip() -> None:
+    from subgoal.chain import ActionChain
+    r = plan_chain("kitchen", example_belief("kitchen", 2))
+    again = ActionChain.from_dict(r.instantiation.to_chain_dict())
+    assert again.listing() == r.chain.listing()
+    assert free_table(again) == free_table(r.chain)

@@ -4,6 +4,7 @@ executable action chain with its bound and free parameters (the paper's listing,
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -59,6 +60,10 @@ def _plan(args: argparse.Namespace) -> int:
     result = plan_chain(args.world, belief, models, time_limit=args.time_limit)
     if args.write_problem:
         Path(args.write_problem).write_text(result.anchoring.problem_text())
+    if args.chain_out:
+        out = Path(args.chain_out)
+        spec = result.instantiation.to_chain_dict(out.resolve().parent)
+        out.write_text(json.dumps(spec, indent=1) + "\n")
     print(f"subgoal plan: {source}")
     print(f"planner: pyperplan (bfs), {len(result.plan.steps)} steps in "
           f"{result.plan.seconds:.2f} s\n")
@@ -93,5 +98,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--models", default=str(models_dir()),
                    help="directory with <world>-<action type>.sgmt tables (default: models/)")
     p.add_argument("--write-problem", metavar="FILE", help="also write the PDDL problem here")
+    p.add_argument("--chain-out", metavar="FILE",
+                   help="also write the chain as JSON (for `subgoal cost FILE`)")
     p.add_argument("--show-problem", action="store_true", help="print the PDDL problem too")
     p.set_defaults(run=_run)

@@ -23,8 +23,10 @@ edge + sign * d and s, and grip's lateral cup offset is a * s + b.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Union
+from pathlib import Path
+from typing import Any, Callable, Mapping, Union
 
 from subgoal.chain import ActionChain
 from subgoal.planning.anchoring import Anchoring, PlacePoint, SLOW_MAX
@@ -385,6 +387,25 @@ class Instantiation:
     action_types: list[str]     # catalogue type of each step
     # state_after[j]: state variable -> (id, scale, offset) after step j (0: the start state)
     state_after: list[dict[str, Ref]] = field(default_factory=list)
+
+    def to_chain_dict(self, base: Path | None = None) -> dict[str, Any]:
+        """The chain in the JSON structure ActionChain.from_dict reads (`subgoal cost`). Model
+        tables loaded from files are referred to by path, relative to `base` if given."""
+        params: dict[str, Any] = {}
+        for p in sorted(self.params.values(), key=lambda p: p.id):
+            if isinstance(p.spec, Bound):
+                params[str(p.id)] = {"value": p.spec.value}
+            elif isinstance(p.spec, Free):
+                params[str(p.id)] = {"range": [p.spec.lo, p.spec.hi], "angular": p.spec.angular}
+        actions = []
+        for a in self.chain.actions:
+            ids = [r[0] if (r[1], r[2]) == (1.0, 0.0) else list(r) for r in a.refs]
+            entry: dict[str, Any] = {"type": a.type.name, "ids": ids, "label": a.label}
+            src = a.model.source if a.model is not None else ""
+            if src and Path(src).exists():
+                entry["model"] = os.path.relpath(src, base) if base else str(Path(src).resolve())
+            actions.append(entry)
+        return {"params": params, "actions": actions}
 
     def bind_state(self, step: int, values: Mapping[str, float]) -> list[int]:
         """Receding horizon: bind the measured state after `step` (e.g. {"x": .., "y": ..,
