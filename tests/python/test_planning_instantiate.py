@@ -259,9 +259,10 @@ def test_cli_with_models_and_chain_file(tmp_path, rng, capsys) -> None:
     assert main(["plan", "--world", "soccer", "--models", str(tmp_path),
                  "--chain-out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "predicted durations at the default free values" in text
+    assert "predicted durations with the default strategy's free values" in text
     total = float(text.split("  total ")[1].split()[0])
-    assert main(["cost", str(out)]) == 0          # the chain file round-trips through `cost`
+    x = ",".join(f"{v:.17g}" for v in (0.0, 0.0))   # the default strategy: heading 0, speed 0
+    assert main(["cost", str(out), "--x", x]) == 0   # the chain file round-trips through `cost`
     assert float(capsys.readouterr().out.split("total ")[-1].split()[0]) == pytest.approx(total)
     spec = __import__("json").loads(out.read_text())
     assert spec["params"]["14"] == {"range": [0.0, 0.3], "angular": False}
@@ -274,3 +275,18 @@ def test_kitchen_chain_dict_round_trip() -> None:
     again = ActionChain.from_dict(r.instantiation.to_chain_dict())
     assert again.listing() == r.chain.listing()
     assert free_table(again) == free_table(r.chain)
+
+
+def test_default_strategy_values() -> None:
+    r = plan_chain("soccer", example_belief("soccer"))
+    assert list(r.instantiation.default_x()) == [0.0, 0.0]    # heading 0, speed 0 (paper III-B)
+    r = plan_chain("kitchen", example_belief("kitchen", 1))
+    x = dict(zip(r.chain.free_ids, r.instantiation.default_x()))
+    assert x == pytest.approx({
+        15: 0.0, 16: -2.4,            # the arm keeps the posture of the belief while driving
+        17: 0.6, 18: 1.2,             # 0.6 m from table A, aligned with cup1 (x = 1.2)
+        33: 0.0, 34: 0.0,             # heading 0 and stopped at the way-point
+        35: KITCHEN_CARRY[0], 36: KITCHEN_CARRY[1], 45: KITCHEN_CARRY[0], 46: KITCHEN_CARRY[1],
+        47: 0.6, 48: 1.2})            # 0.6 m from table B, aligned with the spot (y = 1.2)
+    xv = r.instantiation.default_x()
+    assert r.chain.action_params(1, xv)[2] == pytest.approx(0.0)   # cup straight ahead

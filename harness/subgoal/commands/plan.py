@@ -72,8 +72,11 @@ def _plan(args: argparse.Namespace) -> int:
     print(result.report())
     chain = result.chain
     if models and len(models) == len({a.type.name for a in chain.actions}):
-        total, per = chain.cost()
-        print(f"\npredicted durations at the default free values (models from {args.models}):")
+        x = result.instantiation.default_x()
+        total, per = chain.cost(x)
+        print(f"\npredicted durations with the default strategy's free values "
+              f"(models from {args.models}):")
+        print(chain.listing(x))
         for i, (a, t) in enumerate(zip(chain.actions, per), 1):
             print(f"  {i:>2}: {a.label:<14} {t:8.3f} s")
         print(f"  total {total:.3f} s")

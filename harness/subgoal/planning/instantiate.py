@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Union
 
+import numpy as np
+
 from subgoal.chain import ActionChain
 from subgoal.planning.anchoring import Anchoring, PlacePoint, SLOW_MAX
 from subgoal.planning.belief import KitchenBelief, Table
@@ -46,6 +48,7 @@ LATERAL_REACH = 0.25            # m, |lateral offset| of a cup or spot from the 
 KITCHEN_Q1 = (-1.5, 1.5)        # rad, shoulder range the planner lets the arm use
 KITCHEN_Q2 = (-2.6, 0.0)        # rad, elbow range (elbow-right solutions of sg_kitchen_arm_ik)
 KITCHEN_CARRY = (0.0, -2.4)     # rad, the posture grip and put leave the arm in (retracted)
+DEFAULT_TABLE_DISTANCE = 0.60   # m, the default strategy's distance from a table edge
 PUT_INSET = 0.20                # m, default put spot behind the access edge (no delivery spot)
 # The kitchen arm's geometry, as in libsubgoal/include/subgoal/catalogue.h (SG_KITCHEN_*): the
 # shoulder sits SHOULDER_X ahead of the base centre; two links. A test checks they agree.
@@ -387,6 +390,37 @@ class Instantiation:
     action_types: list[str]     # catalogue type of each step
     # state_after[j]: state variable -> (id, scale, offset) after step j (0: the start state)
     state_after: list[dict[str, Ref]] = field(default_factory=list)
+
+    def default_x(self) -> np.ndarray:
+        """The free values a hand-coded executive would pick (the "default" strategy): speed 0
+        and heading 0 at way-points (as the paper's example), 0.6 m from a table edge and aligned
+        with the cup or spot handled there, and the arm not moving while the base drives (its
+        posture at the end of a drive is the one it started with). Clamped into the ranges; in
+        the chain's decision-vector order (ascending free ids)."""
+        values: dict[int, float] = {}
+        for pid in self.chain.free_ids:
+            p = self.params[pid]
+            assert isinstance(p.spec, Free)
+            lo, hi = p.spec.lo, p.spec.hi
+            v = 0.5 * (lo + hi)
+            if p.var in ("v", "phi"):
+                v = 0.0
+            elif p.var == "d":
+                v = DEFAULT_TABLE_DISTANCE
+            elif p.var == "s":
+                for a in self.chain.actions:
+                    if a.type.name in ("grip", "put") and a.refs[2][0] == pid:
+                        v = -a.refs[2][2] / a.refs[2][1]      # lateral offset 0
+                        break
+            elif p.var in ("q1", "q2") and p.step >= 1:
+                prev, scale, offset = self.state_after[p.step - 1][p.var]
+                base = self.params[prev].spec
+                pv = base.value if isinstance(base, Bound) else values.get(prev, 0.5 * (lo + hi))
+                v = scale * pv + offset
+            if p.spec.angular:
+                v = lo + (v - lo) % (2 * PI) if not lo <= v <= hi else v
+            values[pid] = min(max(v, lo), hi)
+        return np.array([values[i] for i in self.chain.free_ids], dtype=float)
 
     def to_chain_dict(self, base: Path | None = None) -> dict[str, Any]:
         """The chain in the JSON structure ActionChain.from_dict reads (`subgoal cost`). Model
