@@ -49,6 +49,13 @@ static const status_entry k_statuses[] = {
     {SG_E_MSG_DECODE, "SG_E_MSG_DECODE", "message could not be decoded (malformed or truncated)"},
     {SG_E_MSG_VERSION, "SG_E_MSG_VERSION", "unsupported message format version"},
     {SG_E_MSG_INVALID, "SG_E_MSG_INVALID", "message violates its documented limits"},
+    {SG_E_MSG_CAPACITY, "SG_E_MSG_CAPACITY", "message: a count exceeds the message's capacity"},
+    {SG_E_MSG_NAME, "SG_E_MSG_NAME",
+     "message: a name or text field is not NUL-terminated and zero-padded (or is empty)"},
+    {SG_E_MSG_ENUM, "SG_E_MSG_ENUM", "message: unknown strategy, status or reason value"},
+    {SG_E_MSG_BUFFER, "SG_E_MSG_BUFFER", "buffer too small for the encoded message"},
+    {SG_E_MSG_TYPE, "SG_E_MSG_TYPE",
+     "message is of another LCM type (fingerprint mismatch: wrong channel or changed layout)"},
 };
 
 static const status_entry *find_status(sg_status status)

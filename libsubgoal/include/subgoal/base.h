@@ -58,10 +58,15 @@ typedef enum sg_status {
     SG_E_BUDGET = 60,          /* an evaluation budget of zero */
     SG_E_INFEASIBLE = 61,      /* no feasible parameter values */
     SG_E_NOT_CONVERGED = 62,   /* budget used up before the requested guarantee */
-    /* messages (80..99): see the LCM issue */
+    /* messages (80..99): see subgoal/messages.h */
     SG_E_MSG_DECODE = 80,      /* a message could not be decoded */
     SG_E_MSG_VERSION = 81,     /* a message's format version is not supported */
     SG_E_MSG_INVALID = 82,     /* a decoded message violates its documented limits */
+    SG_E_MSG_CAPACITY = 83,    /* a count in a message exceeds the message's capacity */
+    SG_E_MSG_NAME = 84,        /* a name or text field is not NUL-terminated and zero-padded */
+    SG_E_MSG_ENUM = 85,        /* an enumerated field (strategy, status, reason) is unknown */
+    SG_E_MSG_BUFFER = 86,      /* the output buffer is too small for the encoded message */
+    SG_E_MSG_TYPE = 87,        /* the bytes are another LCM type (fingerprint mismatch) */
     SG_STATUS_END_             /* not a code: one past the largest */
 } sg_status;
 
