@@ -30,3 +30,12 @@ fuzz-chain-request:
 	$(PY) tests/fuzz/make_chain_request_seeds.py $(BUILD)/fuzz/corpus-chain-request
 	$(BUILD)/fuzz/fuzz_chain_request -max_total_time=$(FUZZ_SECONDS) -max_len=16384 \
 	  -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-chain-request
+
+# make bench: the message layer's share of the loop overhead (tests/bench/bench_messages.c).
+.PHONY: bench-messages
+BENCH_STEPS += bench-messages
+bench-messages: $(SG_LIB)
+	@mkdir -p $(BUILD)/bench-bin $(BUILD)/bench
+	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -O2 -I$(SG_INC) tests/bench/bench_messages.c \
+	  $(SG_LIB) -lm -o $(BUILD)/bench-bin/bench_messages
+	$(BUILD)/bench-bin/bench_messages $(BUILD)/bench/messages.json

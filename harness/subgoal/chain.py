@@ -106,6 +106,11 @@ class ActionChain:
         """(n_free, 2) array of [lo, hi]."""
         return np.array([self.free_info(k)[1:3] for k in range(self.n_free)], dtype=float).reshape(-1, 2)
 
+    def id_table(self) -> list[tuple[int, bool, float, float, float, bool]]:
+        """Every defined id in definition order: (id, is_free, value, lo, hi, angular); value is
+        NaN for free ids, lo and hi are NaN for bound ones."""
+        return [(i, kind == "free", v, lo, hi, ang) for i, (kind, v, lo, hi, ang) in self._ids.items()]
+
     def free_index(self, id: int) -> int:
         return int(_native.lib().sg_chain_free_index(self._c, id))
 

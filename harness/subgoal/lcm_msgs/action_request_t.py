@@ -26,52 +26,56 @@ class action_request_t(object):
 
     def __init__(self):
         self.utime = 0
-        """ LCM Type: int64_t """
-        self.format_version = 0
         """
         microseconds since the epoch, when sent
+        LCM Type: int64_t
+        """
+
+        self.format_version = 0
+        """
+        FORMAT_VERSION
         LCM Type: int16_t
         """
 
         self.request_id = 0
         """
-        FORMAT_VERSION
+        of the chain request this action belongs to
         LCM Type: int64_t
         """
 
         self.step = 0
         """
-        of the chain request this action belongs to
+        0-based index of the action in its chain
         LCM Type: int32_t
         """
 
         self.n_steps = 0
         """
-        0-based index of the action in its chain
+        number of actions in the chain
         LCM Type: int32_t
         """
 
         self.action_type = b""
         """
-        number of actions in the chain
+        registry name, NUL-padded
         LCM Type: byte[32]
         """
 
         self.n_params = 0
         """
-        registry name, NUL-padded
+        the action type's parameter count
         LCM Type: int32_t
         """
 
         self.params = [ 0.0 for dim0 in range(16) ]
         """
-        the action type's parameter count
+        in the action type's layout (units: docs/actions.md)
         LCM Type: double[16]
         """
 
         self.predicted_duration = 0.0
         """
-        in the action type's layout (units: docs/actions.md)
+        seconds, the model's prediction for these parameters
         LCM Type: double
         """
 

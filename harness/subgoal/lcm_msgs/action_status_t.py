@@ -29,34 +29,38 @@ class action_status_t(object):
     REASON_NONE = 0
     """ failure reasons (reason is REASON_NONE unless status is FAILED) """
     REASON_TIMEOUT = 1
-    REASON_INVALID_REQUEST = 2
     """ the action did not finish in time """
-    REASON_LOST_BALL = 3
+    REASON_INVALID_REQUEST = 2
     """ parameters the executor cannot run """
-    REASON_COLLISION = 4
+    REASON_LOST_BALL = 3
     """ soccer: the ball got away while dribbling """
+    REASON_COLLISION = 4
     REASON_UNREACHABLE = 5
-    REASON_DROPPED_OBJECT = 6
     """ arm target out of reach """
-    REASON_SIMULATION = 7
+    REASON_DROPPED_OBJECT = 6
     """ kitchen: the cup fell """
-    REASON_ABORTED = 8
+    REASON_SIMULATION = 7
     """ the simulator failed (e.g. blew up) """
-    REASON_OTHER = 99
+    REASON_ABORTED = 8
     """ stopped on request """
+    REASON_OTHER = 99
 
     def __init__(self):
         self.utime = 0
-        """ LCM Type: int64_t """
-        self.format_version = 0
         """
         microseconds since the epoch, when sent
+        LCM Type: int64_t
+        """
+
+        self.format_version = 0
+        """
+        FORMAT_VERSION
         LCM Type: int16_t
         """
 
         self.request_id = 0
         """
-        FORMAT_VERSION
+        as in the action request
         LCM Type: int64_t
         """
 
@@ -68,25 +72,25 @@ class action_status_t(object):
 
         self.status = 0
         """
-        as in the action request
+        STATUS_*
         LCM Type: int8_t
         """
 
         self.duration = 0.0
         """
-        STATUS_*
+        seconds since the action started (final value when done)
         LCM Type: double
         """
 
         self.reason = 0
         """
-        seconds since the action started (final value when done)
+        REASON_*
         LCM Type: int32_t
         """
 
         self.reason_text = b""
         """
-        REASON_*
+        short human-readable detail, ASCII, NUL-padded
         LCM Type: byte[64]
         """
 

@@ -30,63 +30,63 @@ class chain_request_t(object):
     FORMAT_VERSION = 1
     MAX_ACTIONS = 16
     MAX_PARAMS = 16
-    MAX_IDS = 256
     """ parameters of one action (SG_MAX_PARAMS) """
-    NAME_BYTES = 32
+    MAX_IDS = 256
     """ distinct parameter ids of one chain """
-    STRATEGY_DEFAULT = 0
+    NAME_BYTES = 32
     """ type and model names, NUL-padded """
-    STRATEGY_GREEDY = 1
+    STRATEGY_DEFAULT = 0
     """ free parameters at their defaults """
-    STRATEGY_REFINED = 2
+    STRATEGY_GREEDY = 1
     """ each action optimised for itself """
+    STRATEGY_REFINED = 2
+    """ sum over the current and following actions """
 
     def __init__(self):
         self.utime = 0
         """
-        sum over the current and following actions
+        microseconds since the epoch, when sent
         LCM Type: int64_t
         """
 
         self.format_version = 0
         """
-        microseconds since the epoch, when sent
+        FORMAT_VERSION
         LCM Type: int16_t
         """
 
         self.request_id = 0
         """
-        FORMAT_VERSION
+        chosen by the sender; echoed in every related message
         LCM Type: int64_t
         """
 
         self.strategy = 0
         """
-        chosen by the sender; echoed in every related message
+        STRATEGY_*
         LCM Type: int8_t
         """
 
         self.horizon = 0
         """
-        STRATEGY_*
+        actions optimised together in refined mode; 0 = all remaining
         LCM Type: int32_t
         """
 
         self.eval_budget = 0
         """
-        actions optimised together in refined mode; 0 = all remaining
+        cost evaluations per refinement (>= 1 unless default)
         LCM Type: int32_t
         """
 
         self.seed = 0
         """
-        cost evaluations per refinement (>= 1 unless default)
+        seed of the optimiser's random numbers
         LCM Type: int64_t
         """
 
         self.n_ids = 0
         """
-        seed of the optimiser's random numbers
         the parameter ids
         LCM Type: int32_t
         """
@@ -94,31 +94,31 @@ class chain_request_t(object):
         self.id = [ 0 for dim0 in range(256) ]
         """ LCM Type: int32_t[256] """
         self.id_free = [ 0 for dim0 in range(256) ]
-        """ LCM Type: int8_t[256] """
-        self.id_angular = [ 0 for dim0 in range(256) ]
         """
         0 = bound to id_value, 1 = free in [id_lo, id_hi]
         LCM Type: int8_t[256]
         """
 
-        self.id_value = [ 0.0 for dim0 in range(256) ]
+        self.id_angular = [ 0 for dim0 in range(256) ]
         """
         1 = an angle (radians): values and ranges wrap at +-pi
+        LCM Type: int8_t[256]
+        """
+
+        self.id_value = [ 0.0 for dim0 in range(256) ]
+        """
+        value of a bound id (ignored for free ids, but finite in any case)
         LCM Type: double[256]
         """
 
         self.id_lo = [ 0.0 for dim0 in range(256) ]
         """
-        value of a bound id (ignored for free ids, must be finite)
-        LCM Type: double[256]
-        """
-
-        self.id_hi = [ 0.0 for dim0 in range(256) ]
-        """
         range of a free id: finite, lo < hi (ignored for bound ids)
         LCM Type: double[256]
         """
 
+        self.id_hi = [ 0.0 for dim0 in range(256) ]
+        """ LCM Type: double[256] """
         self.n_actions = 0
         """
         the actions
@@ -126,30 +126,34 @@ class chain_request_t(object):
         """
 
         self.action_type = [ b"" for dim0 in range(16) ]
-        """ LCM Type: byte[16][32] """
-        self.model_name = [ b"" for dim0 in range(16) ]
         """
         registry name, e.g. "goto_pose"
         LCM Type: byte[16][32]
         """
 
-        self.n_params = [ 0 for dim0 in range(16) ]
+        self.model_name = [ b"" for dim0 in range(16) ]
         """
         model table to use; empty = the action type's name
+        LCM Type: byte[16][32]
+        """
+
+        self.n_params = [ 0 for dim0 in range(16) ]
+        """
+        must equal the action type's parameter count
         LCM Type: int32_t[16]
         """
 
         self.param_id = [ [ 0 for dim1 in range(16) ] for dim0 in range(16) ]
-        """
-        must equal the action type's parameter count
-        LCM Type: int32_t[16][16]
-        """
-
+        """ LCM Type: int32_t[16][16] """
         self.param_scale = [ [ 0.0 for dim1 in range(16) ] for dim0 in range(16) ]
-        """ LCM Type: double[16][16] """
-        self.param_offset = [ [ 0.0 for dim1 in range(16) ] for dim0 in range(16) ]
         """
         finite, non-zero
+        LCM Type: double[16][16]
+        """
+
+        self.param_offset = [ [ 0.0 for dim1 in range(16) ] for dim0 in range(16) ]
+        """
+        finite
         LCM Type: double[16][16]
         """
 

@@ -27,111 +27,115 @@ class chain_result_t(object):
     NAME_BYTES = 32
     TEXT_BYTES = 64
     STATUS_SUCCEEDED = 1
-    """ status of the whole chain """
+    """
+    status of the whole chain
+    every step succeeded
+    """
     STATUS_FAILED = 2
-    """ every step succeeded """
-    STATUS_REJECTED = 3
     """ a step failed (failed_step, error_code say which, why) """
-    STATUS_TIMEOUT = 4
+    STATUS_REJECTED = 3
     """ the request was invalid; nothing ran """
+    STATUS_TIMEOUT = 4
+    """ the executor did not answer in time """
     STEP_NOT_RUN = 0
-    """
-    the executor did not answer in time
-    status of one step
-    """
+    """ status of one step """
     STEP_SUCCEEDED = 1
     STEP_FAILED = 2
 
     def __init__(self):
         self.utime = 0
-        """ LCM Type: int64_t """
-        self.format_version = 0
         """
         microseconds since the epoch, when sent
+        LCM Type: int64_t
+        """
+
+        self.format_version = 0
+        """
+        FORMAT_VERSION
         LCM Type: int16_t
         """
 
         self.request_id = 0
         """
-        FORMAT_VERSION
+        of the chain request
         LCM Type: int64_t
         """
 
         self.status = 0
         """
-        of the chain request
+        STATUS_*
         LCM Type: int8_t
         """
 
         self.error_code = 0
         """
-        STATUS_*
+        sg_status of libsubgoal (0 = none)
         LCM Type: int32_t
         """
 
         self.failed_step = 0
         """
-        sg_status of libsubgoal (0 = none)
+        0-based, -1 if none
         LCM Type: int32_t
         """
 
         self.error_text = b""
         """
-        0-based, -1 if none
+        short reason, ASCII, NUL-padded
         LCM Type: byte[64]
         """
 
         self.strategy = 0
         """
-        short reason, ASCII, NUL-padded
+        as requested (chain_request_t.STRATEGY_*)
         LCM Type: int8_t
         """
 
         self.n_steps = 0
-        """
-        as requested (chain_request_t.STRATEGY_*)
-        LCM Type: int32_t
-        """
-
+        """ LCM Type: int32_t """
         self.action_type = [ b"" for dim0 in range(16) ]
         """ LCM Type: byte[16][32] """
         self.step_status = [ 0 for dim0 in range(16) ]
-        """ LCM Type: int8_t[16] """
-        self.predicted_duration = [ 0.0 for dim0 in range(16) ]
         """
         STEP_*
-        LCM Type: double[16]
+        LCM Type: int8_t[16]
         """
 
-        self.executed_duration = [ 0.0 for dim0 in range(16) ]
+        self.predicted_duration = [ 0.0 for dim0 in range(16) ]
         """
         s, model prediction when the step was sent
         LCM Type: double[16]
         """
 
-        self.n_params = [ 0 for dim0 in range(16) ]
+        self.executed_duration = [ 0.0 for dim0 in range(16) ]
         """
         s, as measured by the executor
-        LCM Type: int32_t[16]
+        LCM Type: double[16]
         """
 
+        self.n_params = [ 0 for dim0 in range(16) ]
+        """ LCM Type: int32_t[16] """
         self.params = [ [ 0.0 for dim1 in range(16) ] for dim0 in range(16) ]
-        """ LCM Type: double[16][16] """
-        self.evaluations = [ 0 for dim0 in range(16) ]
         """
         the refined values, as sent in the action request
+        LCM Type: double[16][16]
+        """
+
+        self.evaluations = [ 0 for dim0 in range(16) ]
+        """
+        cost evaluations of the refinement before each step
         LCM Type: int32_t[16]
         """
 
         self.predicted_total = 0.0
         """
-        cost evaluations of the refinement before each step
+        s, the first refinement's prediction for the whole chain
         LCM Type: double
         """
 
         self.executed_total = 0.0
         """
-        s, the first refinement's prediction for the whole chain
+        s, sum of the executed durations
         LCM Type: double
         """
 

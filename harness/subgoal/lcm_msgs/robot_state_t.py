@@ -28,28 +28,31 @@ class robot_state_t(object):
 
     def __init__(self):
         self.utime = 0
-        """ LCM Type: int64_t """
-        self.format_version = 0
         """
         microseconds since the epoch, time of the measurement
+        LCM Type: int64_t
+        """
+
+        self.format_version = 0
+        """
+        FORMAT_VERSION
         LCM Type: int16_t
         """
 
         self.request_id = 0
         """
-        FORMAT_VERSION
+        chain being executed, 0 if none
         LCM Type: int64_t
         """
 
         self.step = 0
         """
-        chain being executed, 0 if none
+        action being executed, -1 if none
         LCM Type: int32_t
         """
 
         self.x = 0.0
         """
-        action being executed, -1 if none
         the mobile base in the world frame (m, rad), and its speeds
         LCM Type: double
         """
@@ -59,16 +62,19 @@ class robot_state_t(object):
         self.phi = 0.0
         """ LCM Type: double """
         self.v = 0.0
-        """ LCM Type: double """
-        self.omega = 0.0
         """
         forward speed, m/s
         LCM Type: double
         """
 
-        self.n_joints = 0
+        self.omega = 0.0
         """
         yaw rate, rad/s
+        LCM Type: double
+        """
+
+        self.n_joints = 0
+        """
         arm joints (rad, rad/s)
         LCM Type: int32_t
         """

@@ -1,0 +1,71 @@
+"""Writes a seed corpus of valid encoded chain_request_t messages for the fuzzer
+(python make_chain_request_seeds.py DIR): chains of every built-in action type, with free ids,
+angular ranges, affine references, and one at full capacity (16 actions)."""
+
+import sys
+from pathlib import Path
+
+from subgoal import lcm_io
+from subgoal.chain import ActionChain
+
+
+def soccer() -> ActionChain:
+    c = ActionChain()
+    for i, v in [(1, 0.0), (2, 1.0), (3, 0.0), (4, 0.0), (11, 3.0), (12, 1.0), (21, 1.0), (22, 3.0),
+                 (23, 2.6), (24, 0.0)]:
+        c.bind(i, v)
+    c.set_free(13, 2.5, 3.8, angular=True)
+    c.set_free(14, 0.0, 0.3)
+    c.add("goto_pose", [1, 2, 3, 4, 11, 12, 13, 14])
+    c.add("dribble_ball", [11, 12, 13, 14, (21, -1.0, 2.0), 22, 23, 24])
+    return c
+
+
+def kitchen() -> ActionChain:
+    c = ActionChain()
+    for i in range(1, 9):
+        c.bind(i, 0.1 * i)
+    c.set_free(9, -1.0, 1.0)
+    c.set_free(10, -2.0, 2.0)
+    c.set_free(20, 0.4, 0.8)
+    c.bind(21, 1.5)
+    c.bind(22, 0.2)
+    c.add("goto_pose_arm", [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 9, 10])
+    c.add("grip", [20, 21, 22, 9, 10])
+    c.add("put", [(20, 1.0, 0.05), 21, 22, 9, 10])
+    return c
+
+
+def reach_letters(n: int) -> ActionChain:
+    c = ActionChain(max_actions=n, max_ids=16 * n)
+    for i in range(4):
+        c.bind(i, 0.0)
+    for k in range(n):
+        base = 10 * (k + 1)
+        c.bind(base, 1.0)
+        c.bind(base + 1, 1.0)
+        c.bind(base + 2, 0.3 * k)
+        c.bind(base + 3, -0.2 * k)
+        c.set_free(base + 4, -0.5, 0.5)
+        c.set_free(base + 5, -0.5, 0.5)
+        c.bind(base + 6, 2.0)
+        c.bind(base + 7, 2.0)
+        prev = [0, 1, 2, 3] if k == 0 else [base - 8, base - 7, base - 6, base - 5]
+        c.add("reach", prev[:2] + prev[2:] + [base, base + 1, base + 2, base + 3, base + 4, base + 5,
+                                               base + 6, base + 7])
+    return c
+
+
+out = Path(sys.argv[1])
+out.mkdir(parents=True, exist_ok=True)
+seeds = {
+    "soccer-refined": lcm_io.chain_request(soccer(), 1, eval_budget=500, seed=1),
+    "soccer-default": lcm_io.chain_request(soccer(), 2, strategy="default", eval_budget=0),
+    "kitchen-greedy": lcm_io.chain_request(kitchen(), 3, strategy="greedy", horizon=2,
+                                           eval_budget=50, model_names=["", "grip_b21", ""]),
+    "reach-16": lcm_io.chain_request(reach_letters(16), 4, eval_budget=2000, seed=-1),
+    "reach-1": lcm_io.chain_request(reach_letters(1), 5, eval_budget=1),
+}
+for name, msg in seeds.items():
+    (out / f"seed-{name}.lcm").write_bytes(msg.encode())
+print(f"wrote {len(seeds)} chain_request_t seeds to {out}")
