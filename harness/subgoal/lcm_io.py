@@ -42,7 +42,8 @@ CHANNEL_TYPES: dict[str, type] = {
     CHANNEL_CHAIN_RESULT: chain_result_t,
 }
 
-STRATEGIES = {"default": chain_request_t.STRATEGY_DEFAULT, "greedy": chain_request_t.STRATEGY_GREEDY,
+STRATEGIES = {"default": chain_request_t.STRATEGY_DEFAULT,
+              "greedy": chain_request_t.STRATEGY_GREEDY,
               "refined": chain_request_t.STRATEGY_REFINED}
 STRATEGY_NAMES = {v: k for k, v in STRATEGIES.items()}
 ACTION_STATUS_NAMES = {action_status_t.STATUS_ACCEPTED: "accepted",
@@ -129,7 +130,8 @@ def chain_request(chain: ActionChain, request_id: int, *, strategy: str = "refin
         raise ValueError(f"chain has {len(chain.actions)} actions; a chain request holds at most "
                          f"{M.MAX_ACTIONS}")
     if len(ids) > M.MAX_IDS:
-        raise ValueError(f"chain has {len(ids)} parameter ids; a chain request holds at most {M.MAX_IDS}")
+        raise ValueError(f"chain has {len(ids)} parameter ids; a chain request holds at most "
+                         f"{M.MAX_IDS}")
     if model_names is not None and len(model_names) != len(chain.actions):
         raise ValueError(f"{len(model_names)} model names for {len(chain.actions)} actions")
     msg = new_message(M)
@@ -211,6 +213,9 @@ def c_encode(msg: Message) -> bytes:
     return bytes(ffi.buffer(buf, size))
 
 
+_keep: list[Any] = []  # cffi memory that C objects point into, alive for the process
+
+
 @lru_cache(maxsize=None)
 def _registry() -> Any:
     L = _native.lib()
@@ -221,8 +226,6 @@ def _registry() -> Any:
     _keep.append(slots)
     return reg
 
-
-_keep: list[Any] = []
 
 
 def _raise(code: int, err: Any, where: str) -> None:

@@ -489,7 +489,8 @@ sg_status sg_msg_encode_action_request(const subgoal_action_request_t *msg, void
 
 static int reason_known(int32_t r)
 {
-    return (r >= SUBGOAL_ACTION_STATUS_T_REASON_NONE && r <= SUBGOAL_ACTION_STATUS_T_REASON_ABORTED) ||
+    return (r >= SUBGOAL_ACTION_STATUS_T_REASON_NONE &&
+            r <= SUBGOAL_ACTION_STATUS_T_REASON_ABORTED) ||
            r == SUBGOAL_ACTION_STATUS_T_REASON_OTHER;
 }
 

@@ -102,10 +102,13 @@ def write_log(path: Path, events: list[tuple[str, bytes]]) -> None:
 
 def test_replay_file_log(tmp_path, capsys):
     log = tmp_path / "run.lcmlog"
-    write_log(log, episode(42) + episode(43, fail_second=True) + [("OTHER_CHANNEL", b"xyz")])
+    idle = lcm_io.new_message(robot_state_t)  # request_id 0: no chain running
+    write_log(log, [(lcm_io.CHANNEL_STATE, idle.encode())] + episode(42)
+              + episode(43, fail_second=True) + [("OTHER_CHANNEL", b"xyz")])
     assert cli_main(["replay", str(log)]) == 0
     out = capsys.readouterr().out
-    assert "2 chain(s), 1 events on other channels" in out
+    assert ("26 events, 2 chain(s), 1 events on other channels, 1 robot states outside any chain"
+            in out)
     assert "chain request 42: 2 actions" in out and "chain request 43: 2 actions" in out
     # the per-step table: predicted and executed durations of each step
     assert "   1  goto_pose            2.125      2.375 succeeded" in out
@@ -138,7 +141,8 @@ def test_replay_without_result_and_with_bad_events(tmp_path, capsys):
     assert cli_main(["replay", str(tmp_path / "missing.lcmlog")]) == 1
     (tmp_path / "junk.lcmlog").write_bytes(b"not a log at all")
     capsys.readouterr()
-    assert cli_main(["replay", str(tmp_path / "junk.lcmlog")]) in (0, 1)
+    assert cli_main(["replay", str(tmp_path / "junk.lcmlog")]) == 1
+    assert "no LCM events in the file" in capsys.readouterr().err
 
 
 @netns_only()

@@ -34,7 +34,8 @@ def _fmt_event(t: float, channel: str, msg: object) -> str | None:
         what = lcm_io.ACTION_STATUS_NAMES.get(msg.status, str(msg.status))
         if msg.status == action_status_t.STATUS_FAILED:
             text = lcm_io.unpack_name(msg.reason_text)
-            what += f" ({lcm_io.REASON_NAMES.get(msg.reason, msg.reason)}{': ' + text if text else ''})"
+            reason = lcm_io.REASON_NAMES.get(msg.reason, str(msg.reason))
+            what += f" ({reason}{': ' + text if text else ''})"
         return (f"{t:+9.3f} s  {channel:<22}  request {msg.request_id} step {msg.step + 1} {what} "
                 f"after {msg.duration:.3f} s")
     if isinstance(msg, chain_request_t):
@@ -69,13 +70,14 @@ def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
         raise FileNotFoundError(f"{path}: no such log file")
     chains: dict[int, _Chain] = {}
     lines: list[str] = []
-    bad = other = 0
+    bad = other = n_events = idle_states = 0
     t0: int | None = None
     try:
         log = lcm.EventLog(str(path), "r")
     except (IOError, OSError, ValueError) as exc:
         raise ValueError(f"{path}: not a readable LCM log: {exc}") from None
     for event in log:
+        n_events += 1
         t0 = event.timestamp if t0 is None else t0
         t = (event.timestamp - t0) / 1e6
         if event.channel not in lcm_io.CHANNEL_TYPES:
@@ -85,7 +87,11 @@ def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
             msg = lcm_io.decode(event.channel, event.data)
         except SubgoalError as exc:
             bad += 1
-            lines.append(f"{t:+9.3f} s  {event.channel:<22}  event {event.eventnum}: rejected: {exc}")
+            lines.append(f"{t:+9.3f} s  {event.channel:<22}  event {event.eventnum}: "
+                         f"rejected: {exc}")
+            continue
+        if isinstance(msg, robot_state_t) and msg.request_id == 0:
+            idle_states += 1  # state published while no chain runs
             continue
         ch = chains.setdefault(msg.request_id, _Chain())
         if isinstance(msg, chain_request_t):
@@ -104,8 +110,11 @@ def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
             if text:
                 lines.append(text)
     log.close()
-    out = [f"{path}: {sum(1 for _ in chains)} chain(s)"
+    if n_events == 0:
+        raise ValueError(f"{path}: no LCM events in the file (not an LCM log, or empty)")
+    out = [f"{path}: {n_events} events, {len(chains)} chain(s)"
            + (f", {other} events on other channels" if other else "")
+           + (f", {idle_states} robot states outside any chain" if idle_states else "")
            + (f", {bad} rejected events" if bad else "")]
     if show_events and lines:
         out += ["", "events:"] + lines

@@ -1,6 +1,7 @@
-/* subgoal/messages.h: the LCM messages of subgoal (the .lcm files in lcm_types/) for firmware: decode and
- * validate, build a chain from a chain request, encode into caller buffers. No liblcm needed (only
- * the header lcm/lcm_coretypes.h), no heap: every message is a fixed-size struct in caller memory.
+/* subgoal/messages.h: the LCM messages of subgoal (the .lcm files in lcm_types/) for firmware:
+ * decode and validate, build a chain from a chain request, encode into caller buffers. No liblcm
+ * needed (only the header lcm/lcm_coretypes.h), no heap: every message is a fixed-size struct in
+ * caller memory (struct copies by assignment; lcm-gen's heap-using _copy/_destroy are removed).
  *
  * The structs are the ones lcm-gen makes (subgoal/lcm/subgoal_<type>.h), so firmware, the
  * simulator and the Python harness share one definition. A decode function rejects, with a code:
