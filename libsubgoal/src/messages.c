@@ -687,3 +687,182 @@ sg_status sg_msg_encode_chain_result(const subgoal_chain_result_t *msg, void *bu
         return st;
     return post_encode(subgoal_chain_result_t_encode(buf, 0, CAP_INT(cap), msg), size, len);
 }
+
+/* --- for a controller --------------------------------------------------------------------- */
+
+sg_status sg_msg_peek_request_id(const void *buf, size_t len, int64_t *request_id)
+{
+    const unsigned char *b = (const unsigned char *)buf;
+    int64_t (*const hashes[5])(void) = {
+        __subgoal_chain_request_t_get_hash, __subgoal_action_request_t_get_hash,
+        __subgoal_action_status_t_get_hash, __subgoal_robot_state_t_get_hash,
+        __subgoal_chain_result_t_get_hash};
+    uint64_t h = 0, id = 0;
+    int i, known = 0;
+    if (!buf || !request_id)
+        return SG_E_NULL;
+    if (len < 8u)
+        return SG_E_MSG_DECODE;
+    for (i = 0; i < 8; ++i)
+        h = (h << 8) | b[i];
+    for (i = 0; i < 5; ++i)
+        known |= (h == (uint64_t)hashes[i]());
+    if (!known)
+        return SG_E_MSG_TYPE;
+    if (len < 8u + 8u + 2u + 8u)
+        return SG_E_MSG_DECODE;
+    for (i = 0; i < 8; ++i)
+        id = (id << 8) | b[18 + i];
+    memcpy(request_id, &id, sizeof id);
+    return SG_OK;
+}
+
+sg_status sg_msg_make_action_request(const sg_chain *chain, size_t step, const sg_real *x,
+                                     size_t n_x, int64_t request_id, int64_t utime,
+                                     subgoal_action_request_t *msg)
+{
+    const sg_action_type *type;
+    sg_real predicted = 0.0;
+    sg_status st;
+    size_t n;
+    if (!chain || !msg || (n_x > 0u && !x))
+        return SG_E_NULL;
+    n = sg_chain_n_actions(chain);
+    if (step >= n)
+        return SG_E_ARGUMENT;
+    if (n > SG_MSG_MAX_ACTIONS)
+        return SG_E_MSG_CAPACITY;
+    type = sg_chain_action_type(chain, step);
+    sg_msg_init_action_request(msg);
+    msg->utime = utime;
+    msg->request_id = request_id;
+    msg->step = (int32_t)step;
+    msg->n_steps = (int32_t)n;
+    msg->n_params = (int32_t)type->n_params;
+    if ((st = sg_msg_set_name(msg->action_type, SG_MSG_NAME_BYTES, type->name)) != SG_OK)
+        return st;
+    st = sg_chain_action_params(chain, step, x, n_x, msg->params, type->n_params);
+    if (st != SG_OK)
+        return st;
+    if ((st = sg_chain_cost_range(chain, step, 1, x, n_x, &predicted, NULL)) != SG_OK)
+        return st;
+    msg->predicted_duration = predicted < 0.0 ? 0.0 : predicted; /* a duration, never negative */
+    return SG_OK;
+}
+
+void sg_msg_result_begin(const subgoal_chain_request_t *req, int64_t utime,
+                         subgoal_chain_result_t *res)
+{
+    int32_t s, n;
+    if (!res)
+        return;
+    sg_msg_init_chain_result(res);
+    res->utime = utime;
+    if (!req)
+        return;
+    n = req->n_actions < 0 ? 0 : req->n_actions > (int32_t)SG_MSG_MAX_ACTIONS
+                                     ? (int32_t)SG_MSG_MAX_ACTIONS : req->n_actions;
+    res->request_id = req->request_id;
+    res->strategy = req->strategy;
+    res->n_steps = n;
+    for (s = 0; s < n; ++s)
+        memcpy(res->action_type[s], req->action_type[s], SG_MSG_NAME_BYTES);
+}
+
+sg_status sg_msg_result_sent(subgoal_chain_result_t *res, const subgoal_action_request_t *sent,
+                             int32_t evaluations)
+{
+    int32_t s;
+    if (!res || !sent)
+        return SG_E_NULL;
+    s = sent->step;
+    if (s < 0 || s >= res->n_steps || sent->n_params < 0 ||
+        (uint32_t)sent->n_params > SG_MAX_PARAMS || evaluations < 0)
+        return SG_E_ARGUMENT;
+    memcpy(res->action_type[s], sent->action_type, SG_MSG_NAME_BYTES);
+    res->n_params[s] = sent->n_params;
+    memcpy(res->params[s], sent->params, sizeof res->params[s]);
+    res->predicted_duration[s] = sent->predicted_duration;
+    res->evaluations[s] = evaluations;
+    return SG_OK;
+}
+
+sg_status sg_msg_result_done(subgoal_chain_result_t *res, const subgoal_action_status_t *status)
+{
+    int32_t s;
+    if (!res || !status)
+        return SG_E_NULL;
+    s = status->step;
+    if (s < 0 || s >= res->n_steps || !(status->duration >= 0.0) ||
+        (status->status != SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED &&
+         status->status != SUBGOAL_ACTION_STATUS_T_STATUS_FAILED))
+        return SG_E_ARGUMENT;
+    if (res->step_status[s] != SUBGOAL_CHAIN_RESULT_T_STEP_NOT_RUN)
+        return SG_E_DUPLICATE; /* a second final status for the same step */
+    res->executed_duration[s] = status->duration;
+    res->step_status[s] = status->status == SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED
+                              ? SUBGOAL_CHAIN_RESULT_T_STEP_SUCCEEDED
+                              : SUBGOAL_CHAIN_RESULT_T_STEP_FAILED;
+    if (res->step_status[s] == SUBGOAL_CHAIN_RESULT_T_STEP_FAILED && res->failed_step < 0)
+        res->failed_step = s;
+    res->executed_total += status->duration;
+    return SG_OK;
+}
+
+void sg_msg_result_end(subgoal_chain_result_t *res, int8_t status, sg_status error,
+                       const char *text)
+{
+    if (!res)
+        return;
+    res->status = status;
+    res->error_code = (int32_t)error;
+    sg_msg_set_text(res->error_text, SG_MSG_TEXT_BYTES, text);
+}
+
+/* Appends to a NUL-padded text field; stops at the end (the last byte stays NUL). */
+static void text_append(uint8_t *t, size_t n, size_t *pos, const char *s)
+{
+    while (*s && *pos + 1u < n)
+        t[(*pos)++] = (uint8_t)*s++;
+}
+
+static void text_append_index(uint8_t *t, size_t n, size_t *pos, int32_t v)
+{
+    char digits[16];
+    int k = 0;
+    uint32_t u = v < 0 ? 0u : (uint32_t)v;
+    do {
+        digits[k++] = (char)('0' + (int)(u % 10u));
+        u /= 10u;
+    } while (u && k < 15);
+    text_append(t, n, pos, "[");
+    while (k > 0) {
+        char c[2];
+        c[0] = digits[--k];
+        c[1] = '\0';
+        text_append(t, n, pos, c);
+    }
+    text_append(t, n, pos, "]");
+}
+
+void sg_msg_result_reject(int64_t request_id, int64_t utime, sg_status error,
+                          const sg_msg_error *err, subgoal_chain_result_t *res)
+{
+    size_t pos = 0;
+    if (!res)
+        return;
+    sg_msg_init_chain_result(res);
+    res->utime = utime;
+    res->request_id = request_id;
+    res->status = SUBGOAL_CHAIN_RESULT_T_STATUS_REJECTED;
+    res->error_code = (int32_t)error;
+    text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, sg_status_name(error));
+    if (err && err->field && err->field[0]) {
+        text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, " ");
+        text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, err->field);
+        if (err->index >= 0)
+            text_append_index(res->error_text, SG_MSG_TEXT_BYTES, &pos, err->index);
+        if (err->sub >= 0)
+            text_append_index(res->error_text, SG_MSG_TEXT_BYTES, &pos, err->sub);
+    }
+}

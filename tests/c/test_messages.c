@@ -486,6 +486,110 @@ static void test_state_and_result(void)
     CHECK(strcmp(err.field, "executed_duration") == 0 && err.index == 0);
 }
 
+/* The helpers a controller uses: answer ids, action requests from a chain, results. */
+static void test_controller_helpers(void)
+{
+    static unsigned char t5[512], t5b[512];
+    static double chain_mem[4096];
+    sg_model m5, m5b;
+    sg_model_entry models[2];
+    sg_chain *c = NULL;
+    sg_msg_error err;
+    subgoal_action_request_t ar;
+    subgoal_action_status_t as;
+    subgoal_chain_result_t res;
+    sg_real x[2] = {0.7, 0.25}, params[8], per[2], total;
+    int64_t id = 0;
+    size_t len;
+    char text[SG_MSG_TEXT_BYTES];
+    int j;
+
+    CHECK_EQ_INT(sg_model_view(t5, one_leaf_table(t5, 5, "goto_pose"), &m5), SG_OK);
+    CHECK_EQ_INT(sg_model_view(t5b, one_leaf_table(t5b, 5, "dribble_ball"), &m5b), SG_OK);
+    models[0].name = "goto_pose";
+    models[0].model = &m5;
+    models[1].name = "dribble_ball";
+    models[1].model = &m5b;
+    CHECK_EQ_INT(sg_chain_init(chain_mem, sizeof chain_mem, 16, 256, &c), SG_OK);
+    soccer_request(&g_req);
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 2, c, &err), SG_OK);
+
+    /* request ids from bytes, even of requests that fail to decode */
+    len = raw_encode(&g_req);
+    CHECK_EQ_INT(sg_msg_peek_request_id(g_buf, len, &id), SG_OK);
+    CHECK_EQ_INT(id, 42);
+    id = 0;
+    CHECK_EQ_INT(sg_msg_peek_request_id(g_buf, 26, &id), SG_OK);
+    CHECK_EQ_INT(id, 42);
+    CHECK_EQ_INT(sg_msg_peek_request_id(g_buf, 25, &id), SG_E_MSG_DECODE);
+    CHECK_EQ_INT(sg_msg_peek_request_id(g_buf, 5, &id), SG_E_MSG_DECODE);
+    g_buf[0] ^= 1u;
+    CHECK_EQ_INT(sg_msg_peek_request_id(g_buf, len, &id), SG_E_MSG_TYPE);
+
+    /* action requests from the chain */
+    CHECK_EQ_INT(sg_msg_make_action_request(c, 1, x, 2, 42, 99, &ar), SG_OK);
+    CHECK_EQ_INT(sg_chain_action_params(c, 1, x, 2, params, 8), SG_OK);
+    CHECK_EQ_INT(sg_chain_cost(c, x, 2, &total, per, 2), SG_OK);
+    CHECK(ar.request_id == 42 && ar.utime == 99 && ar.step == 1 && ar.n_steps == 2);
+    CHECK(ar.n_params == 8 && ar.predicted_duration == per[1]);
+    for (j = 0; j < 8; ++j)
+        CHECK(ar.params[j] == params[j]);
+    CHECK(strcmp((const char *)ar.action_type, "dribble_ball") == 0);
+    CHECK_EQ_INT(sg_msg_encode_action_request(&ar, g_buf, sizeof g_buf, &len), SG_OK);
+    CHECK_EQ_INT(sg_msg_make_action_request(c, 2, x, 2, 42, 99, &ar), SG_E_ARGUMENT);
+    CHECK_EQ_INT(sg_msg_make_action_request(c, 0, x, 1, 42, 99, &ar), SG_E_FREE_COUNT);
+
+    /* a result, step by step */
+    sg_msg_result_begin(&g_req, 7, &res);
+    CHECK(res.request_id == 42 && res.n_steps == 2 && res.failed_step == -1);
+    CHECK(strcmp((const char *)res.action_type[0], "goto_pose") == 0);
+    CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_E_MSG_ENUM); /* no status yet */
+    CHECK_EQ_INT(sg_msg_make_action_request(c, 0, x, 2, 42, 1, &ar), SG_OK);
+    CHECK_EQ_INT(sg_msg_result_sent(&res, &ar, 120), SG_OK);
+    sg_msg_init_action_status(&as);
+    as.step = 0;
+    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_RUNNING;
+    as.duration = 1.0;
+    CHECK_EQ_INT(sg_msg_result_done(&res, &as), SG_E_ARGUMENT);
+    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED;
+    as.duration = 2.25;
+    CHECK_EQ_INT(sg_msg_result_done(&res, &as), SG_OK);
+    CHECK_EQ_INT(sg_msg_result_done(&res, &as), SG_E_DUPLICATE);
+    CHECK_EQ_INT(sg_msg_make_action_request(c, 1, x, 2, 42, 2, &ar), SG_OK);
+    CHECK_EQ_INT(sg_msg_result_sent(&res, &ar, 60), SG_OK);
+    as.step = 1;
+    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_FAILED;
+    as.duration = 0.5;
+    as.reason = SUBGOAL_ACTION_STATUS_T_REASON_LOST_BALL;
+    CHECK_EQ_INT(sg_msg_result_done(&res, &as), SG_OK);
+    sg_msg_result_end(&res, SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED, SG_OK, "step 2: lost_ball");
+    CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_OK);
+    CHECK(res.failed_step == 1 && res.executed_total == 2.75);
+    CHECK(res.step_status[0] == SUBGOAL_CHAIN_RESULT_T_STEP_SUCCEEDED);
+    CHECK(res.step_status[1] == SUBGOAL_CHAIN_RESULT_T_STEP_FAILED);
+    CHECK(res.evaluations[1] == 60 && res.predicted_duration[1] == per[1]);
+    CHECK(res.params[1][0] == params[0]);
+    CHECK_EQ_INT(sg_msg_encode_chain_result(&res, g_buf, sizeof g_buf, &len), SG_OK);
+
+    /* a rejected request names the fault */
+    soccer_request(&g_req);
+    g_req.id_lo[7] = 0.5;
+    g_req.id_hi[7] = 0.2;
+    CHECK_EQ_INT(decode_raw(&g_req, &err), SG_E_RANGE_INVERTED);
+    sg_msg_result_reject(42, 3, err.status, &err, &res);
+    CHECK_EQ_INT(sg_msg_get_name(res.error_text, SG_MSG_TEXT_BYTES, text, sizeof text), SG_OK);
+    CHECK(strcmp(text, "SG_E_RANGE_INVERTED id_lo[7]") == 0);
+    CHECK(res.status == SUBGOAL_CHAIN_RESULT_T_STATUS_REJECTED && res.error_code == 44);
+    CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_OK);
+    soccer_request(&g_req);
+    g_req.param_id[1][6] = 99;
+    CHECK_EQ_INT(decode_raw(&g_req, &err), SG_E_UNDEFINED_ID);
+    sg_msg_result_reject(42, 3, err.status, &err, &res);
+    CHECK(strcmp((const char *)res.error_text, "SG_E_UNDEFINED_ID param_id[1][6]") == 0);
+    sg_msg_result_reject(43, 3, SG_E_MSG_DECODE, NULL, &res);
+    CHECK(strcmp((const char *)res.error_text, "SG_E_MSG_DECODE") == 0);
+}
+
 static void test_names(void)
 {
     uint8_t n[8];
@@ -512,6 +616,7 @@ int main(void)
     test_build_chain();
     test_action_messages();
     test_state_and_result();
+    test_controller_helpers();
     test_names();
     return check_summary("test_messages");
 }

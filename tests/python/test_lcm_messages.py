@@ -191,6 +191,17 @@ def test_chain_built_in_c_matches_python(rng):
         _native.check(L.sg_chain_cost(c_chain, xs, 2, total, per, 2), "cost")
         t_py, per_py = py_chain.cost(x)
         assert total[0] == t_py and list(per) == list(per_py)
+        # the controller's action requests, made in C, carry what the Python chain computes
+        for step in range(2):
+            ar = ffi.new("subgoal_action_request_t *")
+            _native.check(L.sg_msg_make_action_request(c_chain, step, xs, 2, 7, 5, ar), "make")
+            buf = ffi.new("unsigned char[]", 512)
+            n = ffi.new("size_t *")
+            _native.check(L.sg_msg_encode_action_request(ar, buf, 512, n), "encode")
+            msg = lcm_io.decode(lcm_io.CHANNEL_ACTION_REQUEST, bytes(ffi.buffer(buf, n[0])))
+            assert list(msg.params[: msg.n_params]) == list(py_chain.action_params(step, x))
+            assert msg.predicted_duration == max(0.0, per_py[step])
+            assert lcm_io.unpack_name(msg.action_type) == py_chain.actions[step].type.name
 
 
 # --- faults, through libsubgoal's decoder ------------------------------------------------------
@@ -259,6 +270,17 @@ def test_decode_faults(rng):
     _decode_fails(_mutated(eval_budget=0), "SG_E_BUDGET", "eval_budget")
     # and the valid one still passes
     assert lcm_io.decode(lcm_io.CHANNEL_CHAIN_REQUEST, good).n_actions == 2
+
+
+def test_peek_request_id_of_a_broken_request():
+    L = _native.lib()
+    data = encoded_request()
+    rid = ffi.new("int64_t *")
+    for cut in (26, 100, len(data) - 1):
+        _native.check(L.sg_msg_peek_request_id(data[:cut], cut, rid), "peek")
+        assert rid[0] == 42
+    assert L.sg_msg_peek_request_id(data[:25], 25, rid) == 80  # SG_E_MSG_DECODE
+    assert L.sg_msg_peek_request_id(b"x" * 40, 40, rid) == 87  # SG_E_MSG_TYPE
 
 
 def test_request_builder_refuses_beyond_capacity():

@@ -170,4 +170,17 @@ sg_status sg_msg_decode_chain_result(const void *buf, size_t len, subgoal_chain_
                                      sg_msg_error *err);
 sg_status sg_msg_encode_chain_result(const subgoal_chain_result_t *msg, void *buf, size_t cap,
                                      size_t *len);
+sg_status sg_msg_peek_request_id(const void *buf, size_t len, int64_t *request_id);
+sg_status sg_msg_make_action_request(const sg_chain *chain, size_t step, const sg_real *x,
+                                     size_t n_x, int64_t request_id, int64_t utime,
+                                     subgoal_action_request_t *msg);
+void sg_msg_result_begin(const subgoal_chain_request_t *req, int64_t utime,
+                         subgoal_chain_result_t *res);
+sg_status sg_msg_result_sent(subgoal_chain_result_t *res, const subgoal_action_request_t *sent,
+                             int32_t evaluations);
+sg_status sg_msg_result_done(subgoal_chain_result_t *res, const subgoal_action_status_t *status);
+void sg_msg_result_end(subgoal_chain_result_t *res, int8_t status, sg_status error,
+                       const char *text);
+void sg_msg_result_reject(int64_t request_id, int64_t utime, sg_status error,
+                          const sg_msg_error *err, subgoal_chain_result_t *res);
 """

@@ -128,6 +128,39 @@ sg_status sg_msg_decode_chain_result(const void *buf, size_t len, subgoal_chain_
 sg_status sg_msg_encode_chain_result(const subgoal_chain_result_t *msg, void *buf, size_t cap,
                                      size_t *len);
 
+/* --- for a controller: requests from chains, results step by step ------------------------ */
+/* The request_id of any subgoal message, read from the bytes even when they fail to decode (a
+ * truncated or invalid chain request still gets its answer): every type starts with utime,
+ * format_version, request_id. SG_E_MSG_TYPE if the bytes are no subgoal type, SG_E_MSG_DECODE if
+ * they end before the id. */
+sg_status sg_msg_peek_request_id(const void *buf, size_t len, int64_t *request_id);
+
+/* An action request for action `step` of a chain at decision vector x (n_x == free count): type
+ * name, parameters, the model's predicted duration (SG_E_NO_MODEL without a model), n_steps = the
+ * chain's action count (SG_E_MSG_CAPACITY beyond SG_MSG_MAX_ACTIONS). */
+sg_status sg_msg_make_action_request(const sg_chain *chain, size_t step, const sg_real *x,
+                                     size_t n_x, int64_t request_id, int64_t utime,
+                                     subgoal_action_request_t *msg);
+
+/* Starts the result of a (checked) request: request id, strategy, steps and their action types,
+ * every step STEP_NOT_RUN, failed_step -1. */
+void sg_msg_result_begin(const subgoal_chain_request_t *req, int64_t utime,
+                         subgoal_chain_result_t *res);
+/* Records a step as sent: its parameters, predicted duration and the refinement's evaluations. */
+sg_status sg_msg_result_sent(subgoal_chain_result_t *res, const subgoal_action_request_t *sent,
+                             int32_t evaluations);
+/* Records the final status of a step (SUCCEEDED or FAILED; SG_E_ARGUMENT for other statuses, or
+ * a step outside the result; SG_E_DUPLICATE for a second final status of the same step):
+ * executed duration and step status; adds to executed_total; the first failure sets failed_step. */
+sg_status sg_msg_result_done(subgoal_chain_result_t *res, const subgoal_action_status_t *status);
+/* Closes the result: chain status (STATUS_*), the error code and a text (may be NULL). */
+void sg_msg_result_end(subgoal_chain_result_t *res, int8_t status, sg_status error,
+                       const char *text);
+/* The result for a request that is not accepted: STATUS_REJECTED, error_code = err->status,
+ * error_text = "SG_E_NAME field[index][sub]" (err may be NULL: then `error` alone). */
+void sg_msg_result_reject(int64_t request_id, int64_t utime, sg_status error,
+                          const sg_msg_error *err, subgoal_chain_result_t *res);
+
 #ifdef __cplusplus
 }
 #endif
