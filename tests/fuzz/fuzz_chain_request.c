@@ -1,7 +1,8 @@
 /* libFuzzer target: any byte string given to sg_msg_decode_chain_request must be rejected with a
  * code (and the error record must agree), or be a request that builds into a chain, whose default
  * decision vector and action parameters can be computed, and that encodes back to the very same
- * bytes. ASan and UBSan watch every read. */
+ * bytes. The same bytes also go through the other four decoders (same promise: reject, or encode
+ * back identically) and the request-id peek. ASan and UBSan watch every read. */
 #include <stdint.h>
 #include <string.h>
 
@@ -12,6 +13,29 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static double g_chain_mem[8192];
 static unsigned char g_out[SG_MSG_MAX_BYTES];
+
+#define ROUNDTRIP(T, name)                                                                     \
+    do {                                                                                       \
+        static T m_;                                                                           \
+        sg_msg_error e_;                                                                       \
+        size_t n_ = 0;                                                                         \
+        sg_status s_ = sg_msg_decode_##name(data, size, &m_, &e_);                             \
+        if (e_.status != s_ || !e_.field)                                                      \
+            __builtin_trap();                                                                  \
+        if (s_ == SG_OK && (sg_msg_encode_##name(&m_, g_out, sizeof g_out, &n_) != SG_OK ||   \
+                            n_ != size || memcmp(g_out, data, size) != 0))                     \
+            __builtin_trap();                                                                  \
+    } while (0)
+
+static void other_types(const uint8_t *data, size_t size)
+{
+    int64_t id;
+    ROUNDTRIP(subgoal_action_request_t, action_request);
+    ROUNDTRIP(subgoal_action_status_t, action_status);
+    ROUNDTRIP(subgoal_robot_state_t, robot_state);
+    ROUNDTRIP(subgoal_chain_result_t, chain_result);
+    (void)sg_msg_peek_request_id(data, size, &id);
+}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -34,6 +58,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         sg_chain_init(g_chain_mem, sizeof g_chain_mem, SG_MSG_MAX_ACTIONS, SG_MSG_MAX_IDS,
                       &chain) != SG_OK)
         __builtin_trap();
+    other_types(data, size);
     st = sg_msg_decode_chain_request(data, size, &reg, &msg, &err);
     if (err.status != st || !err.field)
         __builtin_trap();

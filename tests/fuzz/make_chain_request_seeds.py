@@ -1,12 +1,13 @@
-"""Writes a seed corpus of valid encoded chain_request_t messages for the fuzzer
-(python make_chain_request_seeds.py DIR): chains of every built-in action type, with free ids,
-angular ranges, affine references, and one at full capacity (16 actions)."""
+"""Writes a seed corpus of valid encoded messages for the fuzzer (python make_chain_request_seeds.py
+DIR): chain requests over every built-in action type, with free ids, angular ranges, affine
+references and one of 16 actions, plus one message of each other subgoal type."""
 
 import sys
 from pathlib import Path
 
 from subgoal import lcm_io
 from subgoal.chain import ActionChain
+from subgoal.lcm_msgs import action_request_t, action_status_t, chain_result_t, robot_state_t
 
 
 def soccer() -> ActionChain:
@@ -66,6 +67,20 @@ seeds = {
     "reach-16": lcm_io.chain_request(reach_letters(16), 4, eval_budget=2000, seed=-1),
     "reach-1": lcm_io.chain_request(reach_letters(1), 5, eval_budget=1),
 }
+# one valid message of each other type, so the fuzzer reaches their checks too
+status = lcm_io.new_message(action_status_t)
+status.status, status.step, status.duration = action_status_t.STATUS_FAILED, 3, 1.5
+status.reason, status.reason_text = action_status_t.REASON_TIMEOUT, lcm_io.pack_text("too slow")
+request = lcm_io.new_message(action_request_t)
+request.n_steps, request.n_params, request.action_type = 2, 5, lcm_io.pack_name("grip")
+state = lcm_io.new_message(robot_state_t)
+state.n_joints, state.n_objects, state.object_name[0] = 2, 1, lcm_io.pack_name("cup")
+result = lcm_io.new_message(chain_result_t)
+result.status, result.n_steps, result.action_type[0] = (chain_result_t.STATUS_SUCCEEDED, 1,
+                                                        lcm_io.pack_name("reach"))
+seeds.update({"action-status": status, "action-request": request, "robot-state": state,
+              "chain-result": result})
 for name, msg in seeds.items():
+    lcm_io.check(msg)
     (out / f"seed-{name}.lcm").write_bytes(msg.encode())
-print(f"wrote {len(seeds)} chain_request_t seeds to {out}")
+print(f"wrote {len(seeds)} seed messages to {out}")
