@@ -1,0 +1,47 @@
+# sim_ode: the ODE simulator (C API in sim_ode/include/sim_ode/sim.h, docs/sim.md).
+#   build/lib/libsim_ode.so  for the harness (cffi); self-contained: includes the libsubgoal objects
+#                            it needs (catalogue geometry), links ODE via pkg-config
+#   build/lib/libsim_ode.a   for the LCM node and C programs (link with libsubgoal.a, ODE, libm)
+SIM_INC     := sim_ode/include
+SIM_SRC     := $(sort $(wildcard sim_ode/src/*.c))
+SIM_ODE_CF  := $(shell pkg-config --cflags ode 2>/dev/null)
+SIM_ODE_LIBS:= $(shell pkg-config --libs ode 2>/dev/null || echo -lode) -lccd -lm
+SIM_CFLAGS  := $(WARN) $(OPT) -I$(SIM_INC) -I$(SG_INC) -Isim_ode/src $(SIM_ODE_CF)
+SIM_OBJ     := $(patsubst %.c,$(BUILD)/obj/%.o,$(SIM_SRC))
+SIM_PIC_OBJ := $(patsubst %.c,$(BUILD)/obj-pic/%.o,$(SIM_SRC))
+SIM_LIB     := $(BUILD)/lib/libsim_ode.a
+SIM_SO      := $(BUILD)/lib/libsim_ode.so
+
+BUILD_TARGETS += $(SIM_LIB) $(SIM_SO)
+
+$(BUILD)/obj/sim_ode/%.o: sim_ode/%.c
+	@mkdir -p $(@D)
+	$(CC) $(SIM_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(BUILD)/obj-pic/sim_ode/%.o: sim_ode/%.c
+	@mkdir -p $(@D)
+	$(CC) $(SIM_CFLAGS) -fPIC $(DEPFLAGS) -c $< -o $@
+
+$(SIM_LIB): $(SIM_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
+$(SIM_SO): $(SIM_PIC_OBJ) $(SG_PIC_OBJ)
+	@mkdir -p $(@D)
+	$(CC) -shared -o $@ $^ $(SIM_ODE_LIBS) -Wl,--no-undefined
+
+# C tests of the simulator (they need ODE, so they live here, not in tests/c).
+SIM_TEST_SRC := $(sort $(wildcard sim_ode/tests/test_*.c))
+SIM_TEST_BINS := $(patsubst sim_ode/tests/%.c,$(BUILD)/tests/sim/%,$(SIM_TEST_SRC))
+C_TEST_BINS += $(SIM_TEST_BINS)
+
+$(BUILD)/tests/sim/%: sim_ode/tests/%.c $(SIM_LIB) $(SG_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(SIM_CFLAGS) -Itests/c $(DEPFLAGS) $< $(SIM_LIB) $(SG_LIB) $(SIM_ODE_LIBS) -o $@
+
+# Bench: real-time factors during typical actions (one core) and babbling throughput (2 cores).
+BENCH_STEPS += bench-sim
+.PHONY: bench-sim
+bench-sim: $(SIM_SO)
+	@mkdir -p $(BUILD)/bench
+	$(PY) -m subgoal.sim.bench $(BUILD)/bench/sim.json

@@ -1,0 +1,212 @@
+/* Controllers of the simulated robots (see ctrl.h). */
+#include "ctrl.h"
+
+#include <math.h>
+
+#define PI_ 3.14159265358979323846
+
+static uint64_t splitmix64(uint64_t *x)
+{
+    uint64_t z = (*x += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+void sim_rng_seed(sim_rng *rng, uint64_t seed)
+{
+    uint64_t x = seed;
+    int i;
+    for (i = 0; i < 4; ++i)
+        rng->s[i] = splitmix64(&x);
+    rng->has_spare = 0;
+    rng->spare = 0.0;
+}
+
+static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+uint64_t sim_rng_next(sim_rng *rng)
+{
+    uint64_t *s = rng->s;
+    uint64_t result = rotl(s[1] * 5u, 7) * 9u;
+    uint64_t t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
+    return result;
+}
+
+double sim_rng_uniform(sim_rng *rng) { return (double)(sim_rng_next(rng) >> 11) * 0x1.0p-53; }
+
+double sim_rng_normal(sim_rng *rng)
+{
+    double u, v, s;
+    if (rng->has_spare) {
+        rng->has_spare = 0;
+        return rng->spare;
+    }
+    do {
+        u = 2.0 * sim_rng_uniform(rng) - 1.0;
+        v = 2.0 * sim_rng_uniform(rng) - 1.0;
+        s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    s = sqrt(-2.0 * log(s) / s);
+    rng->spare = v * s;
+    rng->has_spare = 1;
+    return u * s;
+}
+
+double sim_wrap(double a)
+{
+    if (a >= -PI_ && a < PI_)
+        return a;
+    a = fmod(a + PI_, 2.0 * PI_);
+    if (a < 0.0)
+        a += 2.0 * PI_;
+    a -= PI_;
+    return a >= PI_ ? a - 2.0 * PI_ : a;
+}
+
+static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+static double sgn(double x) { return x < 0.0 ? -1.0 : 1.0; }
+
+/* --- trapezoidal profile --------------------------------------------------------------------- */
+
+void sim_profile_init(sim_profile *pr, double p0, double v0, double target, double v_target,
+                      double vc, double acc)
+{
+    pr->p = p0;
+    pr->v = v0;
+    pr->a = 0.0;
+    pr->target = target;
+    pr->v_target = v_target;
+    pr->vc = fabs(vc);
+    pr->acc = fabs(acc);
+    pr->arrived = 0;
+    pr->t_arrived = 0.0;
+    /* already there with the right velocity */
+    if (fabs(target - p0) < 1e-12 && fabs(v_target - v0) < 1e-12)
+        pr->arrived = 1;
+}
+
+void sim_profile_step(sim_profile *pr, double dt)
+{
+    double d, s, v_des, a, v_new, p_new, d_new;
+    if (pr->arrived) {
+        pr->a = 0.0;
+        pr->v = pr->v_target;
+        pr->p += pr->v * dt;
+        pr->t_arrived += dt;
+        return;
+    }
+    d = pr->target - pr->p;
+    s = sgn(d);
+    /* the speed from which braking at acc ends at |v_target| exactly at the target (a target
+     * velocity against the travel direction is reached by overshooting: same braking curve) */
+    v_des = s * sqrt(pr->v_target * pr->v_target + 2.0 * pr->acc * fabs(d));
+    v_des = clampd(v_des, -pr->vc, pr->vc);
+    /* if the cruise speed is below the target speed, the target speed wins near the goal */
+    a = clampd((v_des - pr->v) / dt, -pr->acc, pr->acc);
+    v_new = pr->v + a * dt;
+    p_new = pr->p + 0.5 * (pr->v + v_new) * dt;
+    d_new = pr->target - p_new;
+    if (d_new == 0.0 || sgn(d_new) != s) {
+        /* crossed the target: arrival if moving in the direction of the target velocity */
+        if (pr->v_target == 0.0 ? fabs(v_new) <= pr->acc * dt * 2.0 + 1e-9
+                                : sgn(v_new) == sgn(pr->v_target)) {
+            pr->arrived = 1;
+            pr->a = 0.0;
+            pr->v = pr->v_target;
+            pr->p = pr->target;
+            return;
+        }
+        if (pr->v_target == 0.0 && fabs(v_new) > pr->acc * dt * 2.0 + 1e-9) {
+            /* too fast to stop in one step: the braking curve keeps working from the far side */
+        }
+    }
+    pr->a = a;
+    pr->v = v_new;
+    pr->p = p_new;
+}
+
+/* --- PID ------------------------------------------------------------------------------------- */
+
+double sim_pid_update(sim_pid *pid, double e, double de, double ff, double dt)
+{
+    double u;
+    pid->integral = clampd(pid->integral + e * dt, -pid->i_max, pid->i_max);
+    u = pid->kp * e + pid->ki * pid->integral + pid->kd * de + ff;
+    return clampd(u, -pid->u_max, pid->u_max);
+}
+
+/* --- pose controller --------------------------------------------------------------------------- */
+
+void sim_pose_ctrl_init(sim_pose_ctrl *c, const sim_base_limits *lim, double xg, double yg,
+                        double phig, double vg, double v0, double w0, double pos_tol)
+{
+    c->lim = *lim;
+    c->xg = xg;
+    c->yg = yg;
+    c->phig = phig;
+    c->vg = vg;
+    c->k_line = 0.5;
+    c->k_turn = 3.0;
+    c->r_near = pos_tol;
+    c->pos_tol = pos_tol;
+    c->v_ref = v0 > 0.0 ? v0 : 0.0;
+    c->w_ref = w0;
+}
+
+void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double dt, double *v,
+                        double *w)
+{
+    const sim_base_limits *L = &c->lim;
+    double dx = c->xg - x, dy = c->yg - y;
+    double rho = sqrt(dx * dx + dy * dy);
+    double theta = atan2(dy, dx);
+    double psi, alpha, w_cmd, v_cmd, v_brake, ca, dv, dw;
+    if (rho > c->r_near) {
+        /* bend the approach so that the line to the goal turns onto the goal heading */
+        double delta = sim_wrap(theta - c->phig);
+        psi = theta + clampd(c->k_line * delta, -1.2, 1.2);
+    } else {
+        psi = c->phig;
+    }
+    alpha = sim_wrap(psi - phi);
+    w_cmd = clampd(c->k_turn * alpha, -L->omega_max, L->omega_max);
+    v_brake = sqrt(c->vg * c->vg + 2.0 * L->dec * fmax(0.0, rho - 0.5 * c->pos_tol));
+    /* the braking curve, and near the goal a speed proportional to the distance (the polar
+     * pose-controller's stability needs k_rho < k_turn) */
+    v_cmd = fmin(L->v_max, fmin(v_brake, c->vg + 0.4 * c->k_turn * rho));
+    /* no driving while facing away: slow down with the heading error, turn in place beyond 90 deg */
+    ca = cos(alpha);
+    v_cmd *= ca > 0.0 ? ca * ca : 0.0;
+    if (rho <= c->r_near) /* near the goal: creep at the goal speed, never faster */
+        v_cmd = fmin(v_cmd, fmax(c->vg, v_brake));
+    /* just past the goal with about the right heading: back up slowly instead of looping */
+    if (rho < 0.4 && cos(theta - phi) < 0.0 && fabs(sim_wrap(phi - c->phig)) < 0.6 &&
+        dx * cos(phi) + dy * sin(phi) < -0.5 * c->pos_tol) {
+        double along = dx * cos(phi) + dy * sin(phi); /* < 0: the goal is behind */
+        alpha = sim_wrap(c->phig - phi);
+        w_cmd = clampd(c->k_turn * alpha, -L->omega_max, L->omega_max);
+        v_cmd = -fmin(0.3, sqrt(2.0 * L->dec * fmax(0.0, -along - 0.25 * c->pos_tol)));
+    }
+    /* the turn the heading error asks for (before the turn-rate cap) bounds the speed, so that
+     * a sharp turn is driven slowly and tightly instead of orbiting the goal */
+    if (fabs(alpha) > 1e-9)
+        v_cmd = fmin(v_cmd, fmin(L->lat_acc / (c->k_turn * fabs(alpha)),
+                                 L->omega_max * rho / (2.0 * fabs(sin(alpha)) + 1e-9)));
+    /* rate limits: the commanded speed changes at most acc/dec, the turn rate at most alpha */
+    dv = clampd(v_cmd - c->v_ref, -L->dec * dt, L->acc * dt);
+    c->v_ref += dv;
+    dw = clampd(w_cmd - c->w_ref, -L->alpha_max * dt, L->alpha_max * dt);
+    c->w_ref += dw;
+    /* the turn rate also obeys the lateral acceleration at the current speed */
+    if (fabs(c->v_ref) > 1e-9 && fabs(c->w_ref) > L->lat_acc / fabs(c->v_ref))
+        c->w_ref = sgn(c->w_ref) * L->lat_acc / fabs(c->v_ref);
+    *v = c->v_ref;
+    *w = c->w_ref;
+}

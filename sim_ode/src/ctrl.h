@@ -1,0 +1,76 @@
+/* sim_ode internal: the controllers of the simulated robots and the noise generator. Plain C99,
+ * no ODE: the pose controller of the bases, the online trapezoidal profile generator and the PID
+ * of the arm joints. Each is stepped at the physics rate by world.c. */
+#ifndef SIM_ODE_CTRL_H
+#define SIM_ODE_CTRL_H
+
+#include <stdint.h>
+
+/* xoshiro256** seeded by splitmix64; normal deviates by the polar method. */
+typedef struct sim_rng {
+    uint64_t s[4];
+    int has_spare;
+    double spare;
+} sim_rng;
+
+void sim_rng_seed(sim_rng *rng, uint64_t seed);
+uint64_t sim_rng_next(sim_rng *rng);
+double sim_rng_uniform(sim_rng *rng); /* [0, 1) */
+double sim_rng_normal(sim_rng *rng);  /* N(0, 1) */
+
+double sim_wrap(double a); /* [-pi, pi) */
+
+/* Online trapezoidal velocity profile of one joint: from (p, v) to the target position with the
+ * target velocity, cruise speed vc and acceleration acc. Each step it accelerates (by at most
+ * acc*dt) toward the velocity from which it could still brake to the target velocity exactly at
+ * the target, capped at the cruise speed; a target velocity against the direction of travel
+ * makes it overshoot and come back. Once it crosses the target with the right velocity it
+ * snaps onto it and continues at the target velocity. */
+typedef struct sim_profile {
+    double p, v, a;        /* reference position, velocity, acceleration */
+    double target, v_target, vc, acc;
+    int arrived;
+    double t_arrived;      /* time since arrival, s */
+} sim_profile;
+
+void sim_profile_init(sim_profile *pr, double p0, double v0, double target, double v_target,
+                      double vc, double acc);
+void sim_profile_step(sim_profile *pr, double dt);
+
+/* PID torque with a clamped integral and a saturated output. */
+typedef struct sim_pid {
+    double kp, ki, kd, i_max, u_max;
+    double integral;
+} sim_pid;
+
+double sim_pid_update(sim_pid *pid, double e, double de, double ff, double dt);
+
+/* Limits of a base's pose controller. */
+typedef struct sim_base_limits {
+    double v_max;     /* m/s */
+    double acc, dec;  /* m/s^2 */
+    double omega_max; /* rad/s */
+    double alpha_max; /* rad/s^2 */
+    double lat_acc;   /* m/s^2: |v * omega| <= lat_acc */
+} sim_base_limits;
+
+/* Pose controller of a differential-drive base: steers the controlled point toward a heading
+ * that bends the approach line onto the goal heading, brakes along a braking curve that ends at
+ * the goal speed, and rate-limits the commanded (v, omega). */
+typedef struct sim_pose_ctrl {
+    sim_base_limits lim;
+    double xg, yg, phig, vg;
+    double k_line;   /* how strongly the approach line is bent toward the goal heading */
+    double k_turn;   /* heading error -> turn rate, 1/s */
+    double r_near;   /* inside this distance, only the goal heading is tracked */
+    double pos_tol;  /* distance at which the braking curve reaches the goal speed */
+    double v_ref, w_ref; /* commanded speed and turn rate (internal state) */
+} sim_pose_ctrl;
+
+void sim_pose_ctrl_init(sim_pose_ctrl *c, const sim_base_limits *lim, double xg, double yg,
+                        double phig, double vg, double v0, double w0, double pos_tol);
+/* One step from the measured pose; writes the commanded speed and turn rate. */
+void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double dt, double *v,
+                        double *w);
+
+#endif
