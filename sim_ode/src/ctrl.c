@@ -210,3 +210,38 @@ void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double
     *v = c->v_ref;
     *w = c->w_ref;
 }
+
+double sim_profile_duration(double p0, double v0, double target, double v_target, double vc,
+                            double acc, double dt, double t_max)
+{
+    sim_profile pr;
+    double t = 0.0;
+    sim_profile_init(&pr, p0, v0, target, v_target, vc, acc);
+    while (!pr.arrived && t < t_max) {
+        sim_profile_step(&pr, dt);
+        t += dt;
+    }
+    return pr.arrived ? t : -1.0;
+}
+
+double sim_profile_sync_vc(double p0, double v0, double target, double v_target, double vc,
+                           double acc, double dt, double t_want)
+{
+    double lo = fmax(fabs(v_target), 1e-3), hi = vc, t;
+    int i;
+    t = sim_profile_duration(p0, v0, target, v_target, vc, acc, dt, 4.0 * t_want + 10.0);
+    if (t < 0.0 || t >= t_want - dt)
+        return vc;
+    t = sim_profile_duration(p0, v0, target, v_target, lo, acc, dt, 4.0 * t_want + 10.0);
+    if (t >= 0.0 && t < t_want)
+        return lo; /* cannot be slowed down enough: as slow as possible */
+    for (i = 0; i < 30; ++i) {
+        double mid = 0.5 * (lo + hi);
+        t = sim_profile_duration(p0, v0, target, v_target, mid, acc, dt, 4.0 * t_want + 10.0);
+        if (t < 0.0 || t > t_want)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return hi;
+}

@@ -37,6 +37,14 @@ void sim_profile_init(sim_profile *pr, double p0, double v0, double target, doub
                       double vc, double acc);
 void sim_profile_step(sim_profile *pr, double dt);
 
+/* Time the profile needs to arrive (stepping it at dt), or -1 if not within t_max. */
+double sim_profile_duration(double p0, double v0, double target, double v_target, double vc,
+                            double acc, double dt, double t_max);
+/* The cruise speed (<= vc) with which the profile arrives at about t_want: used to synchronise
+ * several joints so that they pass their way-points together. */
+double sim_profile_sync_vc(double p0, double v0, double target, double v_target, double vc,
+                           double acc, double dt, double t_want);
+
 /* PID torque with a clamped integral and a saturated output. */
 typedef struct sim_pid {
     double kp, ki, kd, i_max, u_max;

@@ -118,6 +118,7 @@ struct sim_world {
     double hold_q[2];
     double wheel_bias[2];
     double q_target[2];
+    int joint_done[2]; /* latched: the joint passed its target within tolerance */
     int target_cup;
     double lift_target;
     sim_traj *traj;
@@ -1182,8 +1183,20 @@ static void start_arm_move(sim_world *w, const double *q0, const double *dq0, co
                            const double *dqg, const double *vc, const double *acc)
 {
     int j;
+    double t[2], vcs[2] = {vc[0], vc[1]}, tw;
+    /* synchronised: the joint that would arrive first cruises slower, so both arrive together */
     for (j = 0; j < 2; ++j)
-        sim_profile_init(&w->prof[j], q0[j], dq0[j], qg[j], dqg[j], vc[j], acc[j]);
+        t[j] = sim_profile_duration(q0[j], dq0[j], qg[j], dqg[j], vc[j], acc[j], w->opt.dt, 60.0);
+    if (t[0] > 0.0 && t[1] > 0.0) {
+        tw = fmax(t[0], t[1]);
+        for (j = 0; j < 2; ++j)
+            if (t[j] < tw - w->opt.dt)
+                vcs[j] = sim_profile_sync_vc(q0[j], dq0[j], qg[j], dqg[j], vc[j], acc[j], w->opt.dt, tw);
+    }
+    for (j = 0; j < 2; ++j) {
+        sim_profile_init(&w->prof[j], q0[j], dq0[j], qg[j], dqg[j], vcs[j], acc[j]);
+        w->joint_done[j] = 0;
+    }
     w->arm_active = 1;
 }
 
@@ -1476,14 +1489,17 @@ static void start_lift(sim_world *w, double target)
     sim_profile_init(&w->lift_prof, pos, rate, target, 0.0, KIT_LIFT_V, 1.0);
 }
 
-static int arm_at_target(const sim_world *w, const double *q, const double *dq, double tq, double tdq)
+/* Each joint counts as there once it passed its target within tolerance (position and
+ * velocity) after its profile arrived; with a target velocity it moves on, as it would into the
+ * next segment. */
+static int arm_at_target(sim_world *w, const double *q, const double *dq, double tq, double tdq)
 {
     int j;
     for (j = 0; j < 2; ++j)
-        if (!w->prof[j].arrived || fabs(q[j] - w->prof[j].target) > tq ||
-            fabs(dq[j] - w->prof[j].v_target) > tdq)
-            return 0;
-    return 1;
+        if (w->prof[j].arrived && fabs(q[j] - w->prof[j].target) <= tq &&
+            fabs(dq[j] - w->prof[j].v_target) <= tdq)
+            w->joint_done[j] = 1;
+    return w->joint_done[0] && w->joint_done[1];
 }
 
 /* One physics step of the running action. Returns 1 while it keeps running. */
