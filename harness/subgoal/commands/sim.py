@@ -1,0 +1,81 @@
+"""`subgoal sim`: execute one action in the ODE simulator, print the result, draw the path."""
+
+from __future__ import annotations
+
+import argparse
+
+from subgoal.sim.world import OPTIONS, WORLDS, World
+
+EPILOG = """\
+parameter layouts (as in `subgoal actions`):
+  goto_pose, dribble_ball  x,y,phi,v,xg,yg,phig,vg           (soccer: x,y is the ball-holding point)
+  reach (arm2)             q1,q2,dq1,dq2,vc1,vc2,q1g,q2g,dq1g,dq2g,acc1,acc2
+  goto_pose_arm (kitchen)  x,y,phi,v,xg,yg,phig,vg,q1,q2,q1g,q2g
+  grip, put (kitchen)      d,cx,cy,q1,q2   (d: base centre to table edge, 0.40-0.80 m)
+
+examples:
+  subgoal sim --world soccer --action goto_pose --params 0,0,0,0,3,1,0,0 --no-ball --plot a.png
+  subgoal sim --world soccer --action dribble_ball --params 0,0,0,0.2,2,1,0.8,0
+  subgoal sim --world arm2 --action reach --params 0,0,0,0,1,1,1,0.5,0,0,2,2 --plot r.png
+  subgoal sim --world kitchen --action grip --params 0.6,0.2,0.1,1.2,-2.4
+"""
+
+
+def _run(args: argparse.Namespace) -> int:
+    options: dict[str, float] = {}
+    for item in args.option or []:
+        if "=" not in item:
+            raise ValueError(f"--option expects NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        options[k.strip()] = float(v)
+    try:
+        params = [float(v) for v in args.params.split(",")]
+    except ValueError as exc:
+        raise ValueError(f"--params: expected comma-separated numbers ({exc})") from None
+    w = World(args.world, seed=args.seed, **options)
+    if args.no_ball:
+        s = w.state()
+        s.ball_present = False
+        w.set_state(s)
+    start = w.state()
+    r = w.execute(args.action, params, from_current=args.from_current,
+                  trajectory=bool(args.plot), sample_period=0.02)
+    fs = r.final_state
+    print(f"{args.world} {args.action}: {'success' if r.success else 'FAILED (' + r.failure + ')'}"
+          f" after {r.duration:.3f} s ({r.steps} steps of {w.dt * 1000:g} ms)"
+          + (f": {r.detail}" if r.detail else ""))
+    if args.world == "arm2":
+        print(f"final q = ({fs.q[0]:.4f}, {fs.q[1]:.4f}) rad, dq = ({fs.dq[0]:.3f}, {fs.dq[1]:.3f})"
+              f" rad/s; max |dq| = ({r.max_joint_speed[0]:.3f}, {r.max_joint_speed[1]:.3f})")
+    else:
+        print(f"final pose x={fs.x:.3f} y={fs.y:.3f} phi={fs.phi:.3f} v={fs.v:.3f} "
+              f"omega={fs.omega:.3f}; max speed {r.max_speed:.3f} m/s")
+        if args.world == "soccer" and fs.ball_present:
+            print(f"ball at ({fs.ball[0]:.3f}, {fs.ball[1]:.3f})")
+        if args.world == "kitchen":
+            print(f"arm q = ({fs.q[0]:.3f}, {fs.q[1]:.3f}), lift {fs.lift:.3f} m, grip {fs.grip:.3f}"
+                  f" m, holding cup {fs.held_cup}")
+    if args.plot:
+        from subgoal.sim.plot import plot_result
+        print(f"wrote {plot_result(r, args.world, args.plot, start=start)}")
+    return 0 if r.success else 3
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sim", help="execute one action in the ODE simulator",
+                       description="Execute one action in the ODE simulator (libsim_ode), print "
+                       "its duration, outcome and final state, optionally draw its trajectory. "
+                       "Exit status 3 when the action failed.",
+                       epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--world", choices=WORLDS, required=True)
+    p.add_argument("--action", required=True, help="goto_pose, dribble_ball, reach, goto_pose_arm,"
+                   " grip or put")
+    p.add_argument("--params", required=True, help="comma-separated parameters (layouts below)")
+    p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    p.add_argument("--from-current", action="store_true",
+                   help="start from the world's current (default) state, not the parameters'")
+    p.add_argument("--no-ball", action="store_true", help="soccer: take the ball off the field")
+    p.add_argument("--option", action="append", metavar="NAME=VALUE",
+                   help="simulator option, repeatable: " + ", ".join(OPTIONS))
+    p.add_argument("--plot", metavar="PNG", help="draw the trajectory into this file")
+    p.set_defaults(run=_run)

@@ -1,0 +1,73 @@
+/* C tests of the simulator API: physics sanity, determinism, step-wise execution, errors. */
+#include "check.h"
+#include "sim_ode/sim.h"
+
+#include <string.h>
+
+static void test_reach(void)
+{
+    sim_world *w;
+    sim_result r;
+    const double p[12] = {0, 0, 0, 0, 1, 1, 1, 0.5, 0, 0, 2, 2};
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_ARM2, NULL, 1, &w), SIM_OK);
+    CHECK_EQ_INT(sim_execute(w, "reach", p, 12, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_NEAR(r.final_state.q[0], 1.0, 0.011);
+    CHECK_NEAR(r.final_state.q[1], 0.5, 0.011);
+    /* a 1 rad move at 1 rad/s cruise and 2 rad/s^2 takes 1.5 s by the profile; the PID lags */
+    CHECK(r.duration > 1.5 && r.duration < 2.0);
+    CHECK(r.max_joint_speed[0] < 1.1);
+    sim_world_destroy(w);
+}
+
+static void test_determinism_and_steps(void)
+{
+    sim_world *a, *b;
+    sim_result ra, rb;
+    sim_state s;
+    const double p[8] = {0, 0, 0, 0, 3, 1, 1.0, 0};
+    int running = 1;
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, NULL, 42, &a), SIM_OK);
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, NULL, 42, &b), SIM_OK);
+    CHECK_EQ_INT(sim_execute(a, "goto_pose", p, 8, 0, NULL, &ra), SIM_OK);
+    /* b step-wise, 7 steps at a time, with state reads in between */
+    CHECK_EQ_INT(sim_action_begin(b, "goto_pose", p, 8, 0, NULL), SIM_OK);
+    CHECK_EQ_INT(sim_action_begin(b, "goto_pose", p, 8, 0, NULL), SIM_E_BUSY);
+    while (running) {
+        CHECK_EQ_INT(sim_action_step(b, 7, &running), SIM_OK);
+        CHECK_EQ_INT(sim_world_get_state(b, &s), SIM_OK);
+    }
+    CHECK_EQ_INT(sim_action_result(b, &rb), SIM_OK);
+    CHECK(ra.success && rb.success);
+    CHECK(ra.duration == rb.duration);
+    CHECK(memcmp(&ra.final_state, &rb.final_state, sizeof ra.final_state) == 0);
+    sim_world_destroy(a);
+    sim_world_destroy(b);
+}
+
+static void test_errors(void)
+{
+    sim_world *w;
+    sim_result r;
+    const double p[8] = {0, 0, 0, 0.9, 1, 1, 0, 0};
+    size_t n;
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, NULL, 1, &w), SIM_OK);
+    CHECK_EQ_INT(sim_execute(w, "reach", p, 8, 0, NULL, &r), SIM_E_WRONG_WORLD);
+    CHECK_EQ_INT(sim_execute(w, "fly", p, 8, 0, NULL, &r), SIM_E_UNKNOWN_ACTION);
+    CHECK_EQ_INT(sim_execute(w, "goto_pose", p, 7, 0, NULL, &r), SIM_E_PARAM_COUNT);
+    /* dribbling must start at <= 0.3 m/s */
+    CHECK_EQ_INT(sim_execute(w, "dribble_ball", p, 8, 0, NULL, &r), SIM_E_PARAM_RANGE);
+    CHECK(strlen(sim_last_error(w)) > 0);
+    CHECK_EQ_INT(sim_action_param_count(SIM_WORLD_KITCHEN, "grip", &n), SIM_OK);
+    CHECK_EQ_INT((int)n, 5);
+    CHECK(strcmp(sim_failure_name(SIM_FAIL_BALL_LOST), "ball_lost") == 0);
+    sim_world_destroy(w);
+}
+
+int main(void)
+{
+    test_reach();
+    test_determinism_and_steps();
+    test_errors();
+    return check_summary("test_sim");
+}

@@ -1,0 +1,152 @@
+"""The ODE simulator through subgoal.sim: physics sanity, determinism, every failure reason,
+reset after failure, chains from the current state, episode generators and the CLI."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from subgoal.cli import main as cli_main
+from subgoal.sim import SimError, SimParamError, World
+from subgoal.sim.episodes import SCENARIOS, episode
+
+REACH = [0, 0, 0, 0, 1, 1, 1, 0.5, 0, 0, 2, 2]
+
+
+def no_ball(w: World) -> World:
+    s = w.state()
+    s.ball_present = False
+    w.set_state(s)
+    return w
+
+
+def test_reach_ends_at_target_and_follows_profile() -> None:
+    r = World("arm2", seed=3).execute("reach", REACH, trajectory=True)
+    assert r.success and r.failure == "none"
+    assert r.final_state.q == pytest.approx((1.0, 0.5), abs=0.011)
+    # the profile alone needs 1.5 s for joint 1; the PID follows within a few hundredths rad
+    assert 1.5 <= r.duration < 2.0
+    tr = r.trajectory
+    assert tr is not None and np.max(np.abs(tr["q1"] - tr["ref1"])) < 0.05
+    assert r.max_joint_speed[0] < 1.1  # cruise speed 1 rad/s respected
+
+
+def test_reach_waypoint_speed_shortens_the_move() -> None:
+    w = World("arm2", seed=1)
+    stop = w.execute("reach", [0, 0, 0, 0, 1.5, 1.5, 1, 0.5, 0, 0, 3, 3]).duration
+    fly = w.execute("reach", [0, 0, 0, 0, 1.5, 1.5, 1, 0.5, 1.0, 0.5, 3, 3]).duration
+    assert fly < stop - 0.1
+
+
+def test_goto_pose_respects_speed_limit_and_reaches_goal() -> None:
+    r = no_ball(World("soccer", seed=2)).execute("goto_pose", [0, 0, 0, 0, 4, 1, 0.5, 0])
+    assert r.success
+    fs = r.final_state
+    # the goal test runs on the noisy pose measurement (sigma 5 mm, 5 mrad)
+    assert math.hypot(fs.x - 4, fs.y - 1) < 0.1 and abs(fs.phi - 0.5) < 0.22
+    assert 1.5 < r.max_speed <= 2.0 * 1.05
+
+
+def test_approach_angle_changes_duration() -> None:
+    w = no_ball(World("soccer", seed=0))
+    d = [w.execute("goto_pose", [0, 0, 0, 0, 3, 0, a, 0.2]).duration for a in (0.0, 1.5, 3.0)]
+    assert d[0] < d[1] < d[2]
+
+
+def test_determinism_bit_identical_and_seed_matters() -> None:
+    p = [0, 0, 0, 0.2, 2, 1, 0.8, 0]
+    a = World("soccer", seed=7).execute("dribble_ball", p, trajectory=True)
+    b = World("soccer", seed=7).execute("dribble_ball", p, trajectory=True)
+    c = World("soccer", seed=8).execute("dribble_ball", p)
+    assert a.duration == b.duration and a.final_state == b.final_state
+    assert np.array_equal(a.trajectory["x"], b.trajectory["x"])
+    assert c.final_state.x != a.final_state.x  # noise is seeded, not absent
+
+
+def test_dribbling_too_fast_loses_the_ball() -> None:
+    p = [0, 0, 0, 0.2, 3, 2, 1.5, 0]
+    assert World("soccer", seed=1).execute("dribble_ball", p).success
+    fast = World("soccer", seed=1, dribble_v_max=2.0, dribble_acc=3.0, dribble_lat_acc=4.0,
+                 dribble_omega_max=3.0)
+    r = fast.execute("dribble_ball", p)
+    assert not r.success and r.failure == "ball_lost"
+
+
+def test_dribble_start_speed_precondition() -> None:
+    with pytest.raises(SimParamError, match="0.3"):
+        World("soccer").execute("dribble_ball", [0, 0, 0, 0.5, 2, 1, 0, 0])
+
+
+def test_timeout() -> None:
+    r = no_ball(World("soccer", time_limit=0.5)).execute("goto_pose", [0, 0, 0, 0, 4, 0, 0, 0])
+    assert r.failure == "timeout" and r.duration == pytest.approx(0.5, abs=0.011)
+
+
+def test_collision_with_table_then_reset() -> None:
+    w = World("kitchen", seed=0)
+    r = w.execute("goto_pose", [0, 0, 0, 0, 2.8, 0, 0, 0])  # table 0 is in the way
+    assert r.failure == "collision"
+    w.reset()
+    assert w.execute("goto_pose", [0, 0, 0, 0, 1, -1, -1.57, 0]).success
+
+
+def test_blowup_needs_reset() -> None:
+    w = World("arm2", gain_scale=1e6, torque_scale=1e9)  # absurd gains, no saturation
+    r = w.execute("reach", REACH)
+    assert r.failure == "blowup"
+    with pytest.raises(SimError, match="reset"):
+        w.execute("reach", REACH)
+    w.reset()
+    assert w.state().q == (0.0, 0.0)
+
+
+def test_joint_limit() -> None:
+    # arriving at q2 = 1.55 with 2 rad/s toward the stop at 1.6 rad: the joint runs into it
+    r = World("arm2").execute("reach", [0, 0, 0, 0, 2, 2, 0.3, 1.55, 0, 2.0, 3, 3])
+    assert r.failure in ("joint_limit", "none")
+    r = World("arm2").execute("reach", [0, 1.0, 0, 1.5, 2, 2, 0.2, 1.5, 0, 2.0, 3, 3])
+    assert r.failure == "joint_limit"
+
+
+def test_kitchen_grip_goto_put_chain() -> None:
+    w = World("kitchen", seed=4)
+    r = w.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4])
+    assert r.success and r.final_state.held_cup == 0 and r.final_state.cups[0].z > 0.9
+    r = w.execute("goto_pose", [0, 0, 0, 0, -0.4, 1.4, 1.57, 0], from_current=True)
+    assert r.success and r.final_state.held_cup == 0
+    r = w.execute("put", [0.55, 0.2, 0.0, 0, 0], from_current=True)
+    assert r.success and r.final_state.held_cup == -1
+    cup = r.final_state.cups[0]
+    assert abs(cup.y - 2.3) < 0.05 and abs(cup.z - 0.78) < 0.01  # on table B
+
+
+def test_grip_failures() -> None:
+    w = World("kitchen")
+    with pytest.raises(SimParamError, match="0.40-0.80"):
+        w.execute("grip", [0.9, 0.2, 0.0, 0, 0])
+    w.execute("goto_pose", [0, 0, 0, 0, 1.0, 0, 0, 0])  # 0.6 m before table 0, cup at y = 0.1
+    r = w.execute("grip", [0.6, 0.2, 0.5, 0, 0], from_current=True)  # no cup there
+    assert r.failure == "unreachable"
+
+
+def test_episodes_are_reproducible_and_loadable() -> None:
+    for sc in SCENARIOS:
+        e1, e2, e3 = episode(sc, 3, seed=1), episode(sc, 3, seed=1), episode(sc, 4, seed=1)
+        assert e1.state == e2.state and e1.goal == e2.goal
+        assert e1.state != e3.state
+        w = World(e1.world)
+        w.set_state(e1.state)
+        assert w.state().x == pytest.approx(e1.state.x)
+    e = episode("kitchen2", 0, seed=0)
+    assert len(e.state.cups) == 2 and len(e.goal["deliveries"]) == 2
+
+
+def test_cli_sim(tmp_path, capsys) -> None:
+    png = tmp_path / "a.png"
+    code = cli_main(["sim", "--world", "soccer", "--action", "goto_pose", "--no-ball",
+                     "--params", "0,0,0,0,2,1,0,0", "--plot", str(png)])
+    assert code == 0 and png.stat().st_size > 1000
+    assert "success" in capsys.readouterr().out
+    assert cli_main(["sim", "--world", "arm2", "--action", "goto_pose", "--params", "1"]) == 1
