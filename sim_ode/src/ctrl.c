@@ -157,6 +157,9 @@ void sim_pose_ctrl_init(sim_pose_ctrl *c, const sim_base_limits *lim, double xg,
     c->r_near = pos_tol;
     c->pos_tol = pos_tol;
     c->v_ref = v0 > 0.0 ? v0 : 0.0;
+    c->speed_tol = 0.2;
+    c->runup = 0;
+    c->runup_d = 0.0;
     c->w_ref = w0;
 }
 
@@ -186,6 +189,25 @@ void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double
     v_cmd *= ca > 0.0 ? ca * ca : 0.0;
     if (rho <= c->r_near) /* near the goal: creep at the goal speed, never faster */
         v_cmd = fmin(v_cmd, fmax(c->vg, v_brake));
+    /* at the goal too slow to pass it at the goal speed: back up along the goal heading far
+     * enough for a run-up, then come again */
+    if (!c->runup && c->vg > 0.0 && rho < 1.5 * c->pos_tol && c->v_ref < c->vg - 0.5 * c->speed_tol &&
+        fabs(sim_wrap(phi - c->phig)) < 0.6) {
+        c->runup = 1;
+        c->runup_d = 0.75 * c->vg * c->vg / L->acc + 3.0 * c->pos_tol;
+    }
+    if (c->runup) {
+        double px = c->xg - c->runup_d * cos(c->phig), py = c->yg - c->runup_d * sin(c->phig);
+        double along = (px - x) * cos(phi) + (py - y) * sin(phi); /* < 0: behind */
+        if (along > -0.02 || fabs(sim_wrap(phi - c->phig)) > 0.8) {
+            c->runup = 0;
+        } else {
+            alpha = sim_wrap(c->phig - phi);
+            w_cmd = clampd(c->k_turn * alpha, -L->omega_max, L->omega_max);
+            v_cmd = -fmin(0.5, sqrt(2.0 * L->dec * (-along)));
+            goto limits;
+        }
+    }
     /* just past the goal with about the right heading: back up slowly instead of looping */
     if (rho < 0.4 && cos(theta - phi) < 0.0 && fabs(sim_wrap(phi - c->phig)) < 0.6 &&
         dx * cos(phi) + dy * sin(phi) < -0.5 * c->pos_tol) {
@@ -197,8 +219,10 @@ void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double
     /* the turn the heading error asks for (before the turn-rate cap) bounds the speed, so that
      * a sharp turn is driven slowly and tightly instead of orbiting the goal */
     if (fabs(alpha) > 1e-9)
-        v_cmd = fmin(v_cmd, fmin(L->lat_acc / (c->k_turn * fabs(alpha)),
-                                 L->omega_max * rho / (2.0 * fabs(sin(alpha)) + 1e-9)));
+        v_cmd = fmin(v_cmd, L->lat_acc / (c->k_turn * fabs(alpha)));
+    if (fabs(alpha) > 0.35) /* no circle through the goal wider than the turn rate allows */
+        v_cmd = fmin(v_cmd, L->omega_max * rho / (2.0 * fabs(sin(alpha))));
+limits:
     /* rate limits: the commanded speed changes at most acc/dec, the turn rate at most alpha */
     dv = clampd(v_cmd - c->v_ref, -L->dec * dt, L->acc * dt);
     c->v_ref += dv;

@@ -72,7 +72,10 @@ typedef struct sim_pose_ctrl {
     double k_turn;   /* heading error -> turn rate, 1/s */
     double r_near;   /* inside this distance, only the goal heading is tracked */
     double pos_tol;  /* distance at which the braking curve reaches the goal speed */
+    double speed_tol; /* the goal speed tolerance (for the run-up decision) */
     double v_ref, w_ref; /* commanded speed and turn rate (internal state) */
+    int runup;       /* backing up for a run-up to the goal speed */
+    double runup_d;
 } sim_pose_ctrl;
 
 void sim_pose_ctrl_init(sim_pose_ctrl *c, const sim_base_limits *lim, double xg, double yg,

@@ -1284,6 +1284,7 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
         double off = w->kind == SIM_WORLD_SOCCER ? SOC_HOLD_X : 0.0, pg = sim_wrap(params[6]);
         sim_pose_ctrl_init(&w->pose, &L, params[4] - off * cos(pg), params[5] - off * sin(pg), pg,
                            params[7], st.v, st.omega, pos_tol(w));
+        w->pose.speed_tol = speed_tol(w);
         if (act == ACT_GOTO_POSE_ARM) {
             double qg[2] = {params[10], params[11]}, z[2] = {0, 0};
             double vc[2] = {KIT_ARM_VC, KIT_ARM_VC}, ac[2] = {KIT_ARM_ACC, KIT_ARM_ACC};
