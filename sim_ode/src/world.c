@@ -42,6 +42,7 @@
 #define BALL_R 0.11
 #define BALL_M 0.43
 #define SOC_HOLD_FMAX 1.2   /* dribbler roller pull, N */
+#define BALL_ROLL_DECEL 0.4 /* m/s^2 */
 #define SOC_FIELD_X 6.0
 #define SOC_FIELD_Y 4.0
 
@@ -119,6 +120,7 @@ struct sim_world {
     double wheel_bias[2];
     double q_target[2];
     int joint_done[2]; /* latched: the joint passed its target within tolerance */
+    int approach_ball; /* soccer goto_pose whose goal is the ball: track it, end in possession */
     int target_cup;
     double lift_target;
     sim_traj *traj;
@@ -1256,6 +1258,7 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
     w->have_result = 0;
     w->arm_active = 0;
     w->target_cup = -1;
+    w->approach_ball = 0;
     w->wheel_bias[0] = noise(w, 0.005);
     w->wheel_bias[1] = noise(w, 0.005);
     memset(&w->res, 0, sizeof w->res);
@@ -1271,9 +1274,11 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
         double ex = st.ball[0] - st.x, ey = st.ball[1] - st.y;
         (void)c;
         (void)sn;
-        if (!st.ball_present || sqrt(ex * ex + ey * ey) > 0.06 || st.v > 0.35) {
+        /* the start speed may exceed 0.3 m/s by the goal-speed tolerance of the approach */
+        if (!st.ball_present || sqrt(ex * ex + ey * ey) > 0.06 || st.v > 0.3 + speed_tol(w)) {
             w->act = ACT_NONE;
-            set_err(w, "dribble_ball: the ball must be at the dribbler and the speed <= 0.3 m/s");
+            set_err(w, "dribble_ball: the ball must be within 0.06 m of the dribbler (is %.3f m) and "
+                    "the speed <= 0.3 m/s (+0.2 tolerance; is %.3f m/s)", sqrt(ex * ex + ey * ey), st.v);
             return SIM_E_PRECONDITION;
         }
     }
@@ -1285,6 +1290,9 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
         sim_pose_ctrl_init(&w->pose, &L, params[4] - off * cos(pg), params[5] - off * sin(pg), pg,
                            params[7], st.v, st.omega, pos_tol(w));
         w->pose.speed_tol = speed_tol(w);
+        /* approachBall: a goto_pose to the ball's position ends with the ball in the dribbler */
+        w->approach_ball = act == ACT_GOTO_POSE && w->kind == SIM_WORLD_SOCCER && st.ball_present &&
+                           hypot(params[4] - st.ball[0], params[5] - st.ball[1]) < 0.10;
         if (act == ACT_GOTO_POSE_ARM) {
             double qg[2] = {params[10], params[11]}, z[2] = {0, 0};
             double vc[2] = {KIT_ARM_VC, KIT_ARM_VC}, ac[2] = {KIT_ARM_ACC, KIT_ARM_ACC};
@@ -1534,7 +1542,15 @@ static int step_once(sim_world *w)
     case ACT_DRIBBLE:
     case ACT_GOTO_POSE_ARM: {
         double ex = w->p[4] - mx, ey = w->p[5] - my;
-        int base_done = sqrt(ex * ex + ey * ey) < pos_tol(w) &&
+        if (w->approach_ball) { /* the ball as perceived, and the controller's goal follows it */
+            const dReal *b = dBodyGetPosition(w->ball);
+            double bx = b[0] + noise(w, 0.005), by = b[1] + noise(w, 0.005);
+            ex = bx - mx;
+            ey = by - my;
+            w->pose.xg = bx - SOC_HOLD_X * cos(w->pose.phig);
+            w->pose.yg = by - SOC_HOLD_X * sin(w->pose.phig);
+        }
+        int base_done = sqrt(ex * ex + ey * ey) < (w->approach_ball ? 0.04 : pos_tol(w)) &&
                         fabs(sim_wrap(mphi - w->p[6])) < head_tol(w) &&
                         fabs(v - w->p[7]) < speed_tol(w);
         if (w->act == ACT_GOTO_POSE_ARM)
@@ -1577,8 +1593,16 @@ static int step_once(sim_world *w)
         apply_joint_friction(w);
         arm_control(w, q, dq);
     }
-    if (w->kind == SIM_WORLD_SOCCER && w->st.ball_present)
+    if (w->kind == SIM_WORLD_SOCCER && w->st.ball_present) {
+        /* rolling resistance of the carpet: 0.4 m/s^2 against the ball's motion */
+        const dReal *bv = dBodyGetLinearVel(w->ball);
+        double sp = sqrt(bv[0] * bv[0] + bv[1] * bv[1]);
+        if (sp > 1e-3) {
+            double f = BALL_ROLL_DECEL * BALL_M * fmin(1.0, sp / 0.02);
+            dBodyAddForce(w->ball, -f * bv[0] / sp, -f * bv[1] / sp, 0);
+        }
         dribbler_force(w);
+    }
     if (w->kind == SIM_WORLD_KITCHEN) {
         int lifted = lift_update(w);
         w->phase_t += dt;

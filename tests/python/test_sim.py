@@ -150,3 +150,27 @@ def test_cli_sim(tmp_path, capsys) -> None:
     assert code == 0 and png.stat().st_size > 1000
     assert "success" in capsys.readouterr().out
     assert cli_main(["sim", "--world", "arm2", "--action", "goto_pose", "--params", "1"]) == 1
+
+
+def _approach_then_dribble(phig: float, v: float) -> tuple[float, float]:
+    """The paper's running example: approachBall to (3, 1), then dribble to (1, 3, 2.6)."""
+    w = World("soccer", seed=1)
+    s = w.state()
+    s.x, s.y, s.phi, s.v, s.ball_present, s.ball = 0.0, 1.0, 0.0, 0.0, True, (3.0, 1.0)
+    w.set_state(s)
+    a = w.execute("goto_pose", [0, 1, 0, 0, 3, 1, phig, v], from_current=True)
+    assert a.success
+    fs = a.final_state
+    assert math.hypot(fs.ball[0] - fs.x, fs.ball[1] - fs.y) < 0.06  # in possession
+    d = w.execute("dribble_ball", [3, 1, phig, v, 1, 3, 2.6, 0], from_current=True)
+    assert d.success
+    return a.duration, d.duration
+
+
+def test_approach_angle_and_speed_trade_off_in_the_chain() -> None:
+    default = _approach_then_dribble(0.0, 0.0)  # free parameters at their defaults
+    greedy = _approach_then_dribble(0.0, 0.3)   # the fastest approach on its own
+    turned = _approach_then_dribble(0.6, 0.3)   # approach turned toward the dribble goal
+    assert greedy[0] < turned[0] < default[0]
+    assert sum(turned) < sum(default) - 0.5
+    assert turned[1] < greedy[1]  # the dribble profits from the approach angle
