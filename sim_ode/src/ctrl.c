@@ -108,7 +108,6 @@ void sim_profile_step(sim_profile *pr, double dt)
      * velocity against the travel direction is reached by overshooting: same braking curve) */
     v_des = s * sqrt(pr->v_target * pr->v_target + 2.0 * pr->acc * fabs(d));
     v_des = clampd(v_des, -pr->vc, pr->vc);
-    /* if the cruise speed is below the target speed, the target speed wins near the goal */
     a = clampd((v_des - pr->v) / dt, -pr->acc, pr->acc);
     v_new = pr->v + a * dt;
     p_new = pr->p + 0.5 * (pr->v + v_new) * dt;
@@ -123,9 +122,8 @@ void sim_profile_step(sim_profile *pr, double dt)
             pr->p = pr->target;
             return;
         }
-        if (pr->v_target == 0.0 && fabs(v_new) > pr->acc * dt * 2.0 + 1e-9) {
-            /* too fast to stop in one step: the braking curve keeps working from the far side */
-        }
+        /* crossed too fast or against the target velocity: the braking curve brings it back
+         * from the far side */
     }
     pr->a = a;
     pr->v = v_new;

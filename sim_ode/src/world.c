@@ -43,8 +43,6 @@
 #define BALL_M 0.43
 #define SOC_HOLD_FMAX 1.2   /* dribbler roller pull, N */
 #define BALL_ROLL_DECEL 0.4 /* m/s^2 */
-#define SOC_FIELD_X 6.0
-#define SOC_FIELD_Y 4.0
 
 /* kitchen: B21-like round base, planar arm (catalogue geometry), wrist lift, gripper */
 #define KIT_BASE_R 0.26
@@ -297,7 +295,7 @@ static void build_base(sim_world *w, double ax, double ay, double phi, double v,
 
 /* Kitchen arm on the chassis: links at q = 0 first (so joint angles count from there), then moved. */
 static void kitchen_arm_place(sim_world *w, double ax, double ay, double phi, double v, double om,
-                              const double *q, const double *dq, double lift, int move_only)
+                              const double *q, const double *dq, double lift)
 {
     double c = cos(phi), s = sin(phi);
     double sx = ax + c * SG_KITCHEN_SHOULDER_X, sy = ay + s * SG_KITCHEN_SHOULDER_X;
@@ -305,9 +303,8 @@ static void kitchen_arm_place(sim_world *w, double ax, double ay, double phi, do
     double ex = sx + SG_KITCHEN_LINK1 * cos(a1), ey = sy + SG_KITCHEN_LINK1 * sin(a1);
     double tx = ex + SG_KITCHEN_LINK2 * cos(a2), ty = ey + SG_KITCHEN_LINK2 * sin(a2);
     double vx = v * c, vy = v * s, vsx, vsy, vex, vey, vtx, vty, o1 = om + dq[0], o2 = o1 + dq[1];
-    double cx, cy, vcx, vcy;
+    double vcx, vcy;
     dMatrix3 R;
-    (void)move_only;
     planar_point_vel(vx, vy, om, sx - ax, sy - ay, &vsx, &vsy);
     planar_point_vel(vsx, vsy, o1, ex - sx, ey - sy, &vex, &vey);
     planar_point_vel(vex, vey, o2, tx - ex, ty - ey, &vtx, &vty);
@@ -327,10 +324,6 @@ static void kitchen_arm_place(sim_world *w, double ax, double ay, double phi, do
     dBodySetPosition(w->wrist, tx, ty, KIT_SHOULDER_Z - 0.05 - lift);
     dBodySetLinearVel(w->wrist, vtx, vty, 0);
     dBodySetAngularVel(w->wrist, 0, 0, o2);
-    cx = tx;
-    cy = ty;
-    (void)cx;
-    (void)cy;
 }
 
 static void build_kitchen_arm(sim_world *w, double ax, double ay, double phi, double v, double om,
@@ -352,7 +345,7 @@ static void build_kitchen_arm(sim_world *w, double ax, double ay, double phi, do
     w->wrist = dBodyCreate(w->w);
     dMassSetBoxTotal(&m, 0.4, 0.06, 0.06, 0.10);
     dBodySetMass(w->wrist, &m);
-    kitchen_arm_place(w, ax, ay, phi, 0, 0, zero, zero, 0.0, 0);
+    kitchen_arm_place(w, ax, ay, phi, 0, 0, zero, zero, 0.0);
     w->arm_j[0] = dJointCreateHinge(w->w, 0);
     dJointAttach(w->arm_j[0], w->link[0], w->chassis);
     dJointSetHingeAnchor(w->arm_j[0], sx, sy, KIT_SHOULDER_Z);
@@ -370,7 +363,7 @@ static void build_kitchen_arm(sim_world *w, double ax, double ay, double phi, do
     dJointSetSliderAxis(w->lift_j, 0, 0, -1);
     dJointSetSliderParam(w->lift_j, dParamLoStop, -0.01);
     dJointSetSliderParam(w->lift_j, dParamHiStop, KIT_LIFT_MAX + 0.01);
-    kitchen_arm_place(w, ax, ay, phi, v, om, q, dq, lift, 1);
+    kitchen_arm_place(w, ax, ay, phi, v, om, q, dq, lift);
 }
 
 static void build_arm2(sim_world *w, const double *q, const double *dq)
@@ -1270,10 +1263,7 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
     w->act = act;
 
     if (act == ACT_DRIBBLE && (flags & SIM_FROM_CURRENT)) {
-        double c = cos(st.phi), sn = sin(st.phi);
         double ex = st.ball[0] - st.x, ey = st.ball[1] - st.y;
-        (void)c;
-        (void)sn;
         /* the start speed may exceed 0.3 m/s by the goal-speed tolerance of the approach */
         if (!st.ball_present || sqrt(ex * ex + ey * ey) > 0.06 || st.v > 0.3 + speed_tol(w)) {
             w->act = ACT_NONE;

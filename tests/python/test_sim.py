@@ -103,11 +103,12 @@ def test_blowup_needs_reset() -> None:
 
 
 def test_joint_limit() -> None:
-    # arriving at q2 = 1.55 with 2 rad/s toward the stop at 1.6 rad: the joint runs into it
-    r = World("arm2").execute("reach", [0, 0, 0, 0, 2, 2, 0.3, 1.55, 0, 2.0, 3, 3])
-    assert r.failure in ("joint_limit", "none")
+    # passing q2 = 1.5 rad at 2 rad/s leaves 0.1 rad (50 ms) to the stop at 1.6 rad: the joint
+    # runs into it before both joints are through; the same move ending at rest succeeds
     r = World("arm2").execute("reach", [0, 1.0, 0, 1.5, 2, 2, 0.2, 1.5, 0, 2.0, 3, 3])
     assert r.failure == "joint_limit"
+    r = World("arm2").execute("reach", [0, 1.0, 0, 1.5, 2, 2, 0.2, 1.5, 0, 0.0, 3, 3])
+    assert r.success
 
 
 def test_kitchen_grip_goto_put_chain() -> None:
