@@ -1330,9 +1330,10 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
                 finish(w, SIM_FAIL_UNREACHABLE, "grip: no cup within 0.10 m of the target point");
                 return SIM_OK;
             }
-            tx = st.cups[w->target_cup].x;
-            ty = st.cups[w->target_cup].y;
-            w->lift_target = (KIT_SHOULDER_Z - 0.05) - st.cups[w->target_cup].z;
+            /* the cup as the robot locates it (vision: 1 cm, 3 mm in height, 1 sigma) */
+            tx = st.cups[w->target_cup].x + noise(w, 0.01);
+            ty = st.cups[w->target_cup].y + noise(w, 0.01);
+            w->lift_target = (KIT_SHOULDER_Z - 0.05) - (st.cups[w->target_cup].z + noise(w, 0.003));
         } else {
             int tb = over_table(w, tx, ty, CUP_R);
             if (tb < 0) {

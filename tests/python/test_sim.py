@@ -175,3 +175,11 @@ def test_approach_angle_and_speed_trade_off_in_the_chain() -> None:
     assert greedy[0] < turned[0] < default[0]
     assert sum(turned) < sum(default) - 0.5
     assert turned[1] < greedy[1]  # the dribble profits from the approach angle
+
+
+def test_grasp_fails_when_the_cup_is_mislocated() -> None:
+    # cup localisation noise of 3 cm (noise_scale 3) against 3 cm of finger play
+    outcomes = {World("kitchen", seed=s, noise_scale=3.0).execute(
+        "grip", [0.6, 0.2, 0.1, 1.2, -2.4]).failure for s in range(4)}
+    assert "grasp" in outcomes
+    assert World("kitchen", seed=0, noise_scale=0.0).execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4]).success
