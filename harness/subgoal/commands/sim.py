@@ -12,12 +12,14 @@ parameter layouts (as in `subgoal actions`):
   reach (arm2)             q1,q2,dq1,dq2,vc1,vc2,q1g,q2g,dq1g,dq2g,acc1,acc2
   goto_pose_arm (kitchen)  x,y,phi,v,xg,yg,phig,vg,q1,q2,q1g,q2g
   grip, put (kitchen)      d,cx,cy,q1,q2   (d: base centre to table edge, 0.40-0.80 m)
+  a list that starts with a minus sign needs the = form: --params=-0.4,0.3,...
 
 examples:
   subgoal sim --world soccer --action goto_pose --params 0,0,0,0,3,1,0,0 --no-ball --plot a.png
   subgoal sim --world soccer --action dribble_ball --params 0,0,0,0.2,2,1,0.8,0
   subgoal sim --world arm2 --action reach --params 0,0,0,0,1,1,1,0.5,0,0,2,2 --plot r.png
   subgoal sim --world kitchen --action grip --params 0.6,0.2,0.1,1.2,-2.4
+  subgoal sim --world arm2 --action reach --params=-0.4,0.3,0,0,1,1,0.2,0.3,0.5,0,2,2
 """
 
 
@@ -57,7 +59,8 @@ def _run(args: argparse.Namespace) -> int:
                   f" m, holding cup {fs.held_cup}")
     if args.plot:
         from subgoal.sim.plot import plot_result
-        print(f"wrote {plot_result(r, args.world, args.plot, start=start)}")
+        # the start state is only known here when the action started from it
+        print(f"wrote {plot_result(r, args.world, args.plot, start=start if args.from_current else None)}")
     return 0 if r.success else 3
 
 

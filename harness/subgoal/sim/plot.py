@@ -10,7 +10,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
+from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
 from subgoal.sim.world import Result, State  # noqa: E402
 
@@ -40,6 +40,15 @@ def plot_result(result: Result, world: str, path: str | Path, start: State | Non
             for c in start.cups:
                 ax.plot(c.x, c.y, "o", mfc="none", color="brown", ms=6)
         ax.plot(tr["x"], tr["y"], "b-", label="robot")
+        if world == "kitchen":  # base outline at the start and the end, and the final arm
+            for i, style in ((0, ":"), (-1, "-")):
+                ax.add_patch(Circle((tr["x"][i], tr["y"][i]), 0.26, fill=False, ls=style, color="b"))
+            x0, y0, ph = fs.x, fs.y, fs.phi
+            sx, sy = x0 + 0.20 * math.cos(ph), y0 + 0.20 * math.sin(ph)
+            ex, ey = sx + 0.50 * math.cos(ph + fs.q[0]), sy + 0.50 * math.sin(ph + fs.q[0])
+            tx = ex + 0.45 * math.cos(ph + fs.q[0] + fs.q[1])
+            ty = ey + 0.45 * math.sin(ph + fs.q[0] + fs.q[1])
+            ax.plot([sx, ex, tx], [sy, ey, ty], "-o", color="purple", ms=3, label="arm (end)")
         step = max(1, len(tr["x"]) // 25)
         ax.quiver(tr["x"][::step], tr["y"][::step], [math.cos(p) for p in tr["phi"][::step]],
                   [math.sin(p) for p in tr["phi"][::step]], scale=30, width=0.003, color="b")
