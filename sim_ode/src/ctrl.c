@@ -140,7 +140,7 @@ double sim_pid_update(sim_pid *pid, double e, double de, double ff, double dt)
     return clampd(u, -pid->u_max, pid->u_max);
 }
 
-/* --- pose controller --------------------------------------------------------------------------- */
+/* --- pose controller -------------------------------------------------------------------------- */
 
 void sim_pose_ctrl_init(sim_pose_ctrl *c, const sim_base_limits *lim, double xg, double yg,
                         double phig, double vg, double v0, double w0, double pos_tol)

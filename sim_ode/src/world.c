@@ -129,7 +129,7 @@ struct sim_world {
     char err[200];
 };
 
-/* --- small helpers ----------------------------------------------------------------------------- */
+/* --- small helpers ---------------------------------------------------------------------------- */
 
 static void set_err(sim_world *w, const char *fmt, ...)
 {
@@ -140,10 +140,18 @@ static void set_err(sim_world *w, const char *fmt, ...)
 }
 
 static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
-static double noise(sim_world *w, double sd) { return sd * w->opt.noise_scale * sim_rng_normal(&w->rng); }
+static double noise(sim_world *w, double sd)
+{
+    return sd * w->opt.noise_scale * sim_rng_normal(&w->rng);
+}
 
 static int ode_ready;
-static void ode_quiet(int errnum, const char *msg, va_list ap) { (void)errnum; (void)msg; (void)ap; }
+static void ode_quiet(int errnum, const char *msg, va_list ap)
+{
+    (void)errnum;
+    (void)msg;
+    (void)ap;
+}
 
 static void ensure_ode(void)
 {
@@ -162,7 +170,7 @@ static double body_yaw(dBodyID b)
     return atan2(R[4], R[0]);
 }
 
-/* --- building the ODE world from a state --------------------------------------------------------- */
+/* --- building the ODE world from a state ------------------------------------------------------ */
 
 static void teardown(sim_world *w)
 {
@@ -533,7 +541,7 @@ static void build(sim_world *w, const sim_state *st)
     w->st = *st;
 }
 
-/* --- reading the state ------------------------------------------------------------------------- */
+/* --- reading the state ------------------------------------------------------------------------ */
 
 static double hinge_angle(dJointID j) { return dJointGetHingeAngle(j); }
 
@@ -587,9 +595,12 @@ static void read_state(const sim_world *w, sim_state *st)
     }
 }
 
-/* --- collisions ---------------------------------------------------------------------------------- */
+/* --- collisions ------------------------------------------------------------------------------- */
 
-static int is_robot(int t) { return t == TAG_WHEEL || t == TAG_CASTER || t == TAG_CHASSIS || t == TAG_BAR; }
+static int is_robot(int t)
+{
+    return t == TAG_WHEEL || t == TAG_CASTER || t == TAG_CHASSIS || t == TAG_BAR;
+}
 
 static void near_cb(void *data, dGeomID a, dGeomID b)
 {
@@ -621,7 +632,8 @@ static void near_cb(void *data, dGeomID a, dGeomID b)
         w->collided = 1;
     for (i = 0; i < n; ++i) {
         dJointID j;
-        c[i].surface.mode = dContactApprox1 | dContactSoftCFM | dContactSoftERP | (bounce > 0 ? dContactBounce : 0);
+        c[i].surface.mode = dContactApprox1 | dContactSoftCFM | dContactSoftERP |
+                            (bounce > 0 ? dContactBounce : 0);
         c[i].surface.mu = mu;
         c[i].surface.bounce = bounce;
         c[i].surface.bounce_vel = 0.1;
@@ -632,7 +644,7 @@ static void near_cb(void *data, dGeomID a, dGeomID b)
     }
 }
 
-/* --- options, defaults, names ------------------------------------------------------------------ */
+/* --- options, defaults, names ----------------------------------------------------------------- */
 
 sim_status sim_options_default(sim_world_kind kind, sim_options *o)
 {
@@ -770,7 +782,7 @@ sim_status sim_action_param_count(sim_world_kind kind, const char *action, size_
     return a > 0 ? SIM_OK : (a == -1 ? SIM_E_WRONG_WORLD : SIM_E_UNKNOWN_ACTION);
 }
 
-/* --- world lifetime ---------------------------------------------------------------------------- */
+/* --- world lifetime --------------------------------------------------------------------------- */
 
 sim_status sim_world_create(sim_world_kind kind, const sim_options *options, uint64_t seed,
                             sim_world **out)
@@ -914,7 +926,7 @@ const sim_options *sim_world_options(const sim_world *w) { return &w->opt; }
 double sim_world_dt(const sim_world *w) { return w->opt.dt; }
 const char *sim_last_error(const sim_world *w) { return w && w->err[0] ? w->err : ""; }
 
-/* --- actions ------------------------------------------------------------------------------------ */
+/* --- actions ---------------------------------------------------------------------------------- */
 
 static sim_base_limits base_limits(const sim_world *w, int act)
 {
@@ -1464,7 +1476,7 @@ static void dribbler_force(sim_world *w)
     if (rx < -0.02 || rx > 0.05 || fabs(ry) > 0.06)
         return;
     /* velocity of the ball relative to the holding point, along the robot's axis */
-    planar_point_vel(v * c, v * s, om, x - (x - SOC_HOLD_X * c), y - (y - SOC_HOLD_X * s), &pvx, &pvy);
+    planar_point_vel(v * c, v * s, om, SOC_HOLD_X * c, SOC_HOLD_X * s, &pvx, &pvy);
     rvx = c * (bv[0] - pvx) + s * (bv[1] - pvy);
     f = 80.0 * (rx + 0.005) + 6.0 * rvx;
     f = clampd(f, 0.0, SOC_HOLD_FMAX * w->opt.torque_scale);

@@ -182,4 +182,5 @@ def test_grasp_fails_when_the_cup_is_mislocated() -> None:
     outcomes = {World("kitchen", seed=s, noise_scale=3.0).execute(
         "grip", [0.6, 0.2, 0.1, 1.2, -2.4]).failure for s in range(4)}
     assert "grasp" in outcomes
-    assert World("kitchen", seed=0, noise_scale=0.0).execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4]).success
+    exact = World("kitchen", seed=0, noise_scale=0.0)
+    assert exact.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4]).success

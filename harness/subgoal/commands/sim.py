@@ -55,12 +55,14 @@ def _run(args: argparse.Namespace) -> int:
         if args.world == "soccer" and fs.ball_present:
             print(f"ball at ({fs.ball[0]:.3f}, {fs.ball[1]:.3f})")
         if args.world == "kitchen":
-            print(f"arm q = ({fs.q[0]:.3f}, {fs.q[1]:.3f}), lift {fs.lift:.3f} m, grip {fs.grip:.3f}"
+            print(f"arm q = ({fs.q[0]:.3f}, {fs.q[1]:.3f}), lift {fs.lift:.3f} m, "
+                  f"grip {fs.grip:.3f}"
                   f" m, holding cup {fs.held_cup}")
     if args.plot:
         from subgoal.sim.plot import plot_result
         # the start state is only known here when the action started from it
-        print(f"wrote {plot_result(r, args.world, args.plot, start=start if args.from_current else None)}")
+        shown = start if args.from_current else None
+        print(f"wrote {plot_result(r, args.world, args.plot, start=shown)}")
     return 0 if r.success else 3
 
 

@@ -42,7 +42,8 @@ def random_params(world: str, action: str, rng: np.random.Generator) -> list[flo
     if world == "arm2" and action == "reach":
         vc = [u(0.3, 2.0), u(0.3, 2.0)]
         return [u(-1, 1), u(-0.5, 1.0), u(-0.5, 0.5) * vc[0], u(-0.5, 0.5) * vc[1], vc[0], vc[1],
-                u(-1, 1), u(-0.5, 1.0), u(-0.6, 0.6) * vc[0], u(-0.6, 0.6) * vc[1], u(1, 5), u(1, 5)]
+                u(-1, 1), u(-0.5, 1.0), u(-0.6, 0.6) * vc[0], u(-0.6, 0.6) * vc[1],
+                u(1, 5), u(1, 5)]
     if world == "kitchen" and action in ("goto_pose", "goto_pose_arm"):
         # the open floor of the default kitchen, west of table A and south of table B
         p = [u(-1.5, 1.0), u(-1.5, 1.5), u(-math.pi, math.pi), u(0, 0.6),

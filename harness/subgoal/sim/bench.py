@@ -37,8 +37,9 @@ def main(argv: list[str]) -> int:
     el = time.perf_counter() - t0
     out["babble_episodes_per_s_soccer"] = round(len(rows) / el, 1)
     notes = {f"sim_rtf_{w}": "goal >= 200, simulated s per wall s, one core" for w in RTF_SETS}
+    ok = sum(r.success for r in rows)
     notes["babble_episodes_per_s_soccer"] = (f"goal >= 25 (750 in < 30 s), 2 processes; 750 took "
-                                             f"{el:.1f} s, {sum(r.success for r in rows)} succeeded")
+                                             f"{el:.1f} s, {ok} succeeded")
     out["_notes"] = notes  # type: ignore[assignment]
     with open(argv[0], "w") as f:
         json.dump(out, f, indent=1)

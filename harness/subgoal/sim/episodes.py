@@ -97,7 +97,8 @@ def kitchen_episode(k: int, seed: int, n_cups: int = 1) -> Episode:
         if all(abs(y - o) >= 0.25 for o in ys):
             ys.append(y)
     s.cups = [Cup(a.x - 0.5 * a.sx + 0.15, a.y + y, TABLE_H + 0.5 * CUP_H) for y in ys]
-    places = [(b.x + dx, b.y - 0.5 * b.sy + 0.15) for dx in ((-0.2, 0.2) if n_cups == 2 else (0.0,))]
+    offsets = (-0.2, 0.2) if n_cups == 2 else (0.0,)
+    places = [(b.x + dx, b.y - 0.5 * b.sy + 0.15) for dx in offsets]
     goal = {"deliveries": [{"cup": i, "table": 1, "place": p} for i, p in enumerate(places)],
             "grip_table": 0, "grip_edge": "-x", "put_table": 1, "put_edge": "-y"}
     return Episode(name, "kitchen", k, seed, s, goal)

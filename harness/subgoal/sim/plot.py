@@ -42,7 +42,8 @@ def plot_result(result: Result, world: str, path: str | Path, start: State | Non
         ax.plot(tr["x"], tr["y"], "b-", label="robot")
         if world == "kitchen":  # base outline at the start and the end, and the final arm
             for i, style in ((0, ":"), (-1, "-")):
-                ax.add_patch(Circle((tr["x"][i], tr["y"][i]), 0.26, fill=False, ls=style, color="b"))
+                ax.add_patch(Circle((tr["x"][i], tr["y"][i]), 0.26, fill=False, ls=style,
+                                    color="b"))
             x0, y0, ph = fs.x, fs.y, fs.phi
             sx, sy = x0 + 0.20 * math.cos(ph), y0 + 0.20 * math.sin(ph)
             ex, ey = sx + 0.50 * math.cos(ph + fs.q[0]), sy + 0.50 * math.sin(ph + fs.q[0])
