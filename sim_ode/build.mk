@@ -39,6 +39,15 @@ $(BUILD)/tests/sim/%: sim_ode/tests/%.c $(SIM_LIB) $(SG_LIB)
 	@mkdir -p $(@D)
 	$(CC) $(SIM_CFLAGS) -Itests/c $(DEPFLAGS) $< $(SIM_LIB) $(SG_LIB) $(SIM_ODE_LIBS) -o $@
 
+# The same tests built with ASan + UBSan over the simulator's and libsubgoal's sources.
+SIM_SAN_BINS := $(patsubst sim_ode/tests/%.c,$(BUILD)/tests/sim-san/%,$(SIM_TEST_SRC))
+C_TEST_BINS += $(SIM_SAN_BINS)
+
+$(BUILD)/tests/sim-san/%: sim_ode/tests/%.c $(SIM_SRC) $(SG_SRC)
+	@mkdir -p $(@D)
+	$(CC) $(SIM_CFLAGS) -O1 -Itests/c -Ilibsubgoal/src $(SAN_FLAGS) $< $(SIM_SRC) $(SG_SRC) \
+	  $(SIM_ODE_LIBS) -o $@
+
 # Bench: real-time factors during typical actions (one core) and babbling throughput (2 cores).
 BENCH_STEPS += bench-sim
 .PHONY: bench-sim

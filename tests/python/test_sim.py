@@ -184,3 +184,16 @@ def test_grasp_fails_when_the_cup_is_mislocated() -> None:
     assert "grasp" in outcomes
     exact = World("kitchen", seed=0, noise_scale=0.0)
     assert exact.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4]).success
+
+
+def test_stepwise_matches_execute() -> None:
+    p = [0, 0, 0, 0, 2, 1, 0.5, 0]
+    whole = no_ball(World("soccer", seed=5)).execute("goto_pose", p)
+    w = no_ball(World("soccer", seed=5))
+    w.begin("goto_pose", p)
+    times = []
+    while w.step(0.02):  # 50 Hz, as the LCM node publishes
+        times.append(w.state().t)
+    r = w.result()
+    assert r.duration == whole.duration and r.final_state == whole.final_state
+    assert np.allclose(np.diff(times), 0.02)

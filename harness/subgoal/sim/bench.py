@@ -2,7 +2,8 @@
 
 sim_rtf_<world>: simulated seconds per wall second on one core over a fixed set of typical
 babbled actions (median of 3 runs). babble_episodes_per_s_soccer: random soccer goto_pose
-episodes per second with 2 worker processes (750 episodes, the paper's data set size)."""
+episodes per second with 2 worker processes (750 episodes, the paper's data set size; median of
+3 runs)."""
 
 from __future__ import annotations
 
@@ -32,14 +33,18 @@ def rtf(world: str) -> float:
 
 def main(argv: list[str]) -> int:
     out = {f"sim_rtf_{w}": round(rtf(w), 1) for w in RTF_SETS}
-    t0 = time.perf_counter()
-    rows = babble("soccer", "goto_pose", 750, seed=1, processes=2)
-    el = time.perf_counter() - t0
-    out["babble_episodes_per_s_soccer"] = round(len(rows) / el, 1)
+    rates = []
+    for rep in range(3):
+        t0 = time.perf_counter()
+        rows = babble("soccer", "goto_pose", 750, seed=1 + rep, processes=2)
+        rates.append(len(rows) / (time.perf_counter() - t0))
+    rate = statistics.median(rates)
+    el = 750 / rate
+    out["babble_episodes_per_s_soccer"] = round(rate, 1)
     notes = {f"sim_rtf_{w}": "goal >= 200, simulated s per wall s, one core" for w in RTF_SETS}
     ok = sum(r.success for r in rows)
     notes["babble_episodes_per_s_soccer"] = (f"goal >= 25 (750 in < 30 s), 2 processes; 750 took "
-                                             f"{el:.1f} s, {ok} succeeded")
+                                             f"{el:.1f} s (median), {ok} of the last run succeeded")
     out["_notes"] = notes  # type: ignore[assignment]
     with open(argv[0], "w") as f:
         json.dump(out, f, indent=1)

@@ -219,6 +219,38 @@ class World:
         return int(n[0])
 
     # --- actions -----------------------------------------------------------------------------
+    def begin(self, action: str, params: Sequence[float], from_current: bool = False) -> None:
+        """Start an action without running it (then `step` it; `state()` works in between)."""
+        p = np.ascontiguousarray(params, dtype=np.float64)
+        self._params = p  # keep alive while the action runs
+        code = lib().sim_action_begin(self._w, action.encode(), ffi.cast("double *", p.ctypes.data),
+                                      len(p), FROM_CURRENT if from_current else 0, ffi.NULL)
+        self._check(code, f"{self.name} {action}")
+        self._action = action
+
+    def step(self, seconds: float) -> bool:
+        """Advance the running action by about `seconds` of simulated time; True while it runs."""
+        running = ffi.new("int *")
+        n = max(1, int(round(seconds / self.dt)))
+        self._check(lib().sim_action_step(self._w, n, running), "step")
+        return bool(running[0])
+
+    def abort(self) -> None:
+        """End the running action now (it reports a timeout)."""
+        self._check(lib().sim_action_abort(self._w), "abort")
+
+    def result(self) -> Result:
+        """The result of the last action that ended."""
+        L = lib()
+        res = ffi.new("sim_result *")
+        self._check(L.sim_action_result(self._w, res), "result")
+        return Result(action=getattr(self, "_action", ""), success=bool(res.success),
+                      failure=ffi.string(L.sim_failure_name(res.failure)).decode(),
+                      duration=res.duration, steps=int(res.steps), max_speed=res.max_speed,
+                      max_joint_speed=(res.max_joint_speed[0], res.max_joint_speed[1]),
+                      final_state=State.from_c(res.final_state),
+                      detail=ffi.string(L.sim_last_error(self._w)).decode())
+
     def execute(self, action: str, params: Sequence[float], from_current: bool = False,
                 trajectory: bool = False, sample_period: float = 0.02,
                 max_samples: int = 20000) -> Result:
@@ -238,12 +270,8 @@ class World:
         code = L.sim_execute(self._w, action.encode(), ffi.cast("double *", p.ctypes.data), len(p),
                              FROM_CURRENT if from_current else 0, traj, res)
         self._check(code, f"{self.name} {action}")
-        out = Result(action=action, success=bool(res.success),
-                     failure=ffi.string(L.sim_failure_name(res.failure)).decode(),
-                     duration=res.duration, steps=int(res.steps), max_speed=res.max_speed,
-                     max_joint_speed=(res.max_joint_speed[0], res.max_joint_speed[1]),
-                     final_state=State.from_c(res.final_state),
-                     detail=ffi.string(L.sim_last_error(self._w)).decode())
+        self._action = action
+        out = self.result()
         if trajectory and buf is not None:
             n = int(traj.count)
             raw = np.frombuffer(ffi.buffer(buf, n * ffi.sizeof("sim_sample")), dtype=np.float64)
