@@ -76,7 +76,7 @@ static int k_tags[] = {0, TAG_GROUND, TAG_WHEEL, TAG_CASTER, TAG_CHASSIS, TAG_BA
 #define TAGP(t) ((void *)&k_tags[t])
 
 enum act_kind { ACT_NONE = 0, ACT_GOTO_POSE, ACT_DRIBBLE, ACT_REACH, ACT_GOTO_POSE_ARM, ACT_GRIP,
-                ACT_PUT };
+                ACT_PUT, ACT_HOLD /* idle time between actions (sim_world_advance) */ };
 
 struct sim_world {
     sim_world_kind kind;
@@ -119,6 +119,7 @@ struct sim_world {
     double q_target[2];
     int joint_done[2]; /* latched: the joint passed its target within tolerance */
     int approach_ball; /* soccer goto_pose whose goal is the ball: track it, end in possession */
+    int hold_init;     /* the idle controllers have been set up since the last action */
     int target_cup;
     double lift_target;
     sim_traj *traj;
@@ -484,6 +485,7 @@ static void build(sim_world *w, const sim_state *st)
     dWorldSetAutoDisableAngularThreshold(w->w, 0.01);
     dWorldSetAutoDisableSteps(w->w, 20);
     w->t = st->t;
+    w->hold_init = 0;
     w->held_cup = -1;
     w->collided = 0;
     w->grip = st->grip;
@@ -1031,6 +1033,7 @@ static void finish(sim_world *w, sim_failure f, const char *why)
     w->res.max_joint_speed[1] = w->max_dq[1];
     read_state(w, &w->res.final_state);
     w->have_result = 1;
+    w->hold_init = 0;
     w->act = ACT_NONE;
     if (f == SIM_FAIL_BLOWUP)
         w->broken = 1;
@@ -1583,6 +1586,12 @@ static int step_once(sim_world *w)
         if (w->act == ACT_GOTO_POSE || w->act == ACT_DRIBBLE || w->act == ACT_GOTO_POSE_ARM) {
             double off = w->kind == SIM_WORLD_SOCCER ? SOC_HOLD_X : 0.0;
             sim_pose_ctrl_step(&w->pose, mx - off * cos(mphi), my - off * sin(mphi), mphi, dt, &vc, &wc);
+        } else if (w->act == ACT_HOLD) { /* idle: brake to rest within the limits */
+            const sim_base_limits *L = &w->pose.lim;
+            w->pose.v_ref -= clampd(w->pose.v_ref, -L->dec * dt, L->dec * dt);
+            w->pose.w_ref -= clampd(w->pose.w_ref, -L->alpha_max * dt, L->alpha_max * dt);
+            vc = w->pose.v_ref;
+            wc = w->pose.w_ref;
         }
         for (j = 0; j < 2; ++j) {
             double side = j ? -1.0 : 1.0;
@@ -1679,6 +1688,15 @@ static int step_once(sim_world *w)
     w->t += dt;
 
     /* outcome checks */
+    if (w->act == ACT_HOLD) {
+        w->collided = 0; /* idle: only a blow-up matters */
+        if (!physics_ok(w)) {
+            w->broken = 1;
+            set_err(w, "the physics state became non-finite or absurd while idle");
+            return 0;
+        }
+        return 1;
+    }
     if (!physics_ok(w)) {
         finish(w, SIM_FAIL_BLOWUP, "the physics state became non-finite or absurd");
         return 0;
@@ -1740,6 +1758,40 @@ sim_status sim_action_step(sim_world *w, uint32_t max_steps, int *running)
     }
     *running = w->act != ACT_NONE;
     return SIM_OK;
+}
+
+sim_status sim_world_advance(sim_world *w, uint32_t steps)
+{
+    uint32_t i;
+    if (!w)
+        return SIM_E_NULL;
+    if (w->act != ACT_NONE)
+        return SIM_E_BUSY;
+    if (w->broken)
+        return SIM_E_NEEDS_RESET;
+    if (!w->hold_init) {
+        sim_state st;
+        read_state(w, &st);
+        arm_pid_init(w);
+        w->arm_active = 0;
+        w->hold_q[0] = st.q[0];
+        w->hold_q[1] = st.q[1];
+        sim_profile_init(&w->lift_prof, st.lift, 0.0, st.lift, 0.0, KIT_LIFT_V, 1.0);
+        w->pose.lim = base_limits(w, ACT_GOTO_POSE);
+        w->pose.v_ref = st.v;
+        w->pose.w_ref = st.omega;
+        w->wheel_bias[0] = w->wheel_bias[1] = 0.0;
+        w->hold_init = 1;
+    }
+    w->act = ACT_HOLD;
+    w->t0 = w->t;
+    w->t_limit = 1e300;
+    w->traj = NULL;
+    for (i = 0; i < steps; ++i)
+        if (!step_once(w))
+            break;
+    w->act = ACT_NONE;
+    return w->broken ? SIM_E_NEEDS_RESET : SIM_OK;
 }
 
 sim_status sim_action_abort(sim_world *w)

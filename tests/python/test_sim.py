@@ -197,3 +197,17 @@ def test_stepwise_matches_execute() -> None:
     r = w.result()
     assert r.duration == whole.duration and r.final_state == whole.final_state
     assert np.allclose(np.diff(times), 0.02)
+
+
+def test_idle_time_brakes_the_base_and_holds_the_arm() -> None:
+    w = no_ball(World("soccer", seed=2))
+    r = w.execute("goto_pose", [0, 0, 0, 0, 2, 0, 0, 1.0])
+    assert r.success and r.final_state.v > 0.7
+    w.advance(2.0)
+    s = w.state()
+    assert s.t == pytest.approx(r.final_state.t + 2.0, abs=1e-6)
+    assert abs(s.v) < 0.02 and s.x > r.final_state.x + 0.15  # braked at <= 2 m/s^2
+    arm = World("arm2", seed=0)
+    arm.execute("reach", [0, 0, 0, 0, 1, 1, 0.5, 0.8, 0, 0, 2, 2])
+    arm.advance(1.0)
+    assert arm.state().q == pytest.approx((0.5, 0.8), abs=0.01)  # gravity does not pull it down

@@ -62,6 +62,7 @@ sim_status sim_action_begin(sim_world *world, const char *action, const double *
                             size_t n_params, unsigned flags, sim_traj *traj);
 sim_status sim_action_step(sim_world *world, uint32_t max_steps, int *running);
 sim_status sim_action_abort(sim_world *world);
+sim_status sim_world_advance(sim_world *world, uint32_t steps);
 sim_status sim_action_result(const sim_world *world, sim_result *result);
 sim_status sim_execute(sim_world *world, const char *action, const double *params,
                        size_t n_params, unsigned flags, sim_traj *traj, sim_result *result);

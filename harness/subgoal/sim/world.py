@@ -235,6 +235,11 @@ class World:
         self._check(lib().sim_action_step(self._w, n, running), "step")
         return bool(running[0])
 
+    def advance(self, seconds: float) -> None:
+        """Let idle time pass between actions (the base brakes to rest, the arm holds)."""
+        n = max(1, int(round(seconds / self.dt)))
+        self._check(lib().sim_world_advance(self._w, n), "advance")
+
     def abort(self) -> None:
         """End the running action now (it reports a timeout)."""
         self._check(lib().sim_action_abort(self._w), "abort")

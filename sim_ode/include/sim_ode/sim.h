@@ -188,6 +188,10 @@ sim_status sim_action_begin(sim_world *world, const char *action, const double *
                             size_t n_params, unsigned flags, sim_traj *traj);
 /* Advances the running action by up to max_steps physics steps; *running = 0 once it ended. */
 sim_status sim_action_step(sim_world *world, uint32_t max_steps, int *running);
+/* Lets idle time pass while no action runs: the base brakes to rest within its limits, the arm
+ * holds its posture, the ball rolls on (SIM_E_BUSY while an action runs; a blow-up while idle
+ * returns SIM_E_NEEDS_RESET). For nodes that publish the state at a fixed rate between actions. */
+sim_status sim_world_advance(sim_world *world, uint32_t steps);
 /* Ends the running action now (it reports SIM_FAIL_TIMEOUT with the time so far). */
 sim_status sim_action_abort(sim_world *world);
 /* The result of the last action that ended (SIM_E_IDLE if none since the last reset). */
