@@ -15,7 +15,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence, Union
+from typing import TYPE_CHECKING, Any, Sequence, Union
 
 import numpy as np
 
@@ -25,6 +25,16 @@ from subgoal.catalogue import ActionType, action_type
 from subgoal.tables import ModelTable
 
 Ref = Union[int, tuple[int, float, float]]
+
+if TYPE_CHECKING:
+    from subgoal.refine import RefineResult
+
+
+def _type_by_name(name: str) -> ActionType:
+    """A built-in type, or a direct<n> type of subgoal.refine."""
+    from subgoal.refine import type_by_name
+    t = type_by_name(name)
+    return t if t is not None else action_type(name)
 
 
 @dataclass
@@ -58,10 +68,11 @@ class ActionChain:
               f"free id {id} in [{lo}, {hi}]")
         self._ids[id] = ("free", math.nan, float(lo), float(hi), bool(angular))
 
-    def add(self, type_name: str, refs: Sequence[Ref], model: ModelTable | None = None,
-            label: str = "") -> int:
-        """Append an action; returns its index."""
-        t = action_type(type_name)
+    def add(self, type_name: str | ActionType, refs: Sequence[Ref],
+            model: ModelTable | None = None, label: str = "") -> int:
+        """Append an action (a type, or its name: built-in or direct<n>); returns its index."""
+        t = type_name if isinstance(type_name, ActionType) else _type_by_name(type_name)
+        type_name = t.name
         norm = [(r, 1.0, 0.0) if isinstance(r, (int, np.integer)) else
                 (int(r[0]), float(r[1]), float(r[2])) for r in refs]
         if len(norm) != t.n_params:
@@ -148,6 +159,14 @@ class ActionChain:
         check(_native.lib().sg_chain_action_params(self._c, action, self._ptr(xv), xv.size,
                                                    self._ptr(out), out.size), f"action {action + 1}")
         return out
+
+    # --- refinement (subgoal.refine, docs/refine.md) -------------------------------------------
+    def refine(self, strategy: str = "refined", budget: int = 4000, seed: int = 1,
+               horizon: int | None = None, **options: Any) -> "RefineResult":
+        """Choose the free values with libsubgoal's sg_refine; options as subgoal.refine.refine
+        (mode="default"|"ga"|"exact", first_action, x0, lower, upper, ...)."""
+        from subgoal.refine import refine
+        return refine(self, strategy=strategy, budget=budget, seed=seed, horizon=horizon, **options)
 
     # --- presentation ------------------------------------------------------------------------
     def listing(self, x: Sequence[float] | np.ndarray | None = None) -> str:

@@ -456,3 +456,27 @@ sg_status sg_chain_cost(const sg_chain *c, const sg_real *x, size_t n_x, sg_real
         return SG_E_CAPACITY;
     return sg_chain_cost_range(c, 0, c->n_actions, x, n_x, total, per_action);
 }
+
+const sg_model *sg_chain_action_model(const sg_chain *c, size_t action)
+{
+    return (c && action < c->n_actions) ? c->actions[action].model : NULL;
+}
+
+sg_status sg_chain_action_ref(const sg_chain *c, size_t action, size_t j, sg_param_ref *ref,
+                              int *free_index)
+{
+    const param_slot *p;
+    if (!c)
+        return SG_E_NULL;
+    if (action >= c->n_actions || j >= c->actions[action].type->n_params)
+        return SG_E_ARGUMENT;
+    p = &c->actions[action].params[j];
+    if (ref) {
+        ref->id = c->ids[p->slot].id;
+        ref->scale = p->scale;
+        ref->offset = p->offset;
+    }
+    if (free_index)
+        *free_index = (int)c->ids[p->slot].free_index;
+    return SG_OK;
+}

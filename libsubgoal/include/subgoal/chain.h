@@ -103,6 +103,13 @@ sg_status sg_chain_cost(const sg_chain *chain, const sg_real *x, size_t n_x, sg_
 sg_status sg_chain_cost_range(const sg_chain *chain, size_t first, size_t count, const sg_real *x,
                               size_t n_x, sg_real *total, sg_real *per_action);
 
+/* Read-only structure access for the optimiser (subgoal/refine.h): the model of an action
+ * (NULL if none yet), and parameter j of an action as its reference (id, scale, offset) and the
+ * id's position in the decision vector (-1 when the id is bound). */
+const sg_model *sg_chain_action_model(const sg_chain *chain, size_t action);
+sg_status sg_chain_action_ref(const sg_chain *chain, size_t action, size_t j, sg_param_ref *ref,
+                              int *free_index);
+
 #ifdef __cplusplus
 }
 #endif

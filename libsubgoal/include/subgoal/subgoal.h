@@ -6,5 +6,6 @@
 #include "subgoal/model.h"
 #include "subgoal/catalogue.h"
 #include "subgoal/chain.h"
+#include "subgoal/refine.h"
 
 #endif

@@ -1,0 +1,152 @@
+/* subgoal/refine.h: subgoal refinement onboard. Chooses the free parameters of a chain that
+ * minimise its predicted cost (sg_chain_cost), in a workspace the caller owns, within an
+ * evaluation budget, deterministically for a seed. docs/refine.md has the methods and figures.
+ *
+ *   sg_refine_options o;  sg_refine_defaults(&o);       (mode, strategy, budget, seed, horizon)
+ *   size_t need = sg_refine_workspace_size(sg_chain_n_free(chain), &o);
+ *   sg_refine_result r = {0};  r.x = x; r.n_x = n_free;  r.per_action = per; r.n_per_action = n;
+ *   st = sg_refine(chain, &o, ws, ws_bytes, &r);
+ *
+ * Modes (how one objective is minimised):
+ *   SG_REFINE_DEFAULT  seeded iterated local search: start from the warm start / default values,
+ *                      coordinate descent with exact line searches, then kicks and restarts until
+ *                      the budget is used or no restart improved for `stall` rounds. When every
+ *                      action of the objective is a direct type (features are the parameters,
+ *                      sg_direct_features), the cost is piecewise linear along each coordinate,
+ *                      so a line search evaluates only the split thresholds met on the way
+ *                      (both sides of each) and the range ends: the 1-D minimum is exact. Other
+ *                      types get a sampled line search plus a shrinking pattern step. No
+ *                      optimality guarantee; the result is never worse than the best seed.
+ *   SG_REFINE_GA       the paper's baseline: real-coded elitist GA, one float per parameter,
+ *                      tournament selection, BLX-0.5 crossover, Gaussian mutation; genes are
+ *                      clamped into their range, or wrapped on periodic (full-circle) angles.
+ *   SG_REFINE_EXACT    branch and bound over the cells of the model trees, for objectives whose
+ *                      actions are all direct types (any affine parameter references): lower
+ *                      bounds from the leaf linear models over boxes; a local search gives the
+ *                      incumbent. Finishing within the budget proves optimality within
+ *                      `tolerance` (result.certified = 1, result.lower_bound). Other objectives:
+ *                      SG_E_STRUCTURE. Budget used first: SG_E_NOT_CONVERGED with the best point
+ *                      found and a valid lower bound.
+ *
+ * Strategies (which objectives), over the actions [first_action, n_actions):
+ *   SG_STRATEGY_DEFAULT  the default values (sg_chain_default_x, or the warm start), no search.
+ *   SG_STRATEGY_GREEDY   in order, each action's not yet chosen free parameters minimise that
+ *                        action's own cost alone.
+ *   SG_STRATEGY_REFINED  minimise the sum over the current action and the next `horizon` ones
+ *                        (horizon 1 is the paper's; SG_REFINE_HORIZON_ALL the whole rest). With
+ *                        a short horizon the window slides: at each action, its not yet chosen
+ *                        parameters are chosen for the window starting there.
+ *
+ * Guarantees in every mode: results lie within the bounds (free ranges intersected with the
+ * optional limits), evaluations never exceed the budget (plus one final evaluation of the whole
+ * chain for the report), and the same inputs and seed give the same result. On an error, x holds
+ * the default values (within bounds) and result.status the code.
+ *
+ * Receding horizon: after executing action c, call sg_refine_commit(chain, c, ...) to bind the
+ * parameters it used (then sg_chain_bind the measured state over them), and refine again with
+ * first_action = c + 1, using the compacted x as warm start. */
+#ifndef SUBGOAL_REFINE_H
+#define SUBGOAL_REFINE_H
+
+#include "subgoal/base.h"
+#include "subgoal/catalogue.h"
+#include "subgoal/chain.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SG_REFINE_HORIZON_ALL 0xFFFFFFFFu
+#define SG_REFINE_MAX_ACTIONS 64u  /* actions in one objective window, at most */
+#define SG_REFINE_MAX_FREE 1024u   /* free parameters, at most */
+#define SG_REFINE_FLAG_BLACK_BOX 1u /* ignore the structure of direct types (for comparisons) */
+
+typedef enum sg_refine_mode {
+    SG_REFINE_DEFAULT = 0,
+    SG_REFINE_GA = 1,
+    SG_REFINE_EXACT = 2
+} sg_refine_mode;
+
+typedef enum sg_refine_strategy {
+    SG_STRATEGY_REFINED = 0,
+    SG_STRATEGY_GREEDY = 1,
+    SG_STRATEGY_DEFAULT = 2
+} sg_refine_strategy;
+
+typedef struct sg_refine_options {
+    sg_refine_mode mode;
+    sg_refine_strategy strategy;
+    uint32_t budget;       /* cost evaluations for the whole call (B&B bound computations count
+                              as evaluations too); > 0. Bounds the time: see docs/refine.md */
+    uint32_t seed;         /* PRNG seed: equal seeds give equal results */
+    uint32_t first_action; /* the current action; earlier ones are done and not counted */
+    uint32_t horizon;      /* REFINED: the current and the next `horizon` actions */
+    uint32_t max_actions;  /* workspace sizing: most actions in one objective (<= 64) */
+    uint32_t population;   /* GA: population size (>= 4) */
+    uint32_t stall;        /* DEFAULT: stop after this many rounds without improvement (0 = never) */
+    uint32_t max_depth;    /* EXACT: branch-and-bound depth (workspace sizing) */
+    uint32_t flags;        /* SG_REFINE_FLAG_* */
+    sg_real tolerance;     /* EXACT: accepted relative gap (incumbent - bound) / |incumbent| */
+    const sg_real *x0;     /* optional warm start (n_free values, clamped into bounds) or NULL */
+    const sg_real *lower;  /* optional extra limits per free parameter (n_free values) or NULL */
+    const sg_real *upper;  /*   intersected with the free ranges; empty -> SG_E_INFEASIBLE */
+} sg_refine_options;
+
+typedef struct sg_refine_result {
+    /* set by the caller */
+    sg_real *x;                /* n_x >= n_free values: receives the chosen decision vector */
+    size_t n_x;
+    sg_real *per_action;       /* NULL or n_per_action >= n_actions: predicted cost per action */
+    size_t n_per_action;
+    /* set by sg_refine */
+    sg_real total;             /* predicted cost of the actions [first_action, n_actions) at x */
+    sg_real lower_bound;       /* EXACT with one objective: proven lower bound of `total`; else -inf */
+    uint32_t evaluations;      /* cost evaluations used (<= budget) */
+    uint32_t nodes;            /* EXACT: branch-and-bound nodes visited */
+    uint32_t objectives;       /* how many objectives the strategy solved */
+    int certified;             /* 1 if every objective is proven optimal within tolerance */
+    sg_status status;          /* the same code sg_refine returns */
+} sg_refine_result;
+
+/* Fills the defaults: DEFAULT mode, REFINED strategy over the whole rest of the chain,
+ * budget 4000, seed 1, first_action 0, max_actions 16, population 32, stall 24,
+ * max_depth 256, tolerance 1e-9, no warm start, no extra limits. */
+void sg_refine_defaults(sg_refine_options *options);
+
+/* Bytes of workspace sg_refine needs for a chain with n_free free parameters (0 if the options
+ * are out of range). The layout depends on mode, max_actions, population and max_depth. */
+size_t sg_refine_workspace_size(size_t n_free, const sg_refine_options *options);
+
+/* Refines the chain's free parameters (the chain is not modified). The workspace must be
+ * aligned to SG_ALIGN. Returns SG_OK, or SG_E_NOT_CONVERGED (EXACT: a valid but uncertified
+ * result), or an error: SG_E_NULL, SG_E_ARGUMENT (options), SG_E_BUDGET, SG_E_WORKSPACE,
+ * SG_E_ALIGNMENT, SG_E_CAPACITY (n_x or n_per_action too small, or an objective with more than
+ * max_actions actions), SG_E_INFEASIBLE (limits leave nothing), SG_E_STRUCTURE (EXACT on
+ * non-direct types), SG_E_NONFINITE_INPUT (x0 or limits), or the chain's own errors such as
+ * SG_E_NO_MODEL or SG_E_MODEL_NONFINITE_OUT. */
+sg_status sg_refine(const sg_chain *chain, const sg_refine_options *options, void *workspace,
+                    size_t workspace_bytes, sg_refine_result *result);
+
+/* Receding horizon: binds every free id that action `action` reads to its value in x, and
+ * removes those entries from x (so x stays the chain's decision vector, a warm start for the
+ * next sg_refine). *n_x_out receives the new length. Bind measured values afterwards with
+ * sg_chain_bind. */
+sg_status sg_refine_commit(sg_chain *chain, size_t action, sg_real *x, size_t n_x,
+                           size_t *n_x_out);
+
+/* Direct action types: feature i is parameter i. The refiner recognises types whose feature
+ * map is sg_direct_features (and n_features == n_params) and exploits their structure (exact
+ * line searches, branch and bound). Users may define their own types with this feature map. */
+sg_status sg_direct_features(const sg_action_type *type, const sg_real *params, sg_real *features);
+
+/* Built-in direct types "direct1" .. "direct16": n parameters p0..p{n-1}, unitless, default 0.
+ * Returns NULL for n outside 1..SG_MAX_PARAMS. */
+const sg_action_type *sg_direct_type(uint32_t n_params);
+
+/* 1 if the type's feature map is sg_direct_features with as many features as parameters. */
+int sg_is_direct_type(const sg_action_type *type);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,43 @@
+/* Direct action types: the features are the parameters (subgoal/refine.h). The refiner
+ * recognises them by their feature map and exploits the piecewise-linear structure. */
+#include "subgoal/refine.h"
+
+sg_status sg_direct_features(const sg_action_type *type, const sg_real *params, sg_real *features)
+{
+    uint32_t i;
+    if (!type || !params || !features)
+        return SG_E_NULL;
+    if (type->n_features != type->n_params)
+        return SG_E_FEATURE_COUNT;
+    for (i = 0; i < type->n_params; ++i)
+        features[i] = params[i];
+    return SG_OK;
+}
+
+int sg_is_direct_type(const sg_action_type *type)
+{
+    return type && type->features == sg_direct_features && type->n_features == type->n_params &&
+           type->n_params <= SG_MAX_PARAMS;
+}
+
+static const char *const k_names[SG_MAX_PARAMS] = {"p0", "p1", "p2",  "p3",  "p4",  "p5",
+                                                   "p6", "p7", "p8",  "p9",  "p10", "p11",
+                                                   "p12", "p13", "p14", "p15"};
+static const char *const k_units[SG_MAX_PARAMS] = {"", "", "", "", "", "", "", "",
+                                                   "", "", "", "", "", "", "", ""};
+static const sg_real k_defaults[SG_MAX_PARAMS] = {0};
+static const unsigned char k_angular[SG_MAX_PARAMS] = {0};
+
+#define DIRECT(n)                                                                              \
+    {"direct" #n, n, k_names, k_units, k_defaults, k_angular, n, k_names, sg_direct_features,  \
+     NULL}
+
+static const sg_action_type k_direct[SG_MAX_PARAMS] = {
+    DIRECT(1),  DIRECT(2),  DIRECT(3),  DIRECT(4),  DIRECT(5),  DIRECT(6),
+    DIRECT(7),  DIRECT(8),  DIRECT(9),  DIRECT(10), DIRECT(11), DIRECT(12),
+    DIRECT(13), DIRECT(14), DIRECT(15), DIRECT(16)};
+
+const sg_action_type *sg_direct_type(uint32_t n_params)
+{
+    return (n_params >= 1u && n_params <= SG_MAX_PARAMS) ? &k_direct[n_params - 1u] : NULL;
+}

@@ -1,0 +1,383 @@
+/* Exact refinement (SG_REFINE_EXACT): branch and bound over the cells of the model trees, for
+ * objectives whose actions are all direct types (every feature is s * x_i + o or a constant).
+ *
+ * Over a box of the decision variables each feature lies in an interval, so in each tree only
+ * some leaves are reachable; a leaf's linear model, minimised over the box narrowed by its path,
+ * bounds that tree from below, and the sum over trees bounds the objective. A box is split at
+ * the threshold of the shallowest split that it straddles (or at a clamp bound). When every tree
+ * has a single reachable leaf and no clamp bound is straddled, the objective is linear over the
+ * box and its minimum is the corner picked by the signs of the summed slopes. Depth-first, the
+ * child with the lower bound first, pruning boxes whose bound is within the tolerance of the
+ * incumbent (the start point at first). Boxes are closed sets of doubles split
+ * at the exact double where the rounded feature crosses the threshold, so the bound holds for
+ * the cost exactly as sg_chain_cost computes it. */
+#include "refine_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "bytes.h"
+
+#define NODE_FEATURE 0
+#define NODE_LEFT 4
+#define NODE_RIGHT 8
+#define NODE_VALUE 16
+#define NODE_IS_LEAF (-1)
+#define CLAMP_DEPTH 100000u /* clamp bounds are split after every tree split */
+
+typedef struct {
+    int found;
+    uint32_t depth;
+    size_t a, j; /* window action and feature */
+    sg_real t;   /* threshold on the feature */
+} split_t;
+
+typedef struct {
+    uint32_t node, depth;
+    int32_t f;
+    sg_real lo, hi;
+} walk_entry;
+
+static void feature_interval(const rf_pmap *m, const sg_real *blo, const sg_real *bhi,
+                             sg_real *lo, sg_real *hi)
+{
+    if (m->var < 0) {
+        *lo = *hi = m->o;
+    } else {
+        sg_real a = m->s * blo[m->var] + m->o, b = m->s * bhi[m->var] + m->o;
+        *lo = a < b ? a : b;
+        *hi = a < b ? b : a;
+    }
+}
+
+static sg_real leaf_min(const sg_model *m, uint32_t leaf, const sg_real *lo, const sg_real *hi)
+{
+    const unsigned char *c = m->leaves + (size_t)leaf * 8u * (1u + m->n_features);
+    sg_real y = sg_rd_f64(c);
+    uint32_t f;
+    for (f = 0; f < m->n_features; ++f) {
+        sg_real k = sg_rd_f64(c + 8u * (1u + f));
+        y += k * (k > 0.0 ? lo[f] : hi[f]);
+    }
+    return y;
+}
+
+/* Lower bound of the objective over the box; the split to make next (sp->found = 0 if the
+ * objective is linear over the box); for the linear case, g receives the summed slope per
+ * variable. Counts one evaluation. */
+static sg_real box_bound(rf_problem *p, const sg_real *blo, const sg_real *bhi, split_t *sp,
+                         sg_real *g)
+{
+    size_t a, i;
+    sg_real total = 0.0;
+    uint32_t leaf_of[SG_REFINE_MAX_ACTIONS];
+    int linear = 1;
+    ++p->evals;
+    sp->found = 0;
+    sp->depth = 0xFFFFFFFFu;
+    for (a = 0; a < p->count; ++a) {
+        const sg_model *m = sg_chain_action_model(p->chain, p->first + a);
+        sg_real lo[SG_MAX_PARAMS], hi[SG_MAX_PARAMS];
+        walk_entry stack[2u * SG_MODEL_MAX_DEPTH + 2u];
+        walk_entry undo[SG_MODEL_MAX_DEPTH + 2u];
+        size_t top = 0, j, depth = 0;
+        uint32_t n_reach = 0;
+        sg_real best = INFINITY;
+        for (j = 0; j < m->n_features; ++j) {
+            const rf_pmap *pm = &p->pmap[a * SG_MAX_PARAMS + j];
+            feature_interval(pm, blo, bhi, &lo[j], &hi[j]);
+            if (m->clamp) {
+                sg_real cl = sg_rd_f64(m->clamp + 16u * j), ch = sg_rd_f64(m->clamp + 16u * j + 8u);
+                int s_lo = lo[j] < cl && cl < hi[j], s_hi = lo[j] < ch && ch < hi[j];
+                if ((s_lo || s_hi) && pm->var >= 0) {
+                    linear = 0;
+                    if (CLAMP_DEPTH < sp->depth || !sp->found) {
+                        sp->found = 1;
+                        sp->depth = CLAMP_DEPTH;
+                        sp->a = a;
+                        sp->j = j;
+                        sp->t = s_lo ? cl : ch;
+                    }
+                }
+                lo[j] = lo[j] < cl ? cl : (lo[j] > ch ? ch : lo[j]);
+                hi[j] = hi[j] < cl ? cl : (hi[j] > ch ? ch : hi[j]);
+            }
+        }
+        stack[top].node = 0;
+        stack[top].depth = 0;
+        stack[top].f = -1;
+        stack[top].lo = stack[top].hi = 0.0;
+        ++top;
+        while (top > 0u) {
+            walk_entry e = stack[--top];
+            const unsigned char *node;
+            int32_t f;
+            while (depth > e.depth) { /* leave the subtrees walked since */
+                --depth;
+                if (undo[depth].f >= 0) {
+                    lo[undo[depth].f] = undo[depth].lo;
+                    hi[undo[depth].f] = undo[depth].hi;
+                }
+            }
+            undo[depth].f = e.f;
+            if (e.f >= 0) {
+                undo[depth].lo = lo[e.f];
+                undo[depth].hi = hi[e.f];
+                lo[e.f] = e.lo;
+                hi[e.f] = e.hi;
+            }
+            ++depth;
+            node = m->nodes + (size_t)e.node * SG_MODEL_NODE_BYTES;
+            f = sg_rd_i32(node + NODE_FEATURE);
+            if (f == NODE_IS_LEAF) {
+                uint32_t leaf = sg_rd_u32(node + NODE_LEFT);
+                sg_real v = leaf_min(m, leaf, lo, hi);
+                if (v < best)
+                    best = v;
+                leaf_of[a] = leaf;
+                ++n_reach;
+            } else {
+                sg_real t = sg_rd_f64(node + NODE_VALUE);
+                int left = lo[f] <= t, right = hi[f] > t;
+                if (left && right) {
+                    linear = 0;
+                    if (!sp->found || e.depth < sp->depth) {
+                        sp->found = 1;
+                        sp->depth = e.depth;
+                        sp->a = a;
+                        sp->j = (size_t)f;
+                        sp->t = t;
+                    }
+                }
+                if (right && top < sizeof stack / sizeof stack[0]) {
+                    stack[top].node = sg_rd_u32(node + NODE_RIGHT);
+                    stack[top].depth = (uint32_t)depth;
+                    stack[top].f = f;
+                    stack[top].lo = lo[f] > t ? lo[f] : t; /* (t, hi]: its infimum bounds it */
+                    stack[top].hi = hi[f];
+                    ++top;
+                }
+                if (left && top < sizeof stack / sizeof stack[0]) {
+                    stack[top].node = sg_rd_u32(node + NODE_LEFT);
+                    stack[top].depth = (uint32_t)depth;
+                    stack[top].f = f;
+                    stack[top].lo = lo[f];
+                    stack[top].hi = hi[f] < t ? hi[f] : t;
+                    ++top;
+                }
+            }
+        }
+        if (n_reach != 1u)
+            linear = 0;
+        total += best;
+    }
+    if (isnan(total)) /* overflowing leaf models: no bound (the evaluations report the error) */
+        total = -INFINITY;
+    if (linear && g) {
+        for (i = 0; i < p->n_var; ++i)
+            g[i] = 0.0;
+        for (a = 0; a < p->count; ++a) {
+            const sg_model *m = sg_chain_action_model(p->chain, p->first + a);
+            const unsigned char *c = m->leaves + (size_t)leaf_of[a] * 8u * (1u + m->n_features);
+            size_t j;
+            for (j = 0; j < m->n_features; ++j) {
+                const rf_pmap *pm = &p->pmap[a * SG_MAX_PARAMS + j];
+                sg_real lo, hi;
+                if (pm->var < 0)
+                    continue;
+                if (m->clamp) { /* a feature clamped over the whole box is constant */
+                    sg_real cl = sg_rd_f64(m->clamp + 16u * j), ch = sg_rd_f64(m->clamp + 16u * j + 8u);
+                    feature_interval(pm, blo, bhi, &lo, &hi);
+                    if (hi <= cl || lo >= ch)
+                        continue;
+                }
+                g[pm->var] += sg_rd_f64(c + 8u * (1u + j)) * pm->s;
+            }
+        }
+    }
+    return total;
+}
+
+/* Whether the rounded feature s * v + o is <= t, exactly as the chain computes it. */
+static int on_left(const rf_pmap *m, sg_real v, sg_real t) { return m->s * v + m->o <= t; }
+
+/* Splits [lo, hi] of a variable where the feature crosses t: the children are [lo, c] and
+ * [next(c), hi], each entirely on one side. Returns 0 if the box cannot be split there. */
+static int split_point(const rf_pmap *m, sg_real lo, sg_real hi, sg_real t, sg_real *c)
+{
+    int side = on_left(m, lo, t), k;
+    sg_real v = (t - m->o) / m->s;
+    if (!isfinite(v))
+        return 0;
+    v = v < lo ? lo : (v > hi ? hi : v);
+    for (k = 0; k < 64 && v > lo && on_left(m, v, t) != side; ++k)
+        v = nextafter(v, -INFINITY);
+    for (k = 0; k < 64; ++k) {
+        sg_real nx = nextafter(v, INFINITY);
+        if (nx > hi || on_left(m, nx, t) != side)
+            break;
+        v = nx;
+    }
+    if (on_left(m, v, t) != side || v >= hi || on_left(m, nextafter(v, INFINITY), t) == side)
+        return 0;
+    *c = v;
+    return 1;
+}
+
+/* Evaluates the box corner picked by the slopes g; updates the incumbent. */
+static void eval_corner(rf_problem *p, const sg_real *g)
+{
+    size_t i;
+    sg_real ft;
+    if (!rf_can_eval(p))
+        return;
+    for (i = 0; i < p->n_var; ++i)
+        p->xt[p->var[i]] = g[i] > 0.0 ? p->blo[i] : p->bhi[i];
+    ft = rf_eval_trial(p);
+    if (p->err == SG_OK && ft < p->fb) {
+        for (i = 0; i < p->n_var; ++i)
+            p->xb[p->var[i]] = p->xt[p->var[i]];
+        memcpy(p->act_b, p->act_t, p->count * sizeof(sg_real));
+        p->fb = ft;
+    }
+    for (i = 0; i < p->n_var; ++i)
+        p->xt[p->var[i]] = p->x[p->var[i]];
+}
+
+static void store_split(rf_frame *fr, const split_t *s)
+{
+    fr->alt_found = s->found;
+    fr->alt_a = (uint32_t)s->a;
+    fr->alt_j = (uint32_t)s->j;
+    fr->alt_t = s->t;
+}
+
+static void load_split(const rf_frame *fr, split_t *s)
+{
+    s->found = fr->alt_found;
+    s->a = fr->alt_a;
+    s->j = fr->alt_j;
+    s->t = fr->alt_t;
+}
+
+sg_status rf_search_exact(rf_problem *p)
+{
+    sg_real *slope = p->step; /* n_var reals; the exact line searches do not use steps */
+    size_t top = 0, i;
+    sg_real cur_lb, pruned_min = INFINITY;
+    split_t sp;
+    int complete = 1;
+
+    /* the incumbent starts as the start point (default values or warm start): measured on the
+     * benchmark, a local descent first costs more evaluations than the bound-first depth-first
+     * search needs to find good corners by itself */
+    p->nodes = 0;
+    p->certified = 0;
+    p->lower_bound = -INFINITY;
+    if (p->err != SG_OK)
+        return p->err;
+    if (!rf_can_eval(p))
+        return SG_E_NOT_CONVERGED;
+    for (i = 0; i < p->n_var; ++i) {
+        p->blo[i] = p->lo[i];
+        p->bhi[i] = p->hi[i];
+    }
+    cur_lb = box_bound(p, p->blo, p->bhi, &sp, NULL);
+    for (;;) {
+        int descend = 0;
+        ++p->nodes;
+        if (cur_lb >= p->fb - p->opt->tolerance * fabs(p->fb)) {
+            if (cur_lb < pruned_min) /* pruned */
+                pruned_min = cur_lb;
+        } else if (!sp.found) { /* linear over the box: its minimum is a corner */
+            if (p->evals + 2u > p->budget) {
+                complete = 0;
+                if (cur_lb < pruned_min)
+                    pruned_min = cur_lb;
+                break;
+            }
+            (void)box_bound(p, p->blo, p->bhi, &sp, slope);
+            eval_corner(p, slope);
+            if (p->err != SG_OK)
+                return p->err;
+        } else {
+            const rf_pmap *m = &p->pmap[sp.a * SG_MAX_PARAMS + sp.j];
+            size_t v = (size_t)m->var;
+            sg_real c = 0.0, lb1, lb2, olo = p->blo[v], ohi = p->bhi[v];
+            split_t s1, s2;
+            if (p->evals + 2u > p->budget) {
+                complete = 0;
+                if (cur_lb < pruned_min)
+                    pruned_min = cur_lb;
+                break;
+            }
+            if (top >= p->max_frames || !split_point(m, olo, ohi, sp.t, &c)) {
+                complete = 0; /* too deep, or no double between: this box stays open */
+                if (cur_lb < pruned_min)
+                    pruned_min = cur_lb;
+            } else {
+                rf_frame *fr = &p->frames[top++];
+                sg_real rlo = nextafter(c, INFINITY);
+                p->bhi[v] = c;
+                lb1 = box_bound(p, p->blo, p->bhi, &s1, NULL);
+                p->bhi[v] = ohi;
+                p->blo[v] = rlo;
+                lb2 = box_bound(p, p->blo, p->bhi, &s2, NULL);
+                fr->var = (uint32_t)v;
+                fr->stage = 0;
+                fr->old_lo = olo;
+                fr->old_hi = ohi;
+                if (lb1 <= lb2) { /* the lower bound first; the other child waits */
+                    fr->alt_lo = rlo;
+                    fr->alt_hi = ohi;
+                    fr->alt_lb = lb2;
+                    store_split(fr, &s2);
+                    p->blo[v] = olo;
+                    p->bhi[v] = c;
+                    cur_lb = lb1;
+                    sp = s1;
+                } else {
+                    fr->alt_lo = olo;
+                    fr->alt_hi = c;
+                    fr->alt_lb = lb1;
+                    store_split(fr, &s1);
+                    cur_lb = lb2;
+                    sp = s2;
+                }
+                descend = 1;
+            }
+        }
+        if (descend)
+            continue;
+        while (top > 0u) { /* backtrack to the next open second child */
+            rf_frame *fr = &p->frames[top - 1u];
+            if (fr->stage == 0u) {
+                fr->stage = 1u;
+                if (fr->alt_lb < p->fb - p->opt->tolerance * fabs(p->fb)) {
+                    p->blo[fr->var] = fr->alt_lo;
+                    p->bhi[fr->var] = fr->alt_hi;
+                    cur_lb = fr->alt_lb;
+                    load_split(fr, &sp);
+                    descend = 1;
+                    break;
+                }
+                if (fr->alt_lb < pruned_min)
+                    pruned_min = fr->alt_lb;
+                continue;
+            }
+            p->blo[fr->var] = fr->old_lo;
+            p->bhi[fr->var] = fr->old_hi;
+            --top;
+        }
+        if (!descend)
+            break;
+    }
+    while (top > 0u) { /* the budget ran out: second children still open bound the rest */
+        rf_frame *fr = &p->frames[--top];
+        if (fr->stage == 0u && fr->alt_lb < pruned_min)
+            pruned_min = fr->alt_lb;
+    }
+    p->lower_bound = pruned_min < p->fb ? pruned_min : p->fb;
+    p->certified = complete && p->fb - p->lower_bound <= p->opt->tolerance * fabs(p->fb);
+    return p->certified ? SG_OK : SG_E_NOT_CONVERGED;
+}

@@ -1,0 +1,459 @@
+/* Subgoal refinement: bounds, determinism, exact mode against brute force, GA against the
+ * default, strategies, receding horizon, and every error path. */
+#include <math.h>
+#include <string.h>
+
+#include "check.h"
+#include "subgoal/subgoal.h"
+#include "table_builder.h"
+
+#define PI 3.14159265358979323846
+
+/* A table with nf features: nodes given as (feature or -1, left or leaf row, right, threshold),
+ * nl leaves of 1 + nf coefficients, optional clamp (2 * nf values). Returns its size. */
+static size_t make_table(unsigned char *t, uint32_t nf, uint32_t nn, const int *feat,
+                         const uint32_t *a, const uint32_t *b, const double *thr, uint32_t nl,
+                         const double *coef, const double *clamp)
+{
+    size_t nc = (size_t)nl * (nf + 1u);
+    size_t size = 64u + (clamp ? 16u * nf : 0u) + 24u * nn + 8u * nc, i;
+    unsigned char *p;
+    memset(t, 0, size);
+    memcpy(t, "SGMT", 4);
+    tb_u16(t + 4, 1);
+    tb_u16(t + 6, clamp ? SG_MODEL_FLAG_CLAMP : 0u);
+    tb_u32(t + 8, (uint32_t)size);
+    tb_u32(t + 16, nf);
+    tb_u32(t + 20, nn);
+    tb_u32(t + 24, nl);
+    tb_u32(t + 28, (uint32_t)nc);
+    p = t + 64;
+    if (clamp)
+        for (i = 0; i < 2u * nf; ++i, p += 8)
+            tb_f64(p, clamp[i]);
+    for (i = 0; i < nn; ++i, p += 24) {
+        tb_u32(p, (uint32_t)feat[i]);
+        tb_u32(p + 4, a[i]);
+        tb_u32(p + 8, b[i]);
+        tb_f64(p + 16, thr[i]);
+    }
+    for (i = 0; i < nc; ++i, p += 8)
+        tb_f64(p, coef[i]);
+    tb_fix_crc(t, size);
+    return size;
+}
+
+static double g_chain_mem[4096];
+static double g_ws[8192];
+static unsigned char g_t1[512], g_t2[512], g_t5[1024], g_tinf[512];
+
+/* Two direct2 actions sharing id 2: cost = T(x1, x2) + T(x2, x3) with the small table of
+ * table_builder.h (splits x0 <= 5 and x1 <= 3, clamp [0, 10]). */
+static sg_chain *direct_chain(sg_model *m)
+{
+    sg_chain *c = NULL;
+    const int32_t a1[2] = {1, 2}, a2[2] = {2, 3};
+    size_t size = tb_small_table(g_t1);
+    CHECK_EQ_INT(sg_model_view(g_t1, size, m), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 3, 1.0, 9.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), m, a1, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), m, a2, 2), SG_OK);
+    return c;
+}
+
+static sg_status run(const sg_chain *c, sg_refine_options *o, sg_real *x, size_t n,
+                     sg_refine_result *r)
+{
+    memset(r, 0, sizeof *r);
+    r->x = x;
+    r->n_x = n;
+    return sg_refine(c, o, g_ws, sizeof g_ws, r);
+}
+
+static int in_bounds(const sg_chain *c, const sg_real *x)
+{
+    size_t k;
+    for (k = 0; k < sg_chain_n_free(c); ++k) {
+        sg_real lo, hi;
+        (void)sg_chain_free_info(c, k, NULL, &lo, &hi, NULL);
+        if (!(x[k] >= lo && x[k] <= hi))
+            return 0;
+    }
+    return 1;
+}
+
+/* Brute force over the grid of every range end and both sides of every threshold: the cost is
+ * linear inside each grid box, so its minimum is at a grid point. */
+static double brute_force(const sg_chain *c)
+{
+    static const double cand[3][6] = {{0.0, 10.0, 5.0, 0.0, 3.0, 0.0},
+                                      {0.0, 10.0, 5.0, 0.0, 3.0, 0.0},
+                                      {1.0, 9.0, 5.0, 0.0, 3.0, 0.0}};
+    double v[3][6], best = INFINITY;
+    int i, j, k, d;
+    for (d = 0; d < 3; ++d)
+        for (i = 0; i < 6; ++i)
+            v[d][i] = (i == 3 || i == 5) ? nextafter(cand[d][i - 1], INFINITY) : cand[d][i];
+    for (i = 0; i < 6; ++i)
+        for (j = 0; j < 6; ++j)
+            for (k = 0; k < 6; ++k) {
+                sg_real x[3] = {v[0][i], v[1][j], v[2][k]}, total;
+                if (x[2] < 1.0 || x[2] > 9.0)
+                    continue;
+                if (sg_chain_cost(c, x, 3, &total, NULL, 0) == SG_OK && total < best)
+                    best = total;
+            }
+    return best;
+}
+
+static void test_modes_on_direct_chain(void)
+{
+    sg_model m;
+    sg_chain *c = direct_chain(&m);
+    sg_refine_options o;
+    sg_refine_result r, r2;
+    sg_real x[3], x2[3], def[3], def_total, per[2];
+    double brute = brute_force(c);
+    int mode;
+
+    CHECK_EQ_INT(sg_chain_default_x(c, def, 3), SG_OK);
+    CHECK_EQ_INT(sg_chain_cost(c, def, 3, &def_total, NULL, 0), SG_OK);
+    sg_refine_defaults(&o);
+    CHECK(sg_refine_workspace_size(3, &o) <= sizeof g_ws);
+
+    /* exact: matches brute force, certified, lower bound consistent */
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK(r.certified == 1);
+    CHECK_NEAR(r.total, brute, 1e-12);
+    CHECK(r.lower_bound <= r.total + 1e-12);
+    CHECK(r.evaluations <= o.budget);
+    CHECK(in_bounds(c, x));
+
+    /* every mode: within bounds, deterministic, never worse than the default values */
+    for (mode = 0; mode < 3; ++mode) {
+        sg_refine_defaults(&o);
+        o.mode = (sg_refine_mode)mode;
+        o.budget = 600;
+        o.seed = 7;
+        CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+        CHECK(in_bounds(c, x));
+        CHECK(r.evaluations <= 600u);
+        CHECK(r.total <= def_total);
+        CHECK_EQ_INT(run(c, &o, x2, 3, &r2), SG_OK);
+        CHECK(memcmp(x, x2, sizeof x) == 0);
+        CHECK_EQ_INT(r.evaluations, r2.evaluations);
+        /* black box: the same guarantees without the structure */
+        o.flags = SG_REFINE_FLAG_BLACK_BOX;
+        if (mode == SG_REFINE_EXACT) {
+            CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_STRUCTURE);
+            CHECK(in_bounds(c, x));
+        } else {
+            CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+            CHECK(in_bounds(c, x));
+            CHECK(r.total <= def_total);
+        }
+    }
+
+    /* the GA improves on the default values on this chain (default 0,0,1 is not optimal) */
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_GA;
+    o.budget = 2000;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK(r.total < def_total - 0.5);
+    CHECK(r.total >= brute - 1e-12);
+
+    /* per-action costs add up */
+    sg_refine_defaults(&o);
+    memset(&r, 0, sizeof r);
+    r.x = x;
+    r.n_x = 3;
+    r.per_action = per;
+    r.n_per_action = 2;
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_OK);
+    CHECK_NEAR(per[0] + per[1], r.total, 1e-12);
+
+    /* strategies: default does nothing; greedy and refined as defined; refined <= greedy */
+    o.strategy = SG_STRATEGY_DEFAULT;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK(memcmp(x, def, sizeof def) == 0);
+    CHECK_EQ_INT(r.evaluations, 0);
+    CHECK_NEAR(r.total, def_total, 0.0);
+    o.strategy = SG_STRATEGY_GREEDY;
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK_EQ_INT(r.objectives, 2);
+    CHECK(r.certified == 1);
+    {
+        /* greedy: x1, x2 minimise action 1 alone; then x3 minimises action 2 */
+        sg_real greedy_total = r.total, a1, best1 = INFINITY;
+        int i, j;
+        CHECK_EQ_INT(sg_chain_cost_range(c, 0, 1, x, 3, &a1, NULL), SG_OK);
+        for (i = 0; i <= 100; ++i)
+            for (j = 0; j <= 100; ++j) {
+                sg_real y[3] = {0.1 * i, 0.1 * j, 1.0}, v;
+                (void)sg_chain_cost_range(c, 0, 1, y, 3, &v, NULL);
+                best1 = v < best1 ? v : best1;
+            }
+        CHECK(a1 <= best1 + 1e-12);
+        o.strategy = SG_STRATEGY_REFINED;
+        CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+        CHECK(r.total <= greedy_total + 1e-12);
+    }
+    /* horizon 0 (current action only, window slides) on 2 actions: 2 objectives */
+    o.horizon = 0;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK_EQ_INT(r.objectives, 2);
+    /* first_action 1: only action 2 and its parameters (x2, x3) count */
+    o.horizon = SG_REFINE_HORIZON_ALL;
+    o.first_action = 1;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK_NEAR(x[0], def[0], 0.0);
+    {
+        sg_real a2;
+        CHECK_EQ_INT(sg_chain_cost_range(c, 1, 1, x, 3, &a2, NULL), SG_OK);
+        CHECK_NEAR(r.total, a2, 1e-12);
+    }
+    /* limits narrow the ranges; a warm start is clamped into them */
+    {
+        const sg_real lower[3] = {6.0, -1.0, 2.0}, upper[3] = {7.0, 2.0, 2.5}, x0[3] = {100, 1, 2};
+        sg_refine_defaults(&o);
+        o.lower = lower;
+        o.upper = upper;
+        o.x0 = x0;
+        for (mode = 0; mode < 3; ++mode) {
+            o.mode = (sg_refine_mode)mode;
+            CHECK(run(c, &o, x, 3, &r) == SG_OK);
+            CHECK(x[0] >= 6.0 && x[0] <= 7.0 && x[1] >= 0.0 && x[1] <= 2.0 && x[2] >= 2.0 &&
+                  x[2] <= 2.5);
+        }
+    }
+}
+
+/* Soccer: goto_pose then dribble_ball sharing the intermediate state; phig free over the full
+ * circle (periodic), vg free in [0, 0.3]. The models make duration depend on the features so
+ * that the best approach angle is near +pi: the line to the dribble goal points backwards. */
+static sg_chain *soccer_chain(sg_model *m1, sg_model *m2, sg_chain *mem_owner)
+{
+    sg_chain *c = NULL;
+    const int32_t a1[8] = {1, 2, 3, 4, 11, 12, 13, 14}, a2[8] = {11, 12, 13, 14, 21, 22, 23, 24};
+    /* goto_pose: split on |goal heading rel| via goal_heading_rel <= 0 */
+    static const int f1[3] = {2, -1, -1};
+    static const uint32_t l1[3] = {1, 0, 1}, r1[3] = {2, 0, 0};
+    static const double t1[3] = {0.0, 0, 0};
+    static const double c1[12] = {2.0, 0.5, 0, -0.4, 0, -0.5, 2.0, 0.5, 0, 0.4, 0, -0.5};
+    /* dribble: slow when the start heading is off the line and when it starts fast */
+    static const int f2[1] = {-1};
+    static const uint32_t l2[1] = {0}, r2[1] = {0};
+    static const double t2[1] = {0};
+    static const double c2[6] = {1.0, 0.3, 0.8, 0.0, 1.0, 0.0};
+    size_t s1 = make_table(g_t5, 5, 3, f1, l1, r1, t1, 2, c1, NULL);
+    size_t s2 = make_table(g_t2, 5, 1, f2, l2, r2, t2, 1, c2, NULL);
+    (void)mem_owner;
+    CHECK_EQ_INT(sg_model_view(g_t5, s1, m1), SG_OK);
+    CHECK_EQ_INT(sg_model_view(g_t2, s2, m2), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 16, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 2, 1.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 3, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 4, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 11, 3.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 12, 1.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, -PI, PI, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 14, 0.0, 0.3, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 21, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 22, 1.2), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 23, 2.6), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 24, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &sg_type_goto_pose, m1, a1, 8), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &sg_type_dribble_ball, m2, a2, 8), SG_OK);
+    return c;
+}
+
+static void test_soccer_and_receding_horizon(void)
+{
+    sg_model m1, m2;
+    sg_chain *c = soccer_chain(&m1, &m2, NULL);
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2], def[2], def_total, best = INFINITY;
+    size_t n_out = 0;
+    int mode, i, j;
+    CHECK_EQ_INT(sg_chain_n_free(c), 2);
+    CHECK_EQ_INT(sg_chain_default_x(c, def, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_cost(c, def, 2, &def_total, NULL, 0), SG_OK);
+    for (i = 0; i <= 720; ++i)
+        for (j = 0; j <= 30; ++j) {
+            sg_real y[2] = {-PI + 2.0 * PI * i / 720.0, 0.01 * j}, v;
+            (void)sg_chain_cost(c, y, 2, &v, NULL, 0);
+            best = v < best ? v : best;
+        }
+    for (mode = 0; mode < 2; ++mode) {
+        sg_refine_defaults(&o);
+        o.mode = (sg_refine_mode)mode;
+        o.budget = 3000;
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] >= -PI && x[0] <= PI && x[1] >= 0.0 && x[1] <= 0.3);
+        CHECK(r.total < def_total);
+        CHECK(r.total <= best + 1e-3 * fabs(best)); /* black box: near the grid optimum */
+    }
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_E_STRUCTURE);
+    CHECK(x[0] == def[0] && x[1] == def[1]);
+
+    /* receding horizon: commit action 1, then the chain has nothing free */
+    sg_refine_defaults(&o);
+    CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+    CHECK_EQ_INT(sg_refine_commit(c, 0, x, 2, &n_out), SG_OK);
+    CHECK_EQ_INT(n_out, 0);
+    CHECK_EQ_INT(sg_chain_n_free(c), 0);
+    CHECK_EQ_INT(sg_chain_bind(c, 14, 0.25), SG_OK); /* the measured speed */
+    o.first_action = 1;
+    CHECK_EQ_INT(run(c, &o, x, 0, &r), SG_OK);
+    CHECK_EQ_INT(r.objectives, 0);
+    CHECK_EQ_INT(sg_refine_commit(c, 0, x, 1, &n_out), SG_E_FREE_COUNT);
+    CHECK_EQ_INT(sg_refine_commit(c, 5, x, 0, &n_out), SG_E_ARGUMENT);
+    CHECK_EQ_INT(sg_refine_commit(NULL, 0, x, 0, &n_out), SG_E_NULL);
+}
+
+static void test_commit_compacts(void)
+{
+    sg_model m;
+    sg_chain *c = direct_chain(&m);
+    sg_real x[3] = {1.0, 2.0, 3.0};
+    size_t n = 0;
+    int is_free = 1;
+    sg_real v = 0;
+    CHECK_EQ_INT(sg_refine_commit(c, 0, x, 3, &n), SG_OK); /* binds ids 1 and 2 */
+    CHECK_EQ_INT(n, 1);
+    CHECK_NEAR(x[0], 3.0, 0.0);
+    CHECK_EQ_INT(sg_chain_n_free(c), 1);
+    CHECK_EQ_INT(sg_chain_id_info(c, 2, &is_free, &v), SG_OK);
+    CHECK(!is_free && v == 2.0);
+    x[1] = NAN;
+    CHECK_EQ_INT(sg_refine_commit(c, 1, x, 1, &n), SG_OK);
+    CHECK_EQ_INT(n, 0);
+}
+
+static void test_errors(void)
+{
+    sg_model m, minf;
+    sg_chain *c = direct_chain(&m);
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[3], def[3];
+    size_t need;
+    CHECK_EQ_INT(sg_chain_default_x(c, def, 3), SG_OK);
+    sg_refine_defaults(&o);
+    need = sg_refine_workspace_size(3, &o);
+    CHECK(need > 0u);
+
+    memset(&r, 0, sizeof r);
+    r.x = x;
+    r.n_x = 3;
+    CHECK_EQ_INT(sg_refine(NULL, &o, g_ws, sizeof g_ws, &r), SG_E_NULL);
+    CHECK_EQ_INT(sg_refine(c, NULL, g_ws, sizeof g_ws, &r), SG_E_NULL);
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, NULL), SG_E_NULL);
+    CHECK_EQ_INT(sg_refine(c, &o, NULL, sizeof g_ws, &r), SG_E_NULL);
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, need - 1u, &r), SG_E_WORKSPACE);
+    CHECK_EQ_INT(r.status, SG_E_WORKSPACE);
+    CHECK(memcmp(x, def, sizeof def) == 0); /* errors leave the default values */
+    CHECK_EQ_INT(sg_refine(c, &o, (unsigned char *)g_ws + 4, sizeof g_ws - 8, &r), SG_E_ALIGNMENT);
+    r.n_x = 2;
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_E_CAPACITY);
+    r.n_x = 3;
+    o.budget = 0;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_BUDGET);
+    sg_refine_defaults(&o);
+    o.max_actions = 0;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_ARGUMENT);
+    CHECK_EQ_INT(sg_refine_workspace_size(3, &o), 0);
+    sg_refine_defaults(&o);
+    o.max_actions = 1; /* an objective of 2 actions does not fit */
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_CAPACITY);
+    sg_refine_defaults(&o);
+    o.first_action = 3;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_ARGUMENT);
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_GA;
+    o.population = 2;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_ARGUMENT);
+    sg_refine_defaults(&o);
+    o.tolerance = -1.0;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_ARGUMENT);
+    {
+        const sg_real lower[3] = {6.0, 0.0, 0.0}, upper[3] = {5.0, 10.0, 10.0};
+        const sg_real bad[3] = {0.0, NAN, 0.0};
+        sg_refine_defaults(&o);
+        o.lower = lower;
+        o.upper = upper;
+        CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_INFEASIBLE);
+        CHECK(in_bounds(c, x));
+        o.upper = NULL;
+        o.lower = bad;
+        CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_NONFINITE_INPUT);
+        o.lower = NULL;
+        o.x0 = bad;
+        CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_NONFINITE_INPUT);
+    }
+    /* exact with too small a budget: a valid point, an honest bound, no certificate */
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_EXACT;
+    o.budget = 2;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_NOT_CONVERGED);
+    CHECK(r.certified == 0);
+    CHECK(in_bounds(c, x));
+    CHECK(r.lower_bound <= r.total);
+    CHECK(r.evaluations <= 2u);
+    /* too shallow a branch-and-bound stack: no certificate either */
+    o.budget = 4000;
+    o.max_depth = 1;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_NOT_CONVERGED);
+    CHECK(in_bounds(c, x));
+
+    /* a model that returns a non-finite value everywhere: 1e308 + 1e308 * x3, x3 >= 1 */
+    {
+        static const int f[1] = {-1};
+        static const uint32_t l[1] = {0}, rr[1] = {0};
+        static const double t[1] = {0}, coef[3] = {1e308, 0.0, 1e308}; /* >= 2e308 = inf */
+        size_t s = make_table(g_tinf, 2, 1, f, l, rr, t, 1, coef, NULL);
+        int mode;
+        CHECK_EQ_INT(sg_model_view(g_tinf, s, &minf), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_model(c, 1, &minf), SG_OK);
+        for (mode = 0; mode < 3; ++mode) {
+            sg_refine_defaults(&o);
+            o.mode = (sg_refine_mode)mode;
+            CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_MODEL_NONFINITE_OUT);
+            CHECK(in_bounds(c, x));
+        }
+    }
+    /* no model */
+    {
+        sg_chain *c2 = NULL;
+        static double mem[1024];
+        const int32_t a[2] = {1, 2};
+        CHECK_EQ_INT(sg_chain_init(mem, sizeof mem, 2, 4, &c2), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c2, 1, 0.0, 1.0, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c2, 2, 0.0, 1.0, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action(c2, sg_direct_type(2), NULL, a, 2), SG_OK);
+        sg_refine_defaults(&o);
+        CHECK_EQ_INT(run(c2, &o, x, 2, &r), SG_E_NO_MODEL);
+    }
+    CHECK(sg_direct_type(0) == NULL && sg_direct_type(17) == NULL);
+    CHECK(sg_is_direct_type(sg_direct_type(5)) && !sg_is_direct_type(&sg_type_goto_pose));
+    CHECK(strcmp(sg_status_name(SG_E_STRUCTURE), "SG_E_STRUCTURE") == 0);
+    CHECK(strcmp(sg_strerror(SG_E_STRUCTURE), "unknown status code") != 0);
+}
+
+int main(void)
+{
+    test_modes_on_direct_chain();
+    test_soccer_and_receding_horizon();
+    test_commit_compacts();
+    test_errors();
+    return check_summary("test_refine");
+}
