@@ -57,3 +57,4 @@ bench-core: $(SG_SRC)
 	$(CC) -std=c99 -O2 -I$(SG_INC) -Ilibsubgoal/src tests/bench/bench_core.c $(SG_SRC) -lm -o $(BUILD)/bench-bin/bench_core
 	$(PY) tests/bench/make_core_tables.py $(BUILD)/bench-bin/t6.sgmt $(BUILD)/bench-bin/t5.sgmt
 	$(BUILD)/bench-bin/bench_core $(BUILD)/bench-bin/t6.sgmt $(BUILD)/bench-bin/t5.sgmt $(BUILD)/bench/core.json
+include tests/refine.mk
