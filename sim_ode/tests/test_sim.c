@@ -64,8 +64,49 @@ static void test_errors(void)
     sim_world_destroy(w);
 }
 
+static void test_state_traj_advance(void)
+{
+    sim_world *w;
+    sim_state s, t;
+    sim_result r;
+    sim_sample buf[16];
+    sim_traj tr;
+    const double p[8] = {0, 0, 0, 0, 0.8, 0, 0, 0};
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, NULL, 3, &w), SIM_OK);
+    CHECK_EQ_INT(sim_default_state(SIM_WORLD_KITCHEN, &s), SIM_OK);
+    s.x = -0.5;
+    s.y = 0.3;
+    s.phi = 0.4;
+    CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+    CHECK_EQ_INT(sim_world_get_state(w, &t), SIM_OK);
+    CHECK_NEAR(t.x, -0.5, 1e-9);
+    CHECK_NEAR(t.y, 0.3, 1e-9);
+    CHECK_NEAR(t.phi, 0.4, 1e-9);
+    CHECK_NEAR(t.q[0], s.q[0], 1e-9);
+    CHECK_EQ_INT((int)t.n_tables, 2);
+    s.lift = 1.0; /* beyond the wrist's travel */
+    CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_E_STATE);
+    /* a small trajectory buffer is filled and marked truncated */
+    memset(&tr, 0, sizeof tr);
+    tr.samples = buf;
+    tr.capacity = 16;
+    tr.period = 0.1;
+    CHECK_EQ_INT(sim_execute(w, "goto_pose", p, 8, 0, &tr, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_EQ_INT((int)tr.count, 16);
+    CHECK(tr.truncated);
+    CHECK_NEAR(buf[1].t - buf[0].t, 0.1, 1e-9);
+    /* idle time */
+    CHECK_EQ_INT(sim_world_advance(w, 100), SIM_OK);
+    CHECK_EQ_INT(sim_world_get_state(w, &t), SIM_OK);
+    CHECK_NEAR(t.t, r.final_state.t + 1.0, 1e-9);
+    CHECK(fabs(t.v) < 0.05);
+    sim_world_destroy(w);
+}
+
 int main(void)
 {
+    test_state_traj_advance();
     test_reach();
     test_determinism_and_steps();
     test_errors();
