@@ -211,3 +211,16 @@ def test_idle_time_brakes_the_base_and_holds_the_arm() -> None:
     arm.execute("reach", [0, 0, 0, 0, 1, 1, 0.5, 0.8, 0, 0, 2, 2])
     arm.advance(1.0)
     assert arm.state().q == pytest.approx((0.5, 0.8), abs=0.01)  # gravity does not pull it down
+
+
+def test_interleaved_worlds_do_not_disturb_each_other() -> None:
+    p = [0, 0, 0, 0.2, 2, 1, 0.8, 0]
+    alone = World("soccer", seed=3).execute("dribble_ball", p)
+    a, b = World("soccer", seed=3), World("soccer", seed=4)
+    a.begin("dribble_ball", p)
+    b.begin("dribble_ball", p)
+    running = True
+    while running:
+        running = a.step(0.05)
+        b.step(0.05)
+    assert a.result().final_state == alone.final_state
