@@ -54,3 +54,12 @@ BENCH_STEPS += bench-sim
 bench-sim: $(SIM_SO)
 	@mkdir -p $(BUILD)/bench
 	$(PY) -m subgoal.sim.bench $(BUILD)/bench/sim.json
+
+# The LCM node (sim_ode/node/): executes subgoal action requests; links liblcm (pkg-config lcm).
+SIM_NODE_BIN := $(BUILD)/bin/sim_ode
+BUILD_TARGETS += $(SIM_NODE_BIN)
+
+$(SIM_NODE_BIN): $(sort $(wildcard sim_ode/node/*.c)) $(SIM_LIB) $(SG_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(SIM_CFLAGS) $$(pkg-config --cflags lcm) $(DEPFLAGS) $(filter %.c,$^) $(SIM_LIB) \
+	  $(SG_LIB) $$(pkg-config --libs lcm) $(SIM_ODE_LIBS) -o $@

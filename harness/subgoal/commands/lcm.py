@@ -1,11 +1,20 @@
-"""LCM commands: `subgoal replay LOG` reads an LCM log (lcm-logger, or any lcm file:// writer) and
-prints the chains it carries: each chain request, the action requests and statuses seen, and per
-step the predicted and the executed duration (from the chain result, or from the requests and
-statuses when the log holds no result)."""
+"""LCM commands.
+
+`subgoal replay LOG` reads an LCM log (lcm-logger, or any lcm file:// writer) and prints the chains
+it carries: each chain request, the action requests and statuses seen, and per step the predicted
+and the executed duration (from the chain result, or from the requests and statuses when the log
+holds no result).
+
+`subgoal lcm-run --world W --scenario S --episode K --lcm-url URL` plans an episode of the
+simulator's scenarios into a chain, publishes the episode's world (for the sim_ode node) and the
+chain request, waits for the chain result of sg_controller and prints it as a table.
+
+`subgoal quick-models --world W --out DIR` babbles and fits small model tables for loop tests."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -151,3 +160,83 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--strict", action="store_true",
                    help="exit 1 if any event on a subgoal channel fails to decode")
     p.set_defaults(run=_replay)
+    register_lcm_run(sub)
+
+
+def _lcm_run(args: argparse.Namespace) -> int:
+    import lcm  # the PyPI lcm module (harness dependency)
+
+    from subgoal import lcm_run
+
+    run = lcm_run.prepare(args.scenario, args.episode, seed=args.seed)
+    if run.episode.world != args.world:
+        raise ValueError(f"scenario {args.scenario} is in the {run.episode.world} world, not "
+                         f"{args.world}")
+    request_id = args.request_id or (lcm_io.now_utime() & 0x7FFFFFFF) or 1
+    req = lcm_run.chain_request_of(run, request_id, args.strategy, args.horizon, args.budget,
+                                   args.opt_seed)
+    print(f"episode {args.episode} of {args.scenario} (seed {args.seed}): plan")
+    print(run.plan_text)
+    print(lcm_io.request_listing(req))
+    lc = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
+    try:
+        res = lcm_run.run_over_lcm(lc, run, request_id, args.strategy, args.horizon, args.budget,
+                                   args.opt_seed, timeout=args.timeout,
+                                   set_world=not args.no_set_world)
+    except TimeoutError as exc:
+        print(f"subgoal lcm-run: {exc}", file=sys.stderr)
+        return 1
+    print(lcm_io.result_table(res))
+    return 0 if res.status == res.STATUS_SUCCEEDED else 1
+
+
+def _quick_models(args: argparse.Namespace) -> int:
+    from subgoal.quick_models import write_quick_models
+
+    for path in write_quick_models(args.world, args.out, n=args.n, seed=args.seed,
+                                   processes=args.processes):
+        print(path)
+    return 0
+
+
+def register_lcm_run(sub: argparse._SubParsersAction) -> None:
+    from subgoal import lcm_run
+
+    p = sub.add_parser(
+        "lcm-run", help="run one episode over LCM: plan it, send the chain request, print the "
+                        "chain result",
+        description="Plan episode K of a scenario (subgoal.sim.episodes) into an executable chain "
+                    "(subgoal.planning), publish the episode's world on SUBGOAL_SIM_STATE (for "
+                    "the sim_ode node) and the chain request on SUBGOAL_CHAIN_REQUEST, wait for "
+                    "the chain result of sg_controller and print it. Start `build/bin/sim_ode "
+                    "--world W --lcm-url URL` and `build/bin/sg_controller --lcm-url URL "
+                    "--models DIR` first. Exit status 0 iff the chain succeeded.")
+    p.add_argument("--world", required=True, choices=("soccer", "kitchen"))
+    p.add_argument("--scenario", required=True, choices=lcm_run.SCENARIOS)
+    p.add_argument("--episode", type=int, default=0, help="episode index K (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    p.add_argument("--lcm-url", default="", help="LCM URL, e.g. udpm://239.255.76.67:7667?ttl=0 "
+                                                 "(default: LCM's default)")
+    p.add_argument("--strategy", choices=tuple(lcm_io.STRATEGIES), default="refined")
+    p.add_argument("--horizon", type=int, default=0,
+                   help="actions refined together (0 = all remaining; default 0)")
+    p.add_argument("--budget", type=int, default=1000, help="cost evaluations per refinement")
+    p.add_argument("--opt-seed", type=int, default=1, help="seed of the optimiser")
+    p.add_argument("--request-id", type=int, default=0, help="request id (default: from the clock)")
+    p.add_argument("--timeout", type=float, default=120.0,
+                   help="seconds to wait for the chain result (default 120)")
+    p.add_argument("--no-set-world", action="store_true",
+                   help="do not publish the episode's world on SUBGOAL_SIM_STATE")
+    p.set_defaults(run=_lcm_run)
+
+    q = sub.add_parser(
+        "quick-models", help="babble and fit small model tables <world>-<action>.sgmt (tests)",
+        description="Babble N episodes per action of a world and fit a small CART tree with "
+                    "linear leaves to each (subgoal.quick_models): valid, crude tables to exercise "
+                    "the LCM loop. The models of record come from the learning pipeline.")
+    q.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
+    q.add_argument("--out", required=True, help="output directory")
+    q.add_argument("-n", type=int, default=300, help="episodes per action (default 300)")
+    q.add_argument("--seed", type=int, default=0)
+    q.add_argument("--processes", type=int, default=1)
+    q.set_defaults(run=_quick_models)

@@ -1,0 +1,17 @@
+# sg_controller: the onboard loop as a reference firmware program (libsubgoal/controller/,
+# included from libsubgoal/build.mk). Links libsubgoal.a and liblcm (pkg-config lcm).
+SGC_BIN := $(BUILD)/bin/sg_controller
+BUILD_TARGETS += $(SGC_BIN)
+
+$(SGC_BIN): $(sort $(wildcard libsubgoal/controller/*.c)) $(SG_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) $(OPT) -I$(SG_INC) $$(pkg-config --cflags lcm) $(DEPFLAGS) $(filter %.c,$^) \
+	  $(SG_LIB) $$(pkg-config --libs lcm) -lm -o $@
+
+# make bench: lcm_loop_overhead_us over the full loop on udpm:// loopback in a private network
+# namespace (tests/bench/bench_lcm_loop.py; needs root for unshare -n).
+BENCH_STEPS += bench-lcm-loop
+.PHONY: bench-lcm-loop
+bench-lcm-loop: $(SGC_BIN) $(BUILD)/bin/sim_ode $(SG_SO) $(BUILD)/lib/libsim_ode.so
+	@mkdir -p $(BUILD)/bench
+	$(PY) tests/bench/bench_lcm_loop.py $(BUILD)/bench/lcm_loop.json
