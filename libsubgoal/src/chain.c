@@ -84,22 +84,31 @@ static id_slot *find_id(const sg_chain *c, int32_t id)
 }
 
 /* Free ids are numbered in ascending id order, so the decision vector does not depend on the
- * order in which ids were defined. */
-static void renumber_free(sg_chain *c)
+ * order in which ids were defined. Making one id free or bound shifts the positions of the free
+ * ids above it by one: O(n_ids) per change (a chain build is O(n_ids^2) with find_id). */
+static void set_free_state(sg_chain *c, id_slot *s, int make_free)
 {
-    size_t i, j;
-    c->n_free = 0;
+    size_t i;
+    int32_t rank = 0;
+    if ((s->is_free != 0) == (make_free != 0))
+        return;
     for (i = 0; i < c->n_ids; ++i) {
-        int32_t rank = 0;
-        if (!c->ids[i].is_free) {
-            c->ids[i].free_index = -1;
+        id_slot *o = &c->ids[i];
+        if (!o->is_free || o == s)
             continue;
-        }
-        for (j = 0; j < c->n_ids; ++j)
-            if (c->ids[j].is_free && c->ids[j].id < c->ids[i].id)
-                ++rank;
-        c->ids[i].free_index = rank;
+        if (o->id < s->id)
+            ++rank;
+        else
+            o->free_index += make_free ? 1 : -1;
+    }
+    if (make_free) {
+        s->is_free = 1;
+        s->free_index = rank;
         ++c->n_free;
+    } else {
+        s->is_free = 0;
+        s->free_index = -1;
+        --c->n_free;
     }
 }
 
@@ -129,9 +138,8 @@ sg_status sg_chain_bind(sg_chain *c, int32_t id, sg_real value)
     st = define_id(c, id, &s);
     if (st != SG_OK)
         return st;
-    s->is_free = 0;
+    set_free_state(c, s, 0);
     s->value = value;
-    renumber_free(c);
     return SG_OK;
 }
 
@@ -150,12 +158,11 @@ sg_status sg_chain_set_free(sg_chain *c, int32_t id, sg_real lo, sg_real hi, int
     st = define_id(c, id, &s);
     if (st != SG_OK)
         return st;
-    s->is_free = 1;
+    set_free_state(c, s, 1);
     s->angular = angular ? 1u : 0u;
     s->lo = lo;
     s->hi = hi;
     s->value = 0.0;
-    renumber_free(c);
     return SG_OK;
 }
 

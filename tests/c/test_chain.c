@@ -181,10 +181,68 @@ static void test_free_order_and_angles(void)
     CHECK_NEAR(d[0], 2.0 * 3.14159265358979323846, 1e-12); /* 0 + 2 pi lies in [5, 7] */
 }
 
+/* Random binds and frees in random order: the decision vector always lists the free ids in
+ * ascending id order (checked against a brute-force ranking), whatever the history. */
+static double g_big[16384];
+static void test_free_order_random(void)
+{
+    enum { N_IDS = 120, N_OPS = 1500 };
+    sg_chain *c = NULL;
+    unsigned char state[N_IDS]; /* 0 undefined, 1 bound, 2 free */
+    uint32_t rng = 12345u;
+    int op, i, j, bad = 0;
+    memset(state, 0, sizeof state);
+    CHECK(sg_chain_size(1, N_IDS) <= sizeof g_big);
+    CHECK_EQ_INT(sg_chain_init(g_big, sizeof g_big, 1, N_IDS, &c), SG_OK);
+    for (op = 0; op < N_OPS; ++op) {
+        int32_t id;
+        size_t n_free = 0;
+        rng = rng * 1664525u + 1013904223u;
+        id = (int32_t)((rng >> 8) % N_IDS);
+        if ((rng >> 4) & 1u) {
+            if (sg_chain_set_free(c, 3 * id - 50, -1.0, 1.0, 0) != SG_OK)
+                ++bad;
+            state[id] = 2;
+        } else {
+            if (sg_chain_bind(c, 3 * id - 50, 0.5) != SG_OK)
+                ++bad;
+            state[id] = 1;
+        }
+        if (op % 10 != 9 && op != N_OPS - 1)
+            continue;
+        for (i = 0; i < N_IDS; ++i) {
+            int rank = 0;
+            n_free += state[i] == 2;
+            for (j = 0; j < i; ++j)
+                rank += state[j] == 2;
+            if (sg_chain_free_index(c, 3 * i - 50) != (state[i] == 2 ? rank : -1))
+                ++bad;
+        }
+        if (sg_chain_n_free(c) != n_free)
+            ++bad;
+    }
+    CHECK_EQ_INT(bad, 0);
+    {
+        int32_t prev = -1000, id = 0;
+        sg_real lo, hi;
+        int ang;
+        size_t k;
+        bad = 0;
+        for (k = 0; k < sg_chain_n_free(c); ++k) {
+            if (sg_chain_free_info(c, k, &id, &lo, &hi, &ang) != SG_OK || id <= prev)
+                ++bad;
+            prev = id;
+        }
+        CHECK_EQ_INT(bad, 0);
+        CHECK(sg_chain_n_free(c) > 10); /* the sequence leaves many free ids */
+    }
+}
+
 int main(void)
 {
     test_catalogue();
     test_chain_errors();
     test_free_order_and_angles();
+    test_free_order_random();
     return check_summary("test_chain");
 }
