@@ -357,8 +357,9 @@ static void start_pending(node *n)
     if (ss != SIM_OK) {
         char text[SG_MSG_TEXT_BYTES];
         snprintf(text, sizeof text, "%s: %s", sim_strerror(ss), sim_last_error(n->w));
-        fprintf(stderr, "sim_ode: request %lld step %d (%s) refused: %s\n",
-                (long long)m->request_id, (int)m->step, name, text);
+        fprintf(stderr, "sim_ode: request %lld step %d (%s) refused: %s: %s\n",
+                (long long)m->request_id, (int)m->step, name, sim_strerror(ss),
+                sim_last_error(n->w));
         publish_status(n, m->request_id, m->step, SUBGOAL_ACTION_STATUS_T_STATUS_FAILED, 0.0,
                        SUBGOAL_ACTION_STATUS_T_REASON_INVALID_REQUEST, text);
         return;

@@ -62,7 +62,7 @@ def run_world(world: str, scenario: str, episodes: int, strategies: list[str], p
               work: Path) -> tuple[dict[str, list[float]], str, int]:
     import lcm
 
-    from subgoal import lcm_run
+    from subgoal import lcm_io, lcm_run
     from subgoal.lcm_msgs import chain_result_t
 
     models, source = _models(world)
@@ -85,7 +85,10 @@ def run_world(world: str, scenario: str, episodes: int, strategies: list[str], p
             for k, run in enumerate(runs):
                 res = lcm_run.run_over_lcm(lc, run, 1000 + k, strategy=strategy,
                                            eval_budget=1000, timeout=120)
-                failed += res.status != chain_result_t.STATUS_SUCCEEDED
+                if res.status != chain_result_t.STATUS_SUCCEEDED:
+                    failed += 1
+                    print(f"bench_lcm_loop: {scenario} episode {k} ({strategy}): "
+                          f"{lcm_io.unpack_name(res.error_text)}", file=sys.stderr)
         finally:
             for p in (ctl, sim):
                 p.send_signal(signal.SIGINT)
@@ -105,24 +108,30 @@ def main() -> None:
     work.mkdir(parents=True, exist_ok=True)
     soccer, src_s, fail_s = run_world("soccer", "soccer", args.episodes, ["refined", "default"],
                                       7800, work)
-    kitchen, src_k, fail_k = run_world("kitchen", "kitchen1", max(2, args.episodes // 3),
-                                       ["refined"], 7801, work)
+    kitchen, src_k, fail_k = run_world("kitchen", "kitchen1", args.episodes,
+                                       ["refined", "default"], 7801, work)
     med = statistics.median
-    refined = soccer["refined"] + kitchen["refined"]
+    refined = kitchen["refined"]
     out = {
         "lcm_loop_overhead_us": med(refined),
         "lcm_loop_overhead_us_p90": sorted(refined)[int(0.9 * (len(refined) - 1))],
+        "lcm_loop_overhead_us_max": max(refined),
+        "lcm_loop_overhead_us_kitchen1_default": med(kitchen["default"]),
         "lcm_loop_overhead_us_soccer_refined": med(soccer["refined"]),
         "lcm_loop_overhead_us_soccer_default": med(soccer["default"]),
-        "lcm_loop_overhead_us_kitchen1_refined": med(kitchen["refined"]),
         "lcm_loop_transitions": len(refined),
         "lcm_loop_failed_chains": fail_s + fail_k,
         "_notes": {
             "lcm_loop_overhead_us": "goal < 2000; unit us; median over the action boundaries of "
-                                    "soccer + kitchen1 episodes, refined, budget 1000; from the "
-                                    "final status received to the next request published",
-            "lcm_loop_overhead_us_soccer_default": "the same without search (default strategy): "
-                                                   "decode, bind, encode, publish",
+                                    "kitchen1 episodes (4 actions, 8 free), refined, budget 1000 "
+                                    "per refinement; from the final status received to the next "
+                                    "request published",
+            "lcm_loop_overhead_us_kitchen1_default": "the same without search (default "
+                                                     "strategy): decode, commit, bind, encode, "
+                                                     "publish",
+            "lcm_loop_overhead_us_soccer_refined": "soccer: after the approach nothing is left "
+                                                   "free (the measured state binds it), so no "
+                                                   "search",
             "lcm_loop_failed_chains": f"chains that did not succeed; models: soccer {src_s}, "
                                       f"kitchen {src_k}",
         },

@@ -329,3 +329,39 @@ def test_sim_node_rejects_bad_action_requests(tmp_path):
         assert lcm_io.unpack_name(got[1].reason_text).startswith("bad request: SG_E_MSG_DECODE")
     finally:
         assert sim.stop() == 0
+
+
+def test_sim_node_realtime_paces_to_the_wall_clock(tmp_path):
+    url = new_url()
+    sim = Proc([str(SIM), "--world", "soccer", "--lcm-url", url, "--realtime"],
+               tmp_path / "rt.err", "sim_ode: soccer world")
+    try:
+        lc = lcm.LCM(url)
+        got: list[action_status_t] = []
+        states: list[robot_state_t] = []
+        lc.subscribe(lcm_io.CHANNEL_ACTION_STATUS, lambda c, d: got.append(lcm_io.decode(c, d)))
+        lc.subscribe(lcm_io.CHANNEL_STATE, lambda c, d: states.append(lcm_io.decode(c, d)))
+        from subgoal.lcm_msgs import action_request_t
+
+        ar = lcm_io.new_message(action_request_t)
+        ar.request_id, ar.step, ar.n_steps, ar.n_params = 56, 0, 1, 8
+        ar.action_type = lcm_io.pack_name("goto_pose")
+        ar.params = [0.0, 0.0, 0.0, 0.0, 0.4, 0.0, 0.0, 0.0] + [0.0] * 8
+        t0 = time.monotonic()
+        lc.publish(lcm_io.CHANNEL_ACTION_REQUEST, ar.encode())
+        end = t0 + 15
+        while not any(m.status == action_status_t.STATUS_SUCCEEDED for m in got):
+            assert time.monotonic() < end, [m.status for m in got]
+            lc.handle_timeout(50)
+        wall = time.monotonic() - t0
+        final = got[-1]
+        assert [m.status for m in got[:2]] == [action_status_t.STATUS_ACCEPTED,
+                                               action_status_t.STATUS_RUNNING]
+        assert final.duration > 0.3
+        assert wall >= 0.9 * final.duration  # simulated time does not run ahead of the clock
+        during = [s for s in states if s.request_id == 56]
+        # 50 Hz of simulated time while the action runs, every one of them published
+        assert len(during) == pytest.approx(final.duration * 50, abs=2)
+        assert during[-1].x == pytest.approx(0.4, abs=0.1)
+    finally:
+        assert sim.stop() == 0
