@@ -8,6 +8,15 @@ $(SGC_BIN): $(sort $(wildcard libsubgoal/controller/*.c)) $(SG_LIB)
 	$(CC) $(WARN) $(OPT) -I$(SG_INC) $$(pkg-config --cflags lcm) $(DEPFLAGS) $(filter %.c,$^) \
 	  $(SG_LIB) $$(pkg-config --libs lcm) -lm -o $@
 
+# The controller's own code never calls the allocator (liblcm and libc do, for their buffers and
+# at startup): part of `make check-heap`.
+.PHONY: check-heap-controller
+check-heap: check-heap-controller
+check-heap-controller: $(SGC_BIN)
+	@bad=$$(nm -u $(SGC_BIN) | grep -wE 'malloc|calloc|realloc|free|aligned_alloc|posix_memalign|strdup' | sort -u); \
+	if [ -n "$$bad" ]; then echo "check-heap: sg_controller references the heap: $$bad"; exit 1; fi; \
+	echo "check-heap: sg_controller references no heap functions (liblcm's own aside)"
+
 # make bench: lcm_loop_overhead_us over the full loop on udpm:// loopback in a private network
 # namespace (tests/bench/bench_lcm_loop.py; needs root for unshare -n).
 BENCH_STEPS += bench-lcm-loop

@@ -6,9 +6,10 @@ private network namespace.
 
     python tests/bench/bench_lcm_loop.py OUT.json [--episodes N]
 
-Runs soccer episodes with the refined strategy (budget 1000, the default of lcm-run) and, side by
-side in the same run, with the default strategy (no search: the messaging and binding share of
-the overhead), and kitchen1 episodes (refined; 4 actions, more free parameters). Models:
+Runs kitchen1 episodes (4 actions, 8 free) with the refined strategy (budget 1000, the default of
+lcm-run) and, side by side in the same run, with the default strategy (no search: the messaging
+and binding share of the overhead); kitchen2 (8 actions, 16 free) refined; and soccer episodes
+(refined and default). Models:
 models/<world>-*.sgmt when present, else quick tables (subgoal.quick_models) under
 build/bench-bin/models (the JSON notes which)."""
 
@@ -32,7 +33,11 @@ def _in_netns() -> None:
     if os.environ.get("SUBGOAL_NETNS") == "1":
         return
     if os.geteuid() != 0:
-        sys.exit("bench_lcm_loop: needs root for a private network namespace (unshare -n)")
+        out = Path(sys.argv[1])
+        out.write_text(json.dumps({"_notes": {"lcm_loop_overhead_us": "not measured: needs root "
+                                              "for a private network namespace (unshare -n)"}}))
+        print("bench_lcm_loop: skipped (needs root for unshare -n)", file=sys.stderr)
+        sys.exit(0)
     cmd = ("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo "
            "&& SUBGOAL_NETNS=1 exec \"$0\" \"$@\"")
     os.execvp("unshare", ["unshare", "-n", "bash", "-c", cmd, sys.executable, *sys.argv])
@@ -108,8 +113,10 @@ def main() -> None:
     work.mkdir(parents=True, exist_ok=True)
     soccer, src_s, fail_s = run_world("soccer", "soccer", args.episodes, ["refined", "default"],
                                       7800, work)
-    kitchen, src_k, fail_k = run_world("kitchen", "kitchen1", args.episodes,
+    kitchen, src_k, fail_k = run_world("kitchen", "kitchen1", 2 * args.episodes,
                                        ["refined", "default"], 7801, work)
+    kitchen2, _, fail_k2 = run_world("kitchen", "kitchen2", args.episodes, ["refined"], 7802,
+                                     work)
     med = statistics.median
     refined = kitchen["refined"]
     out = {
@@ -117,10 +124,11 @@ def main() -> None:
         "lcm_loop_overhead_us_p90": sorted(refined)[int(0.9 * (len(refined) - 1))],
         "lcm_loop_overhead_us_max": max(refined),
         "lcm_loop_overhead_us_kitchen1_default": med(kitchen["default"]),
+        "lcm_loop_overhead_us_kitchen2_refined": med(kitchen2["refined"]),
         "lcm_loop_overhead_us_soccer_refined": med(soccer["refined"]),
         "lcm_loop_overhead_us_soccer_default": med(soccer["default"]),
         "lcm_loop_transitions": len(refined),
-        "lcm_loop_failed_chains": fail_s + fail_k,
+        "lcm_loop_failed_chains": fail_s + fail_k + fail_k2,
         "_notes": {
             "lcm_loop_overhead_us": "goal < 2000; unit us; median over the action boundaries of "
                                     "kitchen1 episodes (4 actions, 8 free), refined, budget 1000 "
@@ -129,6 +137,8 @@ def main() -> None:
             "lcm_loop_overhead_us_kitchen1_default": "the same without search (default "
                                                      "strategy): decode, commit, bind, encode, "
                                                      "publish",
+            "lcm_loop_overhead_us_kitchen2_refined": "kitchen2 (8 actions, 16 free), refined, "
+                                                     "budget 1000",
             "lcm_loop_overhead_us_soccer_refined": "soccer: after the approach nothing is left "
                                                    "free (the measured state binds it), so no "
                                                    "search",

@@ -43,15 +43,27 @@ def new_url() -> str:
 class Proc:
     """A node process with its stderr in a file; stop() sends SIGINT and requires a clean exit."""
 
+    running: list["Proc"] = []  # every node started and not yet stopped (see _cleanup)
+
     def __init__(self, args: list[str], log: Path, ready: str) -> None:
         self.log = log
         self.f = open(log, "w")
         self.p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=self.f)
+        Proc.running.append(self)
         end = time.monotonic() + 10
         while ready not in self.text():
-            assert self.p.poll() is None, f"{args[0]} exited: {self.text()}"
-            assert time.monotonic() < end, f"{args[0]} not ready: {self.text()}"
+            if self.p.poll() is not None or time.monotonic() > end:
+                self.kill()
+                raise AssertionError(f"{args[0]} did not start: {self.text()}")
             time.sleep(0.02)
+
+    def kill(self) -> None:
+        if self.p.poll() is None:
+            self.p.kill()
+            self.p.wait()
+        self.f.close()
+        if self in Proc.running:
+            Proc.running.remove(self)
 
     def text(self) -> str:
         return self.log.read_text()
@@ -62,11 +74,20 @@ class Proc:
             try:
                 self.p.wait(timeout=10)
             except subprocess.TimeoutExpired:
-                self.p.kill()
-                self.p.wait()
+                self.kill()
                 raise AssertionError(f"{self.p.args[0]} ignored signal {sig}")
         self.f.close()
+        if self in Proc.running:
+            Proc.running.remove(self)
         return self.p.returncode
+
+
+@pytest.fixture(autouse=True)
+def _cleanup() -> Iterator[None]:
+    """Whatever a test leaves running (it failed half-way) is killed."""
+    yield
+    for proc in list(Proc.running):
+        proc.kill()
 
 
 def start_sim(tmp: Path, url: str, name: str = "sim") -> Proc:
@@ -128,8 +149,8 @@ def serves(lc: lcm.LCM, run: lcm_run.EpisodeRun, request_id: int) -> chain_resul
 def test_full_loop_logged_and_replayed(tmp_path, models, capsys):
     url = new_url()
     log = tmp_path / "loop.lcmlog"
-    logger = subprocess.Popen(["lcm-logger", f"--lcm-url={url}", "--flush-interval=20", "-q",
-                               str(log)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    logger = Proc(["lcm-logger", f"--lcm-url={url}", "--flush-interval=20", str(log)],
+                  tmp_path / "logger.out", "")
     sim = start_sim(tmp_path, url)
     ctl = start_controller(tmp_path, url, models)
     try:
@@ -145,10 +166,8 @@ def test_full_loop_logged_and_replayed(tmp_path, models, capsys):
                              env={**os.environ, "PYTHONPATH": str(ROOT / "harness")})
         time.sleep(0.2)
     finally:
-        codes = ctl.stop(), sim.stop()
-        logger.send_signal(signal.SIGINT)
-        logger.wait(timeout=10)
-    assert codes == (0, 0)
+        codes = ctl.stop(), sim.stop(), logger.stop()
+    assert codes == (0, 0, 0)
     assert cli.returncode == 0, cli.stdout + cli.stderr + ctl.text() + sim.text()
     out = cli.stdout
     assert "1: (approachBall startpose ballpos)" in out and "2: (dribbleBall ballpos goalpose)" in out
@@ -365,3 +384,64 @@ def test_sim_node_realtime_paces_to_the_wall_clock(tmp_path):
         assert during[-1].x == pytest.approx(0.4, abs=0.1)
     finally:
         assert sim.stop() == 0
+
+
+@pytest.fixture(scope="module")
+def kitchen_models(tmp_path_factory) -> Path:
+    """Random model trees of the kitchen types' feature counts (the loop needs valid tables; the
+    values only steer the refinement)."""
+    import numpy as np
+
+    from subgoal.catalogue import action_type
+    from subgoal.model_format import random_tree
+
+    out = tmp_path_factory.mktemp("kitchen-models")
+    rng = np.random.default_rng(4)
+    for name in ("goto_pose", "goto_pose_arm", "grip", "put"):
+        nf = action_type(name).n_features
+        random_tree(rng, nf, 6, box=(0.0, 3.0), name=name, clamp=True, coef_scale=0.3,
+                    intercept=4.0).write(out / f"kitchen-{name}.sgmt")
+    return out
+
+
+def test_kitchen_boundary_binds_measured_state_through_affine_refs(tmp_path, kitchen_models):
+    url = new_url()
+    sim = Proc([str(SIM), "--world", "kitchen", "--lcm-url", url], tmp_path / "ksim.err",
+               "sim_ode: kitchen world")
+    ctl = Proc([str(CONTROLLER), "--lcm-url", url, "--models", str(kitchen_models), "--timeout",
+                "5"], tmp_path / "kctl.err", "sg_controller: 4 models")
+    try:
+        lc = lcm.LCM(url)
+        states: list[robot_state_t] = []
+        lc.subscribe(lcm_io.CHANNEL_STATE, lambda c, d: states.append(lcm_io.decode(c, d)))
+        run = lcm_run.prepare("kitchen1", 0, seed=0)
+        req = lcm_run.chain_request_of(run, 1001, eval_budget=300)
+        res = lcm_run.run_over_lcm(lc, run, 1001, eval_budget=300, timeout=30)
+    finally:
+        codes = ctl.stop(), sim.stop()
+    assert codes == (0, 0)
+    assert res.n_steps == 4 and res.step_status[0] == chain_result_t.STEP_SUCCEEDED, \
+        lcm_io.result_table(res)
+    last = [s for s in states if s.request_id == 1001 and s.step == 0][-1]
+    ids = {req.id[k]: k for k in range(req.n_ids)}
+
+    def bound(a: int, j: int, measured: float) -> float:
+        """The value parameter j of action a+1 must have: the measured value through action a's
+        reference, clamped into the id's requested range when the request left it free."""
+        i, s, o = req.param_id[a][j], req.param_scale[a][j], req.param_offset[a][j]
+        v = (measured - o) / s
+        k = ids[i]
+        return min(max(v, req.id_lo[k]), req.id_hi[k]) if req.id_free[k] else v
+
+    def param(a: int, j: int, value: float) -> float:
+        return req.param_scale[a][j] * value + req.param_offset[a][j]
+
+    # grip (step 2): d through goto's xg = -d + edge, cy through yg, arm posture through q1g, q2g
+    grip = res.params[1]
+    assert req.param_scale[0][4] == -1.0  # the goal x is an affine function of grip's d
+    assert grip[0] == pytest.approx(param(1, 0, bound(0, 4, last.x)), abs=1e-9)
+    assert grip[2] == pytest.approx(param(1, 2, bound(0, 5, last.y)), abs=1e-9)
+    assert grip[3] == pytest.approx(param(1, 3, bound(0, 10, last.q[0])), abs=1e-9)
+    assert grip[4] == pytest.approx(param(1, 4, bound(0, 11, last.q[1])), abs=1e-9)
+    # the measured pose really differs from the plan (else the test would prove nothing)
+    assert abs(last.x - res.params[0][4]) > 1e-4
