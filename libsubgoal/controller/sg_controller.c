@@ -403,7 +403,7 @@ static double measured(const subgoal_robot_state_t *s, int q)
     case M_X: return s->x;
     case M_Y: return s->y;
     case M_PHI: return s->phi;
-    case M_V: return s->v;
+    case M_V: return s->v > 0.0 ? s->v : 0.0; /* a speed parameter is >= 0; backing: 0 */
     case M_Q1: return s->n_joints >= 1 ? s->q[0] : NAN;
     case M_Q2: return s->n_joints >= 2 ? s->q[1] : NAN;
     case M_DQ1: return s->n_joints >= 1 ? s->dq[0] : NAN;

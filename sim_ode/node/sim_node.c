@@ -25,9 +25,9 @@
  * idle time advances one state period per period of wall-clock idleness, so a controller that
  * answers within one period (20 ms at 50 Hz) continues a chain without the robot braking. A fast
  * simulation would publish hundreds of states within milliseconds and overflow the receivers'
- * UDP socket buffers (losing the final status with them), so without --realtime a state is
- * published at most every --min-gap ms of wall time (default 1; the states of the skipped
- * periods are not sent); the last state of every action is always published.
+ * UDP socket buffers (losing the final status with them), so without --realtime the simulation
+ * waits until --min-gap ms of wall time (default 0.2) have passed since the previous state
+ * before it publishes the next one: every state is sent, at most 5000 per second.
  *
  * SIGINT / SIGTERM stop the node cleanly (the running action is aborted). */
 #define _POSIX_C_SOURCE 200809L
@@ -380,6 +380,8 @@ static void start_pending(node *n)
                    SUBGOAL_ACTION_STATUS_T_REASON_NONE, "");
 }
 
+static int poll_lcm(node *n, double timeout_s);
+
 /* One state period of the running action. */
 static void step_running(node *n)
 {
@@ -393,10 +395,12 @@ static void step_running(node *n)
         running = 0;
     }
     if (running) {
-        if (n->realtime || wall_now() - n->wall_pub >= n->min_gap) {
-            publish_state(n, n->cur_id, n->cur_step);
-            n->wall_pub = wall_now();
-        }
+        if (!n->realtime) /* bound the publish rate: wait out the rest of the gap */
+            while (!g_stop && wall_now() < n->wall_pub + n->min_gap)
+                if (poll_lcm(n, n->wall_pub + n->min_gap - wall_now()) < 0)
+                    break;
+        publish_state(n, n->cur_id, n->cur_step);
+        n->wall_pub = wall_now();
         if (n->samples % (uint32_t)(1.0 / n->period + 0.5) == 0u)
             publish_status(n, n->cur_id, n->cur_step, SUBGOAL_ACTION_STATUS_T_STATUS_RUNNING,
                            s.t - n->t_start, SUBGOAL_ACTION_STATUS_T_REASON_NONE, "");
@@ -461,7 +465,7 @@ static void usage(FILE *f)
             "publishes SUBGOAL_ACTION_STATUS and SUBGOAL_STATE (rate HZ in simulated time,\n"
             "default 50). SUBGOAL_SIM_STATE (robot_state_t) sets the world for an episode.\n"
             "--realtime paces simulated time to the wall clock; otherwise actions run as fast\n"
-            "as possible, publishing a state at most every MS ms of wall time (default 1).\n"
+            "as possible, but at least MS ms of wall time apart between states (default 0.2).\n"
             "Stops on SIGINT/SIGTERM.\n");
 }
 
@@ -475,7 +479,7 @@ int main(int argc, char **argv)
     int i, rc = 0;
     memset(&n, 0, sizeof n);
     n.seed = 1;
-    n.min_gap = 1e-3;
+    n.min_gap = 2e-4;
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i];
         if (strcmp(a, "--world") == 0 && i + 1 < argc)

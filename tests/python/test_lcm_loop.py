@@ -198,11 +198,18 @@ def test_full_loop_logged_and_replayed(tmp_path, models, capsys):
     bound = dict(zip(req.id[: req.n_ids], req.id_value[: req.n_ids]))
     assert req.request_id == 501
     assert res.params[0][:4] == pytest.approx([bound[1], bound[2], bound[3], bound[4]])
+    # every state at 50 Hz of simulated time while the actions ran, none lost on the way
+    for s in range(2):
+        during = [m for c, m in events if c == lcm_io.CHANNEL_STATE and m.request_id == 501
+                  and m.step == s]
+        assert len(during) == pytest.approx(finals[s].duration * 50, abs=2)
     # the states were published between the actions too (idle: request 0)
     assert any(isinstance(m, robot_state_t) and m.request_id == 0 for _, m in events)
 
-    assert cli_main(["replay", "--summary", str(log)]) == 0
+    png = tmp_path / "replay.png"
+    assert cli_main(["replay", "--summary", "--plot", str(png), str(log)]) == 0
     text = capsys.readouterr().out
+    assert f"figure: {png}" in text and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "chain request 501: 2 actions" in text and "chain result 501: succeeded" in text
     p0, e0 = res.predicted_duration[0], res.executed_duration[0]
     assert f"   1  goto_pose      {p0:>11.3f} {e0:>10.3f} succeeded" in text

@@ -31,6 +31,7 @@ class _Chain:
     final_status: dict[int, action_status_t] = field(default_factory=dict)
     result: chain_result_t | None = None
     n_states: int = 0
+    states: list[robot_state_t] = field(default_factory=list)
 
 
 def _fmt_event(t: float, channel: str, msg: object) -> str | None:
@@ -71,8 +72,10 @@ def _table_from_events(ch: _Chain) -> str:
     return "\n".join(rows)
 
 
-def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
-    """The report of a log and the number of events that failed to decode."""
+def replay(path: Path, show_events: bool = True,
+           plot: Path | None = None) -> tuple[str, int]:
+    """The report of a log and the number of events that failed to decode; with `plot`, also a
+    figure of the robot's path per chain (from the robot states)."""
     import lcm  # the PyPI lcm module (harness dependency)
 
     if not path.is_file():
@@ -114,6 +117,7 @@ def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
             ch.result = msg
         elif isinstance(msg, robot_state_t):
             ch.n_states += 1
+            ch.states.append(msg)
         if show_events:
             text = _fmt_event(t, event.channel, msg)
             if text:
@@ -138,11 +142,64 @@ def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
         elif ch.action_requests:
             out.append("(no chain result in the log; from the action requests and statuses)")
             out.append(_table_from_events(ch))
+    if plot is not None:
+        out.append("")
+        out.append(f"figure: {plot_chains(chains, plot)}")
     return "\n".join(out), bad
 
 
+def plot_chains(chains: dict[int, _Chain], path: Path) -> Path:
+    """Top view of each chain's robot states (base x, y), coloured by step, with the objects of
+    its first state (ball, tables, cups) and the executed durations in the legend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shown = [(rid, ch) for rid, ch in chains.items() if ch.states][:6]
+    if not shown:
+        raise ValueError("no robot states of any chain in the log: nothing to plot")
+    fig, axes = plt.subplots(1, len(shown), figsize=(5.5 * len(shown), 4.8), squeeze=False)
+    for ax, (rid, ch) in zip(axes[0], shown):
+        steps = sorted({s.step for s in ch.states})
+        for step in steps:
+            pts = [(s.x, s.y) for s in ch.states if s.step == step]
+            ar = ch.action_requests.get(step)
+            st = ch.final_status.get(step)
+            label = (f"{step + 1}: {lcm_io.unpack_name(ar.action_type) if ar else '?'}"
+                     + (f" {st.duration:.2f} s" if st else ""))
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "-", lw=2, label=label)
+            ax.plot(pts[-1][0], pts[-1][1], "k.", ms=6)
+        first = ch.states[0]
+        ax.plot(first.x, first.y, "k^", ms=7)
+        ax.annotate("start", (first.x, first.y), textcoords="offset points", xytext=(4, -10),
+                    fontsize=8)
+        for k in range(first.n_objects):
+            name = lcm_io.unpack_name(first.object_name[k])
+            x, y, _ = first.object_pos[k]
+            ax.plot(x, y, "o" if name == "ball" else "s", color="tab:orange" if name == "ball"
+                    else "tab:gray", ms=8 if name == "ball" else 6)
+            ax.annotate(f"{name} (at start)", (x, y), textcoords="offset points", xytext=(4, 4),
+                        fontsize=8)
+        status = (lcm_io.CHAIN_STATUS_NAMES.get(ch.result.status, "?") if ch.result
+                  else "no result")
+        ax.set_title(f"request {rid}: {status}")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _replay(args: argparse.Namespace) -> int:
-    text, bad = replay(Path(args.log), show_events=not args.summary)
+    text, bad = replay(Path(args.log), show_events=not args.summary,
+                       plot=Path(args.plot) if args.plot else None)
     print(text)
     return 1 if bad and args.strict else 0
 
@@ -157,6 +214,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "other channels are counted and skipped; malformed events are reported.")
     p.add_argument("log", help="LCM log file (e.g. from `lcm-logger --lcm-url URL FILE`)")
     p.add_argument("--summary", action="store_true", help="only the per-chain tables, no timeline")
+    p.add_argument("--plot", metavar="PNG", default="",
+                   help="also draw each chain's path (from its robot states) into this figure")
     p.add_argument("--strict", action="store_true",
                    help="exit 1 if any event on a subgoal channel fails to decode")
     p.set_defaults(run=_replay)
