@@ -425,12 +425,16 @@ static double request_range(int32_t id, double value)
             continue;
         if (g_req.id_angular[i]) {
             const double turn = 6.283185307179586;
-            if (hi - lo >= turn)
+            if (hi - lo >= turn || !(fabs(value) < 1e6))
                 return value;
-            while (value < lo && value + turn <= hi + turn)
+            while (value < lo) /* the smallest representative >= lo */
                 value += turn;
-            while (value > hi && value - turn >= lo - turn)
+            while (value - turn >= lo)
                 value -= turn;
+            if (value <= hi)
+                return value;
+            /* outside: the nearer end, going either way round */
+            return value - hi <= lo - (value - turn) ? hi : lo;
         }
         return value < lo ? lo : value > hi ? hi : value;
     }

@@ -23,6 +23,7 @@ import statistics
 import subprocess
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -75,6 +76,7 @@ def run_world(world: str, scenario: str, episodes: int, strategies: list[str], p
     runs = [lcm_run.prepare(scenario, k, seed=0) for k in range(episodes)]
     samples: dict[str, list[float]] = {}
     failed = 0
+    reasons: Counter[str] = Counter()
     for strategy in strategies:
         stats = work / f"{scenario}-{strategy}.json"
         err_s, err_c = work / f"{scenario}-sim.err", work / f"{scenario}-ctl.err"
@@ -92,13 +94,14 @@ def run_world(world: str, scenario: str, episodes: int, strategies: list[str], p
                                            eval_budget=1000, timeout=120)
                 if res.status != chain_result_t.STATUS_SUCCEEDED:
                     failed += 1
-                    print(f"bench_lcm_loop: {scenario} episode {k} ({strategy}): "
-                          f"{lcm_io.unpack_name(res.error_text)}", file=sys.stderr)
+                    reasons[lcm_io.unpack_name(res.error_text)] += 1
         finally:
             for p in (ctl, sim):
                 p.send_signal(signal.SIGINT)
                 p.wait(timeout=20)
         samples[strategy] = json.loads(stats.read_text())["overhead_us"]
+    for text, n in reasons.most_common():
+        print(f"bench_lcm_loop: {scenario}: {n} chains: {text}", file=sys.stderr)
     return samples, source, failed
 
 

@@ -452,3 +452,32 @@ def test_kitchen_boundary_binds_measured_state_through_affine_refs(tmp_path, kit
     assert grip[4] == pytest.approx(param(1, 4, bound(0, 11, last.q[1])), abs=1e-9)
     # the measured pose really differs from the plan (else the test would prove nothing)
     assert abs(last.x - res.params[0][4]) > 1e-4
+
+
+def _into_angular_range(v: float, lo: float, hi: float) -> float:
+    """Reference: the representative of angle v in [lo, hi] (hi - lo < 2 pi), else the nearer end."""
+    import math
+
+    turn = 2 * math.pi
+    v = lo + (v - lo) % turn
+    if v <= hi:
+        return v
+    return hi if v - hi <= lo - (v - turn) else lo
+
+
+def test_measured_angle_moved_into_a_range_across_pi(loop, runs):
+    url, sim, ctl, lc = loop
+    states: list[robot_state_t] = []
+    lc.subscribe(lcm_io.CHANNEL_STATE, lambda c, d: states.append(lcm_io.decode(c, d)))
+    req = _request(runs[0], 1101)
+    k = list(req.id[: req.n_ids]).index(13)  # approach heading = dribble start heading
+    assert req.id_free[k] and req.id_angular[k]
+    lo, hi = list(req.id_lo), list(req.id_hi)
+    lo[k], hi[k] = 2.6, 3.8  # across +-pi
+    req.id_lo, req.id_hi = lo, hi
+    res = send(lc, 1101, req.encode(), timeout=20)
+    assert res.step_status[0] == chain_result_t.STEP_SUCCEEDED, lcm_io.result_table(res)
+    assert 2.6 <= res.params[0][6] <= 3.8  # the refined approach heading, within its range
+    last = [s for s in states if s.request_id == 1101 and s.step == 0][-1]
+    assert res.params[1][2] == pytest.approx(_into_angular_range(last.phi, 2.6, 3.8), abs=1e-9)
+    assert 2.6 <= res.params[1][2] <= 3.8  # the measured heading as a value of the range
