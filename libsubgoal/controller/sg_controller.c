@@ -458,7 +458,14 @@ static sg_status bind_param(size_t a, size_t j, double value, int32_t *done, siz
         memmove(&g_x[k], &g_x[k + 1], (g_nx - (size_t)k - 1u) * sizeof g_x[0]);
         --g_nx;
     }
-    st = sg_chain_bind(g_chain, ref.id, request_range(ref.id, (value - ref.offset) / ref.scale));
+    {
+        double raw = (value - ref.offset) / ref.scale, v = request_range(ref.id, raw);
+        if (fabs(v - raw) > 1e-9 && fabs(fabs(v - raw) - 6.283185307179586) > 1e-9)
+            fprintf(stderr, "sg_controller: chain %lld: measured id %d = %.4f is outside its "
+                            "range; bound as %.4f\n", (long long)g_req.request_id, (int)ref.id,
+                    raw, v);
+        st = sg_chain_bind(g_chain, ref.id, v);
+    }
     if (st == SG_OK && *n_done < SG_MSG_MAX_IDS)
         done[(*n_done)++] = ref.id;
     return st;
