@@ -24,3 +24,19 @@ BENCH_STEPS += bench-lcm-loop
 bench-lcm-loop: $(SGC_BIN) $(BUILD)/bin/sim_ode $(SG_SO) $(BUILD)/lib/libsim_ode.so
 	@mkdir -p $(BUILD)/bench
 	$(PY) tests/bench/bench_lcm_loop.py $(BUILD)/bench/lcm_loop.json
+
+# The loop tests again with sg_controller and the sim_ode node built with ASan + UBSan over all
+# their sources (fault injection must not touch memory it should not); part of test-sanitizers.
+LOOP_SAN := $(BUILD)/loop-san
+LOOP_SAN_FLAGS := $(SAN_FLAGS) -g -O1 -Ilibsubgoal/src $$(pkg-config --cflags lcm)
+.PHONY: test-loop-sanitizers
+test-sanitizers: test-loop-sanitizers
+test-loop-sanitizers: $(SG_SO) $(BUILD)/lib/libsim_ode.so
+	@mkdir -p $(LOOP_SAN)/bin && ln -sfn $(abspath $(BUILD)/lib) $(LOOP_SAN)/lib
+	@$(CC) $(WARN) $(LOOP_SAN_FLAGS) -I$(SG_INC) libsubgoal/controller/*.c $(SG_SRC) \
+	  $$(pkg-config --libs lcm) -lm -o $(LOOP_SAN)/bin/sg_controller
+	@$(CC) $(WARN) $(LOOP_SAN_FLAGS) -Isim_ode/include -I$(SG_INC) -Isim_ode/src sim_ode/node/*.c \
+	  sim_ode/src/*.c $(SG_SRC) $$(pkg-config --libs lcm) $(SIM_ODE_LIBS) -o $(LOOP_SAN)/bin/sim_ode
+	@echo "== LCM loop tests with ASan+UBSan builds of sg_controller and sim_ode"
+	@ASAN_OPTIONS=detect_leaks=0 SUBGOAL_BUILD=$(abspath $(LOOP_SAN)) \
+	  bash mk/run-pytest.sh $(PY) -k test_lcm_loop

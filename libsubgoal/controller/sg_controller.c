@@ -54,6 +54,7 @@
 #define SGC_WORKSPACE_BYTES (512u * 1024u) /* >= sg_refine_workspace_size(256, ...) */
 #define SGC_MAX_SAMPLES 4096u
 #define SGC_REG_SLOTS 32u
+#define SGX_TEXT 256 /* room for a composed text; messages keep the first 63 characters */
 
 typedef union {
     double d;
@@ -317,7 +318,7 @@ static sg_status send_step(int32_t step)
     sg_real per[SG_MSG_MAX_ACTIONS];
     size_t n_free = sg_chain_n_free(g_chain), len = 0;
     sg_status st;
-    char text[SG_MSG_TEXT_BYTES];
+    char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
     sg_refine_defaults(&o);
     o.strategy = g_req.strategy == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_GREEDY    ? SG_STRATEGY_GREEDY
                  : g_req.strategy == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT ? SG_STRATEGY_DEFAULT
@@ -513,7 +514,7 @@ static void on_chain_request(const lcm_recv_buf_t *rbuf, const char *channel, vo
     if (sg_msg_peek_request_id(rbuf->data, rbuf->data_size, &id) != SG_OK)
         id = 0;
     if (g.active) {
-        char text[64];
+        char text[SGX_TEXT];
         snprintf(text, sizeof text, "busy with chain %lld", (long long)g_req.request_id);
         /* the running chain's result must not be overwritten: reject into a copy */
         {
@@ -556,7 +557,7 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *use
     subgoal_action_status_t m;
     sg_msg_error err;
     sg_status st;
-    char text[SG_MSG_TEXT_BYTES];
+    char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
     (void)channel;
     (void)user;
     st = sg_msg_decode_action_status(rbuf->data, rbuf->data_size, &m, &err);
@@ -756,7 +757,7 @@ int main(int argc, char **argv)
         if (g.active) {
             double left = g.deadline - mono_now();
             if (left <= 0.0) {
-                char text[SG_MSG_TEXT_BYTES];
+                char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
                 snprintf(text, sizeof text, "no answer for step %d within %.1f s",
                          (int)g.step + 1, g.timeout);
                 finish(SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT, SG_OK, text);

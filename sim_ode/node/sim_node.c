@@ -47,6 +47,7 @@
 #include "subgoal/messages.h"
 
 #define SIM_CHANNEL_SIM_STATE "SUBGOAL_SIM_STATE"
+#define SGX_TEXT 256 /* room for a composed text; messages keep the first 63 characters */
 
 static volatile sig_atomic_t g_stop = 0;
 
@@ -196,7 +197,7 @@ static void on_action_request(const lcm_recv_buf_t *rbuf, const char *channel, v
     if (st != SG_OK) {
         int64_t id = 0;
         int32_t step = 0;
-        char text[SG_MSG_TEXT_BYTES];
+        char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
         subgoal_action_request_t raw;
         if (sg_msg_peek_request_id(rbuf->data, rbuf->data_size, &id) != SG_OK)
             id = 0;
@@ -212,7 +213,7 @@ static void on_action_request(const lcm_recv_buf_t *rbuf, const char *channel, v
         return;
     }
     if (n->busy || n->have_pending) {
-        char text[SG_MSG_TEXT_BYTES];
+        char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
         snprintf(text, sizeof text, "busy with request %lld step %d",
                  (long long)(n->busy ? n->cur_id : n->pending.request_id),
                  (int)(n->busy ? n->cur_step : n->pending.step));
@@ -355,7 +356,7 @@ static void start_pending(node *n)
         return;
     }
     if (ss != SIM_OK) {
-        char text[SG_MSG_TEXT_BYTES];
+        char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
         snprintf(text, sizeof text, "%s: %s", sim_strerror(ss), sim_last_error(n->w));
         fprintf(stderr, "sim_ode: request %lld step %d (%s) refused: %s: %s\n",
                 (long long)m->request_id, (int)m->step, name, sim_strerror(ss),
@@ -419,7 +420,7 @@ static void step_running(node *n)
             publish_status(n, n->cur_id, n->cur_step, SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED,
                            r.duration, SUBGOAL_ACTION_STATUS_T_REASON_NONE, "");
         } else {
-            char text[SG_MSG_TEXT_BYTES];
+            char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
             snprintf(text, sizeof text, "%s: %s", sim_failure_name(r.failure),
                      sim_last_error(n->w));
             publish_status(n, n->cur_id, n->cur_step, SUBGOAL_ACTION_STATUS_T_STATUS_FAILED,
