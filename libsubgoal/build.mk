@@ -43,3 +43,6 @@ install: $(SG_LIB)
 	  > $(DESTDIR)$(PREFIX)/lib/pkgconfig/subgoal.pc
 
 SG_VERSION := $(shell sed -n 's/^\#define SG_VERSION_\(MAJOR\|MINOR\|PATCH\) \([0-9]*\)/\2/p' $(SG_INC)/subgoal/base.h | paste -sd.)
+
+# The Eigen shim of the learner (C++; host side only, not part of the firmware library).
+include libsubgoal/shim/build.mk

@@ -1,0 +1,1 @@
+# learn bench (filled below)
