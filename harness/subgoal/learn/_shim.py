@@ -1,0 +1,108 @@
+"""cffi (ABI mode) bindings to the Eigen shim, build/lib/libsubgoal_shim.so (libsubgoal/shim).
+
+The shim has its own `ffi` object: it is a separate shared object with its own header
+(libsubgoal/shim/include/subgoal_shim.h), not part of libsubgoal."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import cffi
+import numpy as np
+
+from subgoal.paths import shared_object
+
+CDEF = """
+typedef enum sgs_status {
+    SGS_OK = 0, SGS_E_NULL = 1, SGS_E_ARGUMENT = 2, SGS_E_NONFINITE = 3, SGS_E_WEIGHT = 4,
+    SGS_E_CAPACITY = 5, SGS_E_SOLVE = 6, SGS_E_INTERNAL = 7, SGS_STATUS_END_
+} sgs_status;
+const char *sgs_strerror(int status);
+const char *sgs_version(void);
+int sgs_wls(const double *X, size_t n, size_t p, size_t ldx, const double *y, const double *w,
+            double ridge, double *coef);
+int sgs_m5_fit(const double *X, size_t n, size_t p, size_t ldx, const double *y, const double *w,
+               const unsigned char *allowed, double ridge, double *coef, size_t *n_params,
+               double *abs_err_sum, double *est_err);
+"""
+
+ffi = cffi.FFI()
+ffi.cdef(CDEF)
+
+
+class ShimError(RuntimeError):
+    """A shim call failed; `code` is its sgs_status."""
+
+    def __init__(self, code: int, message: str, context: str) -> None:
+        self.code = code
+        super().__init__(f"{context}: {message} (shim status {code})")
+
+
+@lru_cache(maxsize=None)
+def lib() -> Any:
+    """The loaded shim (on first use, so importing never needs a build)."""
+    return ffi.dlopen(str(shared_object("libsubgoal_shim")))
+
+
+def version() -> str:
+    return ffi.string(lib().sgs_version()).decode()
+
+
+def _check(code: int, context: str) -> None:
+    if code != 0:
+        raise ShimError(code, ffi.string(lib().sgs_strerror(code)).decode(), context)
+
+
+def _rows(X: np.ndarray) -> np.ndarray:
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    if X.ndim != 2:
+        raise ValueError(f"expected a 2-D array of rows, got shape {X.shape}")
+    return X
+
+
+def _dptr(a: np.ndarray | None) -> Any:
+    return ffi.NULL if a is None else ffi.cast("double *", ffi.from_buffer(a))
+
+
+def wls(X: np.ndarray, y: np.ndarray, w: np.ndarray | None = None, ridge: float = 1e-8) -> np.ndarray:
+    """Weighted ridge least squares: coefficients (intercept first) of y ~ X."""
+    X = _rows(X)
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    wv = None if w is None else np.ascontiguousarray(w, dtype=np.float64)
+    coef = np.empty(X.shape[1] + 1)
+    _check(lib().sgs_wls(_dptr(X), X.shape[0], X.shape[1], X.shape[1], _dptr(y), _dptr(wv),
+                         float(ridge), _dptr(coef)), "sgs_wls")
+    return coef
+
+
+@dataclass
+class NodeModel:
+    """The linear model of an M5' node: coefficients (intercept first, zeros for unused
+    features), parameter count v (incl. intercept), sum of absolute residuals, estimated error."""
+    coef: np.ndarray
+    n_params: int
+    abs_err: float
+    est_err: float
+
+
+def m5_fit(X: np.ndarray, y: np.ndarray, allowed: np.ndarray | None = None,
+           ridge: float = 1e-8, w: np.ndarray | None = None) -> NodeModel:
+    """Least squares on the allowed columns, then greedy attribute elimination by the
+    (n + v) / (n - v) estimated error (see subgoal_shim.h)."""
+    X = _rows(X)
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    wv = None if w is None else np.ascontiguousarray(w, dtype=np.float64)
+    coef = np.empty(X.shape[1] + 1)
+    n_params = ffi.new("size_t *")
+    err = ffi.new("double *")
+    est = ffi.new("double *")
+    if allowed is None:
+        mask = ffi.NULL
+    else:
+        mask_arr = np.ascontiguousarray(allowed, dtype=np.uint8)
+        mask = ffi.cast("unsigned char *", ffi.from_buffer(mask_arr))
+    _check(lib().sgs_m5_fit(_dptr(X), X.shape[0], X.shape[1], X.shape[1], _dptr(y), _dptr(wv),
+                            mask, float(ridge), _dptr(coef), n_params, err, est), "sgs_m5_fit")
+    return NodeModel(coef, int(n_params[0]), float(err[0]), float(est[0]))

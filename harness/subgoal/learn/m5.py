@@ -1,0 +1,385 @@
+"""M5' model trees (Quinlan 1992, "Learning with continuous classes"; Wang & Witten 1997,
+"Inducing model trees for continuous classes"), scikit-learn compatible.
+
+Growing: a node is split on the feature and threshold that maximise the standard-deviation
+reduction SDR = sd(T) - sum_i |T_i|/|T| sd(T_i), with at least `min_samples_leaf` rows on each
+side; a node is not split if it has fewer than 2 * min_samples_leaf rows or its target's standard
+deviation is below `min_sd_fraction` of the whole training set's. The split search is vectorised:
+every feature's rows are kept sorted (sorted once at the root, then partitioned stably), and all
+candidate thresholds of all features are scored at once from cumulative sums.
+
+Models: every internal node gets a linear model on the features tested in its subtree (a leaf
+of the grown tree predicts its mean), fitted by least squares in the Eigen shim and simplified by
+greedy attribute elimination under the estimated error (n + v) / (n - v) * mean |residual|.
+
+Pruning: bottom-up, a subtree is replaced by its node's linear model when the model's estimated
+error is no larger than the subtree's, (n + v) / (n - v) * mean |residual of the subtree| with v
+the subtree's parameter count (leaf parameters plus one per split).
+
+Smoothing: a leaf's prediction p is smoothed on the way up with each ancestor's model q,
+p' = (n p + k q) / (n + k) (n = training rows below, k = smoothing_constant = 15). Each step is a
+linear combination of linear models, so it is folded into the leaf's coefficients: the exported
+table stays one linear model per leaf, and predict() is exactly what the table computes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.utils.validation import check_array, check_is_fitted, check_X_y
+
+from subgoal.learn import _shim
+from subgoal.model_format import LEAF, ModelTree, Node
+
+MAX_TABLE_DEPTH = 64  # SG_MODEL_MAX_DEPTH: longest root-to-leaf path, in nodes
+
+
+@dataclass
+class TreeNode:
+    """A node of the fitted tree (before flattening). `coef` is the node's own linear model
+    (unsmoothed; for leaves of the final tree `leaf_coef` holds the smoothed one)."""
+    rows: np.ndarray
+    parent: int
+    depth: int
+    feature: int = LEAF
+    threshold: float = 0.0
+    left: int = -1
+    right: int = -1
+    tested: np.ndarray | None = None  # features tested in the grown subtree
+    coef: np.ndarray | None = None
+    n_params: int = 1
+    abs_err: float = 0.0  # sum |residual| of the node's own model
+    sub_err: float = 0.0  # sum |residual| of the (pruned) subtree
+    sub_params: int = 1
+    leaf_coef: np.ndarray | None = None
+
+    @property
+    def n(self) -> int:
+        return int(self.rows.size)
+
+    @property
+    def is_leaf(self) -> bool:
+        return self.feature == LEAF
+
+
+def estimated_error(n: int, v: int, abs_err_sum: float) -> float:
+    """Quinlan's pessimistic error estimate: (n + v) / (n - v) * mean absolute residual
+    (10 * mean when n <= v, as the shim)."""
+    factor = (n + v) / (n - v) if n > v else 10.0
+    return factor * abs_err_sum / max(n, 1)
+
+
+@dataclass
+class _Grower:
+    X: np.ndarray
+    y: np.ndarray
+    min_leaf: int
+    min_sd: float
+    max_depth: int
+    nodes: list[TreeNode] = field(default_factory=list)
+
+    def grow(self) -> list[TreeNode]:
+        n, d = self.X.shape
+        order = np.argsort(self.X, axis=0, kind="stable").T.copy()  # (d, n): rows by feature
+        self._scratch = np.zeros(n, dtype=bool)
+        self._cols = np.arange(d)[:, None]
+        self.nodes = [TreeNode(order[0].copy(), -1, 1)]
+        stack = [(0, order)]
+        while stack:
+            index, S = stack.pop()
+            split = self._best_split(S, self.nodes[index].depth)
+            if split is None:
+                continue
+            f, k, threshold = split
+            node = self.nodes[index]
+            node.feature, node.threshold = f, threshold
+            mask = self._scratch
+            mask[S[f, :k]] = True
+            go_left = mask[S]
+            SL = S[go_left].reshape(S.shape[0], k)
+            SR = S[~go_left].reshape(S.shape[0], S.shape[1] - k)
+            mask[S[f, :k]] = False
+            node.left = len(self.nodes)
+            self.nodes.append(TreeNode(SL[0].copy(), index, node.depth + 1))
+            node.right = len(self.nodes)
+            self.nodes.append(TreeNode(SR[0].copy(), index, node.depth + 1))
+            stack.append((node.right, SR))
+            stack.append((node.left, SL))
+        return self.nodes
+
+    def _best_split(self, S: np.ndarray, depth: int) -> tuple[int, int, float] | None:
+        d, n = S.shape
+        m = self.min_leaf
+        if n < 2 * m or depth >= self.max_depth:
+            return None
+        ys = self.y[S]  # (d, n): the node's targets in each feature's order
+        ys = ys - ys[0].mean()
+        c1 = np.cumsum(ys, axis=1)
+        c2 = np.cumsum(ys * ys, axis=1)
+        t1, t2 = c1[0, -1], c2[0, -1]
+        sd_all = np.sqrt(max(t2 / n - (t1 / n) ** 2, 0.0))
+        if sd_all < self.min_sd:
+            return None
+        k = np.arange(m, n - m + 1)  # rows on the left
+        sl, s2l = c1[:, k - 1], c2[:, k - 1]
+        nr = n - k
+        var_l = np.maximum(s2l / k - (sl / k) ** 2, 0.0)
+        sr, s2r = t1 - sl, t2 - s2l
+        var_r = np.maximum(s2r / nr - (sr / nr) ** 2, 0.0)
+        score = sd_all - (k * np.sqrt(var_l) + nr * np.sqrt(var_r)) / n
+        xs = self.X[S, self._cols]  # (d, n): sorted feature values
+        valid = xs[:, k - 1] < xs[:, k]  # only between distinct values
+        score = np.where(valid, score, -np.inf)
+        best = int(np.argmax(score))
+        f, j = divmod(best, k.size)
+        if not score[f, j] > 1e-12 * sd_all:
+            return None
+        kk = int(k[j])
+        lo, hi = float(xs[f, kk - 1]), float(xs[f, kk])
+        threshold = 0.5 * (lo + hi)
+        if not lo <= threshold < hi:  # adjacent doubles: keep the split where it is
+            threshold = lo
+        return f, kk, threshold
+
+
+class ModelTreeRegressor(RegressorMixin, BaseEstimator):
+    """M5' model tree (see the module docstring).
+
+    Parameters
+    ----------
+    min_samples_leaf : rows at least in every leaf of the grown tree (WEKA M5P's -M, default 4).
+    smoothing : fold M5 smoothing (Quinlan's k = smoothing_constant) into the leaf models.
+    smoothing_constant : k of the smoothing formula (15 as in M5 and WEKA).
+    prune : prune by estimated error (otherwise keep the grown tree, constant leaves).
+    min_sd_fraction : do not split nodes whose target sd is below this fraction of the global sd.
+    max_depth : longest root-to-leaf path in nodes; capped at 64, the limit of .sgmt tables.
+    ridge : relative ridge of the least-squares fits (stabilises collinear features).
+
+    Fitted attributes: `nodes_` (list of TreeNode), `n_features_in_`, `feature_names_`,
+    `box_` ((n_features, 2) training min/max), `n_leaves_`, `depth_`, `tree_` (a ModelTree,
+    the flat table this model predicts with).
+    """
+
+    def __init__(self, min_samples_leaf: int = 4, smoothing: bool = True,
+                 smoothing_constant: float = 15.0, prune: bool = True,
+                 min_sd_fraction: float = 0.05, max_depth: int | None = None,
+                 ridge: float = 1e-8) -> None:
+        self.min_samples_leaf = min_samples_leaf
+        self.smoothing = smoothing
+        self.smoothing_constant = smoothing_constant
+        self.prune = prune
+        self.min_sd_fraction = min_sd_fraction
+        self.max_depth = max_depth
+        self.ridge = ridge
+
+    # --- fitting ---------------------------------------------------------------------------
+    def fit(self, X: np.ndarray, y: np.ndarray,
+            feature_names: list[str] | None = None) -> "ModelTreeRegressor":
+        X, y = check_X_y(X, y, dtype=np.float64, y_numeric=True)
+        X = np.ascontiguousarray(X)
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        n, d = X.shape
+        if self.min_samples_leaf < 1:
+            raise ValueError(f"min_samples_leaf must be >= 1, got {self.min_samples_leaf}")
+        if self.smoothing_constant < 0:
+            raise ValueError(f"smoothing_constant must be >= 0, got {self.smoothing_constant}")
+        if feature_names is not None and len(feature_names) != d:
+            raise ValueError(f"{len(feature_names)} feature names for {d} features")
+        max_depth = MAX_TABLE_DEPTH if self.max_depth is None else int(self.max_depth)
+        if not 1 <= max_depth <= MAX_TABLE_DEPTH:
+            raise ValueError(f"max_depth must be in 1..{MAX_TABLE_DEPTH}, got {self.max_depth}")
+        self.n_features_in_ = d
+        self.feature_names_ = list(feature_names) if feature_names is not None else \
+            [f"x{i}" for i in range(d)]
+        self.box_ = np.column_stack([X.min(axis=0), X.max(axis=0)])
+        global_sd = float(np.std(y))
+        grower = _Grower(X, y, int(self.min_samples_leaf), self.min_sd_fraction * global_sd,
+                         max_depth)
+        nodes = grower.grow()
+        self._fit_models_and_prune(nodes, X, y)
+        self.nodes_ = nodes
+        self._smooth(nodes)
+        self.tree_ = self._flatten(nodes)
+        self._compile_predict()
+        return self
+
+    def _fit_models_and_prune(self, nodes: list[TreeNode], X: np.ndarray, y: np.ndarray) -> None:
+        d = X.shape[1]
+        for i in reversed(range(len(nodes))):  # children always come after their parent
+            node = nodes[i]
+            if node.is_leaf:
+                yy = y[node.rows]
+                mean = float(yy.mean())
+                node.coef = np.zeros(d + 1)
+                node.coef[0] = mean
+                node.n_params = 1
+                node.abs_err = float(np.abs(yy - mean).sum())
+                node.sub_err, node.sub_params = node.abs_err, 1
+                node.tested = np.zeros(d, dtype=bool)
+                continue
+            left, right = nodes[node.left], nodes[node.right]
+            tested = left.tested | right.tested
+            tested[node.feature] = True
+            node.tested = tested
+            fit = _shim.m5_fit(X[node.rows], y[node.rows], tested, self.ridge)
+            node.coef, node.n_params, node.abs_err = fit.coef, fit.n_params, fit.abs_err
+            sub_err = left.sub_err + right.sub_err
+            sub_params = left.sub_params + right.sub_params + 1
+            if self.prune and (estimated_error(node.n, node.n_params, node.abs_err)
+                               <= estimated_error(node.n, sub_params, sub_err)):
+                node.feature, node.left, node.right = LEAF, -1, -1  # the subtree goes
+                node.sub_err, node.sub_params = node.abs_err, node.n_params
+            else:
+                node.sub_err, node.sub_params = sub_err, sub_params
+
+    def _smooth(self, nodes: list[TreeNode]) -> None:
+        k = float(self.smoothing_constant)
+        for node in self._reachable(nodes):
+            if not node.is_leaf:
+                continue
+            coef = node.coef.copy()
+            if self.smoothing and k > 0:
+                cur = node
+                while cur.parent >= 0:
+                    parent = nodes[cur.parent]
+                    coef = (cur.n * coef + k * parent.coef) / (cur.n + k)
+                    cur = parent
+            node.leaf_coef = coef
+
+    @staticmethod
+    def _reachable(nodes: list[TreeNode]) -> list[TreeNode]:
+        out, stack = [], [0]
+        while stack:
+            node = nodes[stack.pop()]
+            out.append(node)
+            if not node.is_leaf:
+                stack += [node.right, node.left]
+        return out  # preorder
+
+    def _flatten(self, nodes: list[TreeNode]) -> ModelTree:
+        flat: list[Node] = []
+        rows: list[np.ndarray] = []
+
+        def emit(i: int) -> int:
+            node = nodes[i]
+            index = len(flat)
+            if node.is_leaf:
+                flat.append(Node(LEAF, 0.0, len(rows)))
+                rows.append(node.leaf_coef)
+                return index
+            out = Node(node.feature, node.threshold)
+            flat.append(out)
+            out.left = emit(node.left)
+            out.right = emit(node.right)
+            return index
+
+        emit(0)
+        return ModelTree(self.n_features_in_, flat, np.array(rows), None, "",
+                         list(self.feature_names_))
+
+    def _compile_predict(self) -> None:
+        t = self.tree_
+        self._feat = np.array([nd.feature for nd in t.nodes], dtype=np.int64)
+        self._thr = np.array([nd.threshold for nd in t.nodes], dtype=np.float64)
+        self._left = np.array([nd.left if nd.feature != LEAF else 0 for nd in t.nodes], np.int64)
+        self._right = np.array([nd.right for nd in t.nodes], dtype=np.int64)
+        self._leaf_row = np.array([nd.left if nd.feature == LEAF else -1 for nd in t.nodes],
+                                  dtype=np.int64)
+        self.n_leaves_ = t.n_leaves
+        depth = np.ones(len(t.nodes), dtype=np.int64)
+        for i, nd in enumerate(t.nodes):
+            if nd.feature != LEAF:
+                depth[nd.left] = depth[nd.right] = depth[i] + 1
+        self.depth_ = int(depth.max())
+
+    # --- prediction ------------------------------------------------------------------------
+    def apply(self, X: np.ndarray) -> np.ndarray:
+        """Leaf row (0-based, as sg_model_leaf_of) of each input row."""
+        check_is_fitted(self, "tree_")
+        X = check_array(X, dtype=np.float64)
+        if X.shape[1] != self.n_features_in_:
+            raise ValueError(f"expected {self.n_features_in_} features, got {X.shape[1]}")
+        at = np.zeros(X.shape[0], dtype=np.int64)
+        rows = np.arange(X.shape[0])
+        for _ in range(self.depth_):
+            f = self._feat[at]
+            inner = f >= 0
+            if not inner.any():
+                break
+            go_left = X[rows, np.maximum(f, 0)] <= self._thr[at]
+            at = np.where(inner, np.where(go_left, self._left[at], self._right[at]), at)
+        return self._leaf_row[at]
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        X = check_array(X, dtype=np.float64)
+        leaf = self.apply(X)
+        coef = self.tree_.coefficients[leaf]
+        return coef[:, 0] + np.einsum("ij,ij->i", coef[:, 1:], X)
+
+    # --- export ----------------------------------------------------------------------------
+    def to_model_tree(self, name: str = "", clamp: bool = False) -> ModelTree:
+        """The model as a ModelTree; with clamp=True the table clamps every feature to the
+        training box first (so predictions outside it extrapolate no further than its edge)."""
+        check_is_fitted(self, "tree_")
+        t = self.tree_
+        return ModelTree(t.n_features, t.nodes, t.coefficients.copy(),
+                         self.box_.copy() if clamp else None, name, list(self.feature_names_))
+
+    def to_table(self, name: str = "", clamp: bool = False) -> bytes:
+        """The .sgmt bytes of this model (docs/model-format.md)."""
+        return self.to_model_tree(name, clamp).to_bytes()
+
+    def to_text(self) -> str:
+        """A readable listing in the style of WEKA's M5P output."""
+        check_is_fitted(self, "tree_")
+        names = self.feature_names_
+        t = self.tree_
+        lines: list[str] = []
+
+        def walk(i: int, level: int) -> None:
+            nd = t.nodes[i]
+            if nd.feature == LEAF:
+                lines[-1] += f"LM{nd.left + 1}"
+                return
+            for side, child, op in (("<=", nd.left, "<="), (">", nd.right, "> ")):
+                lines.append("|   " * level + f"{names[nd.feature]} {op} {nd.threshold:.6g} : ")
+                walk(child, level + 1)
+
+        if t.nodes[0].feature == LEAF:
+            lines.append("")
+        walk(0, 0)
+        out = ["M5' model tree" + (" (smoothed linear models)" if self.smoothing else ""), ""]
+        out += lines + [""]
+        for r, c in enumerate(t.coefficients):
+            terms = [f"{c[j + 1]:+.6g} * {names[j]}" for j in range(t.n_features) if c[j + 1]]
+            out.append(f"LM{r + 1}: y = {c[0]:.6g} " + " ".join(terms))
+        out.append(f"\n{t.n_leaves} leaves, depth {self.depth_}")
+        return "\n".join(out)
+
+
+def fit_from_arrays(X: np.ndarray, y: np.ndarray, feature_names: list[str] | None = None,
+                    **params: object) -> ModelTreeRegressor:
+    """Fit an M5' tree on arrays: the entry point for babbling data and CSV tools."""
+    return ModelTreeRegressor(**params).fit(X, y, feature_names=feature_names)  # type: ignore[arg-type]
+
+
+def mae(model: ModelTreeRegressor, X: np.ndarray, y: np.ndarray) -> float:
+    return float(np.mean(np.abs(model.predict(X) - np.asarray(y, dtype=float))))
+
+
+def learning_curve(X: np.ndarray, y: np.ndarray, X_test: np.ndarray, y_test: np.ndarray,
+                   sizes: list[int], **params: object) -> list[dict[str, float]]:
+    """Test MAE of models fitted on the first n rows for each n in sizes (rows in their given
+    order, e.g. babbling order), with fit time and leaf count."""
+    import time
+
+    out = []
+    for n in sizes:
+        t0 = time.perf_counter()
+        model = fit_from_arrays(X[:n], y[:n], **params)
+        fit_s = time.perf_counter() - t0
+        out.append({"n": float(n), "mae": mae(model, X_test, y_test), "fit_s": fit_s,
+                    "leaves": float(model.n_leaves_)})
+    return out
