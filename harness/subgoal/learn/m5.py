@@ -28,7 +28,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.utils.validation import check_array, check_is_fitted, check_X_y
+from sklearn.utils.validation import check_is_fitted
+
+try:  # scikit-learn >= 1.6
+    from sklearn.utils.validation import validate_data as _validate_data
+except ImportError:  # pragma: no cover - older scikit-learn
+    def _validate_data(est, *args, **kwargs):  # type: ignore[no-untyped-def]
+        return est._validate_data(*args, **kwargs)
 
 from subgoal.learn import _shim
 from subgoal.model_format import LEAF, ModelTree, Node
@@ -177,7 +183,7 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     # --- fitting ---------------------------------------------------------------------------
     def fit(self, X: np.ndarray, y: np.ndarray,
             feature_names: list[str] | None = None) -> "ModelTreeRegressor":
-        X, y = check_X_y(X, y, dtype=np.float64, y_numeric=True)
+        X, y = _validate_data(self, X, y, dtype=np.float64, y_numeric=True)
         X = np.ascontiguousarray(X)
         y = np.ascontiguousarray(y, dtype=np.float64)
         n, d = X.shape
@@ -207,6 +213,8 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
 
     def _fit_models_and_prune(self, nodes: list[TreeNode], X: np.ndarray, y: np.ndarray) -> None:
         d = X.shape[1]
+        # Differences at rounding level (exact fits) are ties, and ties favour the smaller tree.
+        tie = (1e-9 + 100.0 * self.ridge) * float(np.mean(np.abs(y - y.mean())))
         for i in reversed(range(len(nodes))):  # children always come after their parent
             node = nodes[i]
             if node.is_leaf:
@@ -228,7 +236,7 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
             sub_err = left.sub_err + right.sub_err
             sub_params = left.sub_params + right.sub_params + 1
             if self.prune and (estimated_error(node.n, node.n_params, node.abs_err)
-                               <= estimated_error(node.n, sub_params, sub_err)):
+                               <= estimated_error(node.n, sub_params, sub_err) + tie):
                 node.feature, node.left, node.right = LEAF, -1, -1  # the subtree goes
                 node.sub_err, node.sub_params = node.abs_err, node.n_params
             else:
@@ -298,9 +306,7 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     def apply(self, X: np.ndarray) -> np.ndarray:
         """Leaf row (0-based, as sg_model_leaf_of) of each input row."""
         check_is_fitted(self, "tree_")
-        X = check_array(X, dtype=np.float64)
-        if X.shape[1] != self.n_features_in_:
-            raise ValueError(f"expected {self.n_features_in_} features, got {X.shape[1]}")
+        X = _validate_data(self, X, reset=False, dtype=np.float64)
         at = np.zeros(X.shape[0], dtype=np.int64)
         rows = np.arange(X.shape[0])
         for _ in range(self.depth_):
@@ -313,7 +319,8 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
         return self._leaf_row[at]
 
     def predict(self, X: np.ndarray) -> np.ndarray:
-        X = check_array(X, dtype=np.float64)
+        check_is_fitted(self, "tree_")
+        X = _validate_data(self, X, reset=False, dtype=np.float64)
         leaf = self.apply(X)
         coef = self.tree_.coefficients[leaf]
         return coef[:, 0] + np.einsum("ij,ij->i", coef[:, 1:], X)

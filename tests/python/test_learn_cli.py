@@ -1,0 +1,118 @@
+"""subgoal fit-tree / predict / import-weka on files, including every bad-input error."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from subgoal.cli import main
+from subgoal.learn.csvio import read_csv
+from subgoal.tables import ModelTable
+
+FIX = Path(__file__).resolve().parents[1] / "fixtures" / "weka"
+
+
+def write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+def test_fit_and_predict(tmp_path, capsys):
+    out = tmp_path / "m.sgmt"
+    assert main(["fit-tree", "--train", str(FIX / "synthetic_train.csv"), "--target", "y",
+                 "--out", str(out), "--name", "goto_pose"]) == 0
+    assert "5 features (x0, x1, x2, x3, x4)" in capsys.readouterr().out
+    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
+    assert meta["features"] == ["x0", "x1", "x2", "x3", "x4"] and meta["target"] == "y"
+    assert ModelTable.load(out).name == "goto_pose"
+    # Columns matched by name: shuffle them; the target column is ignored.
+    test = read_csv(FIX / "synthetic_test.csv")
+    order = [5, 3, 0, 4, 1, 2]
+    shuffled = tmp_path / "t.csv"
+    shuffled.write_text(",".join(test.names[k] for k in order) + "\n" + "".join(
+        ",".join(repr(float(v)) for v in row[order]) + "\n" for row in test.data))
+    pred_path = tmp_path / "p.csv"
+    assert main(["predict", "--model", str(out), "--input", str(shuffled), "--out",
+                 str(pred_path)]) == 0
+    pred = read_csv(pred_path)
+    assert pred.names == ["pred"] and len(pred.data) == 1000
+    expect = ModelTable.load(out).predict(test.data[:, :5])
+    np.testing.assert_array_equal(pred.data[:, 0], expect)
+    assert np.mean(np.abs(expect - test.data[:, 5])) < 0.6
+
+
+def test_options(tmp_path):
+    out = tmp_path / "m.sgmt"
+    assert main(["fit-tree", "--train", str(FIX / "goto_pose_like_train.csv"), "--target",
+                 "duration", "--out", str(out), "--min-leaf", "30", "--no-smoothing",
+                 "--clamp"]) == 0
+    t = ModelTable.load(out)
+    assert t.has_clamp and t.n_features == 5
+    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
+    assert meta["smoothing"] is False and meta["min_leaf"] == 30
+
+
+@pytest.mark.parametrize("content,target,message", [
+    ("a,b,y\n1,2,3\n4,x,5\n", "y", r"bad.csv:3: column 2 'b': 'x' is not a number"),
+    ("a,b,y\n1,2,3\n4,,5\n", "y", r"bad.csv:3: column 2 'b': empty cell"),
+    ("a,b,y\n1,2,3\n4,nan,5\n", "y", r"bad.csv:3: column 2 'b': 'nan' is not a finite number"),
+    ("a,b,y\n1,2,3\n4,5\n", "y", r"bad.csv:3: 2 cells, expected 3"),
+    ("a,b,y\n1,2,3\n", "z", r"bad.csv: unknown column 'z' \(columns: a, b, y\)"),
+    ("a,a,y\n1,2,3\n", "y", r"bad.csv:1: column name 'a' appears twice"),
+    ("1,2,3\n4,5,6\n", "y", r"bad.csv:1: the first line must name the columns"),
+    ("", "y", r"bad.csv: empty file"),
+    ("a,b,y\n" + "1,2,3\n" * 20, "y", r"bad.csv: column 'y': the target is constant"),
+    ("a,b,y\n" + "".join(f"{i},{i},{i}\n" for i in range(7)), "y",
+     r"bad.csv: 7 data rows; a split needs at least 8"),
+    ("y\n" + "".join(f"{i}\n" for i in range(20)), "y", r"no feature columns"),
+])
+def test_fit_tree_bad_input(tmp_path, capsys, content, target, message):
+    bad = write(tmp_path / "bad.csv", content)
+    out = tmp_path / "m.sgmt"
+    assert main(["fit-tree", "--train", str(bad), "--target", target, "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("subgoal fit-tree: error: ")
+    import re
+    assert re.search(message, err), err
+    assert list(tmp_path.iterdir()) == [bad]  # nothing written, no temporary left
+
+
+def test_predict_bad_input(tmp_path, capsys):
+    out = tmp_path / "m.sgmt"
+    assert main(["fit-tree", "--train", str(FIX / "synthetic_train.csv"), "--target", "y",
+                 "--out", str(out)]) == 0
+    capsys.readouterr()
+    bad = write(tmp_path / "in.csv", "x0,x1,x2,x3\n1,2,3,4\n")
+    pred = tmp_path / "p.csv"
+    assert main(["predict", "--model", str(out), "--input", str(bad), "--out", str(pred)]) == 1
+    assert "missing feature column(s) 'x4'" in capsys.readouterr().err
+    bad = write(tmp_path / "in.csv", "x0,x1,x2,x3,x4,w\n1,2,3,4,5,6\n")
+    assert main(["predict", "--model", str(out), "--input", str(bad), "--out", str(pred)]) == 1
+    assert "unknown column(s) 'w'" in capsys.readouterr().err
+    assert not pred.exists()
+    # Without the sidecar the columns are taken in file order and must match in number.
+    (tmp_path / "m.sgmt.json").unlink()
+    assert main(["predict", "--model", str(out), "--input", str(bad), "--out", str(pred)]) == 1
+    assert "6 columns, but" in capsys.readouterr().err
+    corrupt = write(tmp_path / "c.sgmt", "SGMT" + "x" * 100)
+    assert main(["predict", "--model", str(corrupt), "--input", str(bad), "--out", str(pred)]) == 1
+    assert "SG_E_MODEL" in capsys.readouterr().err and not pred.exists()
+
+
+def test_import_weka(tmp_path, capsys):
+    out = tmp_path / "w.sgmt"
+    m5p = FIX / "goto_pose_like_m5p.txt"
+    assert main(["import-weka", str(m5p), "--out", str(out), "--data",
+                 str(FIX / "goto_pose_like_train.csv"), "--name", "goto_pose"]) == 0
+    assert "target 'duration'" in capsys.readouterr().out
+    assert ModelTable.load(out).n_features == 5
+    assert main(["import-weka", str(m5p), "--out", str(tmp_path / "x.sgmt"), "--features",
+                 "dist,angle_to_goal,goal_heading_rel,v"]) == 1
+    assert "'vg'" in capsys.readouterr().err and not (tmp_path / "x.sgmt").exists()
+    notm5p = write(tmp_path / "j48.txt", "J48 pruned tree\n------\n")
+    assert main(["import-weka", str(notm5p), "--out", str(tmp_path / "x.sgmt"),
+                 "--features", "a"]) == 1
+    assert "j48.txt: not WEKA M5P output" in capsys.readouterr().err
