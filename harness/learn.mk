@@ -1,1 +1,7 @@
-# learn bench (filled below)
+# The learner's bench step (included from libsubgoal/shim/build.mk): fit time and test MAE of
+# the M5' learner next to WEKA M5P's on the fixtures of tests/fixtures/weka.
+.PHONY: bench-learn
+BENCH_STEPS += bench-learn
+bench-learn: $(SHIM_SO) $(SG_SO)
+	@mkdir -p $(BUILD)/bench
+	$(PY) -m subgoal.learn.bench $(BUILD)/bench/learn.json
