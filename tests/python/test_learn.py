@@ -10,7 +10,7 @@ from sklearn.model_selection import cross_val_score
 from sklearn.utils.estimator_checks import check_estimator
 
 from subgoal.learn import ModelTreeRegressor, _shim, fit_from_arrays, learning_curve
-from subgoal.learn.m5 import _Grower
+from subgoal.learn._grow import grow
 from subgoal.model_format import LEAF
 from subgoal.tables import ModelTable
 
@@ -45,33 +45,40 @@ def test_sklearn_compatible(rng):
     assert scores.shape == (3,) and np.all(-scores < 0.5)
 
 
-def brute_force_split(X, y, m):
+def brute_force_split(X, y, m, order=2.0):
     n, d = X.shape
     best = (-np.inf, None, None)
-    sd = y.std()
+    imp = y.var() ** (1.0 / order)
     for f in range(d):
-        order = np.argsort(X[:, f], kind="stable")
-        xs, ys = X[order, f], y[order]
+        idx = np.argsort(X[:, f], kind="stable")
+        xs, ys = X[idx, f], y[idx]
         for k in range(m, n - m + 1):
             if xs[k - 1] == xs[k]:
                 continue
-            s = sd - (k * ys[:k].std() + (n - k) * ys[k:].std()) / n
-            if s > best[0] + 1e-12:
+            s = imp - (k * ys[:k].var() ** (1 / order) + (n - k) * ys[k:].var() ** (1 / order)) / n
+            if s > best[0] + 1e-12 * imp and s > 1e-12 * imp:
                 best = (s, f, 0.5 * (xs[k - 1] + xs[k]))
     return best
 
 
-@pytest.mark.parametrize("m", [1, 4, 10])
-def test_split_search_matches_brute_force(rng, m):
-    X = np.round(rng.uniform(0, 5, (80, 3)), 1)  # ties in feature values
-    y = np.sin(X[:, 0]) + X[:, 1] ** 2 * 0.1 + rng.normal(0, 0.05, 80)
-    g = _Grower(X, y, m, 0.0, 64)
-    g._cols = np.arange(3)[:, None]
-    S = np.argsort(X, axis=0, kind="stable").T.copy()
-    f, k, t = g._best_split(S, 1)
-    score, bf, bt = brute_force_split(X, y, m)
-    assert (f, t) == (bf, pytest.approx(bt))
-    assert k == int(np.sum(X[:, f] <= t)) and min(k, 80 - k) >= m
+@pytest.mark.parametrize("m,order", [(1, 2.0), (4, 2.0), (10, 2.0), (4, 5.0)])
+def test_split_search_matches_brute_force(rng, m, order):
+    """Every split of the level-wise vectorised grower is the best split of its node's rows."""
+    X = np.round(rng.uniform(0, 5, (150, 3)), 1)  # ties in feature values
+    y = np.sin(X[:, 0]) + X[:, 1] ** 2 * 0.1 + rng.normal(0, 0.05, 150)
+    nodes = grow(X, y, m, 0.0, 64, order)
+    inner = [nd for nd in nodes if not nd.is_leaf]
+    assert len(inner) > 5
+    for nd in nodes:
+        if nd.is_leaf:
+            assert nd.n < 2 * m or brute_force_split(X[nd.rows], y[nd.rows], m, order)[1] is None
+            continue
+        score, f, t = brute_force_split(X[nd.rows], y[nd.rows], m, order)
+        assert (nd.feature, nd.threshold) == (f, pytest.approx(t))
+        left, right = nodes[nd.left], nodes[nd.right]
+        assert np.all(X[left.rows, f] <= nd.threshold) and np.all(X[right.rows, f] > nd.threshold)
+        assert min(left.n, right.n) >= m and left.n + right.n == nd.n
+    assert sorted(np.concatenate([nd.rows for nd in nodes if nd.is_leaf])) == list(range(150))
 
 
 def test_recovers_piecewise_linear_exactly(rng):

@@ -1,15 +1,17 @@
 """M5' model trees (Quinlan 1992, "Learning with continuous classes"; Wang & Witten 1997,
 "Inducing model trees for continuous classes"), scikit-learn compatible.
 
-Growing: a node is split on the feature and threshold that maximise the standard-deviation
-reduction SDR = sd(T) - sum_i |T_i|/|T| sd(T_i), with at least `min_samples_leaf` rows on each
-side; a node is not split if it has fewer than 2 * min_samples_leaf rows or its target's standard
+Growing: a node is split on the feature and threshold that maximise the impurity reduction
+I(T) - sum_i |T_i|/|T| I(T_i) with I = var^(1/order): order 2 is Quinlan's standard-deviation
+reduction (SDR), order 5 (the default) what WEKA's M5P implements; at least `min_samples_leaf`
+rows on each side; a node is not split if it has fewer than 2 * min_samples_leaf rows or its target's standard
 deviation is below `min_sd_fraction` of the whole training set's. The split search is vectorised:
 every feature's rows are kept sorted (sorted once at the root, then partitioned stably), and all
 candidate thresholds of all features are scored at once from cumulative sums.
 
-Models: every internal node gets a linear model on the features tested in its subtree (a leaf
-of the grown tree predicts its mean), fitted by least squares in the Eigen shim and simplified by
+Models: every internal node gets a linear model on all features (node_features="all", the
+default) or, as in Quinlan's M5, on the features tested in its subtree ("subtree"); a leaf of the
+grown tree predicts its mean. The models are fitted by least squares in the Eigen shim and simplified by
 greedy attribute elimination under the estimated error (n + v) / (n - v) * mean |residual|.
 
 Pruning: bottom-up, a subtree is replaced by its node's linear model when the model's estimated
@@ -24,8 +26,6 @@ table stays one linear model per leaf, and predict() is exactly what the table c
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted
@@ -37,37 +37,10 @@ except ImportError:  # pragma: no cover - older scikit-learn
         return est._validate_data(*args, **kwargs)
 
 from subgoal.learn import _shim
+from subgoal.learn._grow import TreeNode, grow
 from subgoal.model_format import LEAF, ModelTree, Node
 
 MAX_TABLE_DEPTH = 64  # SG_MODEL_MAX_DEPTH: longest root-to-leaf path, in nodes
-
-
-@dataclass
-class TreeNode:
-    """A node of the fitted tree (before flattening). `coef` is the node's own linear model
-    (unsmoothed; for leaves of the final tree `leaf_coef` holds the smoothed one)."""
-    rows: np.ndarray
-    parent: int
-    depth: int
-    feature: int = LEAF
-    threshold: float = 0.0
-    left: int = -1
-    right: int = -1
-    tested: np.ndarray | None = None  # features tested in the grown subtree
-    coef: np.ndarray | None = None
-    n_params: int = 1
-    abs_err: float = 0.0  # sum |residual| of the node's own model
-    sub_err: float = 0.0  # sum |residual| of the (pruned) subtree
-    sub_params: int = 1
-    leaf_coef: np.ndarray | None = None
-
-    @property
-    def n(self) -> int:
-        return int(self.rows.size)
-
-    @property
-    def is_leaf(self) -> bool:
-        return self.feature == LEAF
 
 
 def estimated_error(n: int, v: int, abs_err_sum: float) -> float:
@@ -75,79 +48,6 @@ def estimated_error(n: int, v: int, abs_err_sum: float) -> float:
     (10 * mean when n <= v, as the shim)."""
     factor = (n + v) / (n - v) if n > v else 10.0
     return factor * abs_err_sum / max(n, 1)
-
-
-@dataclass
-class _Grower:
-    X: np.ndarray
-    y: np.ndarray
-    min_leaf: int
-    min_sd: float
-    max_depth: int
-    nodes: list[TreeNode] = field(default_factory=list)
-
-    def grow(self) -> list[TreeNode]:
-        n, d = self.X.shape
-        order = np.argsort(self.X, axis=0, kind="stable").T.copy()  # (d, n): rows by feature
-        self._scratch = np.zeros(n, dtype=bool)
-        self._cols = np.arange(d)[:, None]
-        self.nodes = [TreeNode(order[0].copy(), -1, 1)]
-        stack = [(0, order)]
-        while stack:
-            index, S = stack.pop()
-            split = self._best_split(S, self.nodes[index].depth)
-            if split is None:
-                continue
-            f, k, threshold = split
-            node = self.nodes[index]
-            node.feature, node.threshold = f, threshold
-            mask = self._scratch
-            mask[S[f, :k]] = True
-            go_left = mask[S]
-            SL = S[go_left].reshape(S.shape[0], k)
-            SR = S[~go_left].reshape(S.shape[0], S.shape[1] - k)
-            mask[S[f, :k]] = False
-            node.left = len(self.nodes)
-            self.nodes.append(TreeNode(SL[0].copy(), index, node.depth + 1))
-            node.right = len(self.nodes)
-            self.nodes.append(TreeNode(SR[0].copy(), index, node.depth + 1))
-            stack.append((node.right, SR))
-            stack.append((node.left, SL))
-        return self.nodes
-
-    def _best_split(self, S: np.ndarray, depth: int) -> tuple[int, int, float] | None:
-        d, n = S.shape
-        m = self.min_leaf
-        if n < 2 * m or depth >= self.max_depth:
-            return None
-        ys = self.y[S]  # (d, n): the node's targets in each feature's order
-        ys = ys - ys[0].mean()
-        c1 = np.cumsum(ys, axis=1)
-        c2 = np.cumsum(ys * ys, axis=1)
-        t1, t2 = c1[0, -1], c2[0, -1]
-        sd_all = np.sqrt(max(t2 / n - (t1 / n) ** 2, 0.0))
-        if sd_all < self.min_sd:
-            return None
-        k = np.arange(m, n - m + 1)  # rows on the left
-        sl, s2l = c1[:, k - 1], c2[:, k - 1]
-        nr = n - k
-        var_l = np.maximum(s2l / k - (sl / k) ** 2, 0.0)
-        sr, s2r = t1 - sl, t2 - s2l
-        var_r = np.maximum(s2r / nr - (sr / nr) ** 2, 0.0)
-        score = sd_all - (k * np.sqrt(var_l) + nr * np.sqrt(var_r)) / n
-        xs = self.X[S, self._cols]  # (d, n): sorted feature values
-        valid = xs[:, k - 1] < xs[:, k]  # only between distinct values
-        score = np.where(valid, score, -np.inf)
-        best = int(np.argmax(score))
-        f, j = divmod(best, k.size)
-        if not score[f, j] > 1e-12 * sd_all:
-            return None
-        kk = int(k[j])
-        lo, hi = float(xs[f, kk - 1]), float(xs[f, kk])
-        threshold = 0.5 * (lo + hi)
-        if not lo <= threshold < hi:  # adjacent doubles: keep the split where it is
-            threshold = lo
-        return f, kk, threshold
 
 
 class ModelTreeRegressor(RegressorMixin, BaseEstimator):
@@ -162,6 +62,12 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     min_sd_fraction : do not split nodes whose target sd is below this fraction of the global sd.
     max_depth : longest root-to-leaf path in nodes; capped at 64, the limit of .sgmt tables.
     ridge : relative ridge of the least-squares fits (stabilises collinear features).
+    impurity_order : splits maximise the reduction of var^(1/impurity_order); 2 is Quinlan's
+        standard-deviation reduction exactly, 5 (default) is what WEKA's M5P implementation uses
+        (Y. Wang's `Impurity` of order 5) and measured better on our data (see make bench).
+    node_features : "all" (default): a node's linear model may use every feature, attribute
+        elimination picks among them; "subtree": only features tested in the node's subtree,
+        as in Quinlan 1992 and Wang & Witten 1997. "all" measured better on our data.
 
     Fitted attributes: `nodes_` (list of TreeNode), `n_features_in_`, `feature_names_`,
     `box_` ((n_features, 2) training min/max), `n_leaves_`, `depth_`, `tree_` (a ModelTree,
@@ -171,7 +77,8 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     def __init__(self, min_samples_leaf: int = 4, smoothing: bool = True,
                  smoothing_constant: float = 15.0, prune: bool = True,
                  min_sd_fraction: float = 0.05, max_depth: int | None = None,
-                 ridge: float = 1e-8) -> None:
+                 ridge: float = 1e-8, impurity_order: float = 5.0,
+                 node_features: str = "all") -> None:
         self.min_samples_leaf = min_samples_leaf
         self.smoothing = smoothing
         self.smoothing_constant = smoothing_constant
@@ -179,6 +86,8 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
         self.min_sd_fraction = min_sd_fraction
         self.max_depth = max_depth
         self.ridge = ridge
+        self.impurity_order = impurity_order
+        self.node_features = node_features
 
     # --- fitting ---------------------------------------------------------------------------
     def fit(self, X: np.ndarray, y: np.ndarray,
@@ -191,6 +100,11 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
             raise ValueError(f"min_samples_leaf must be >= 1, got {self.min_samples_leaf}")
         if self.smoothing_constant < 0:
             raise ValueError(f"smoothing_constant must be >= 0, got {self.smoothing_constant}")
+        if not self.impurity_order >= 1.0:
+            raise ValueError(f"impurity_order must be >= 1, got {self.impurity_order}")
+        if self.node_features not in ("all", "subtree"):
+            raise ValueError(f"node_features must be 'all' or 'subtree', got "
+                             f"{self.node_features!r}")
         if feature_names is not None and len(feature_names) != d:
             raise ValueError(f"{len(feature_names)} feature names for {d} features")
         max_depth = MAX_TABLE_DEPTH if self.max_depth is None else int(self.max_depth)
@@ -201,9 +115,8 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
             [f"x{i}" for i in range(d)]
         self.box_ = np.column_stack([X.min(axis=0), X.max(axis=0)])
         global_sd = float(np.std(y))
-        grower = _Grower(X, y, int(self.min_samples_leaf), self.min_sd_fraction * global_sd,
-                         max_depth)
-        nodes = grower.grow()
+        nodes = grow(X, y, int(self.min_samples_leaf), self.min_sd_fraction * global_sd,
+                     max_depth, float(self.impurity_order))
         self._fit_models_and_prune(nodes, X, y)
         self.nodes_ = nodes
         self._smooth(nodes)
@@ -231,7 +144,8 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
             tested = left.tested | right.tested
             tested[node.feature] = True
             node.tested = tested
-            fit = _shim.m5_fit(X[node.rows], y[node.rows], tested, self.ridge)
+            allowed = tested if self.node_features == "subtree" else None
+            fit = _shim.m5_fit(X[node.rows], y[node.rows], allowed, self.ridge)
             node.coef, node.n_params, node.abs_err = fit.coef, fit.n_params, fit.abs_err
             sub_err = left.sub_err + right.sub_err
             sub_params = left.sub_params + right.sub_params + 1
