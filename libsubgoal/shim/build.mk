@@ -29,3 +29,20 @@ $(SHIM_TEST): $(SHIM_DIR)/tests/test_shim.c $(SHIM_SO)
 	  $(DEPFLAGS) $< -L$(BUILD)/lib -l:libsubgoal_shim.so -Wl,-rpath,$(abspath $(BUILD)/lib) -lm -o $@
 
 include harness/learn.mk
+
+# The same C test against the shim sources built with AddressSanitizer and UBSan (Eigen included).
+SHIM_SAN_TEST := $(BUILD)/tests/test_shim_san
+C_TEST_BINS   += $(SHIM_SAN_TEST)
+SHIM_SAN      := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+
+$(SHIM_SAN_TEST): $(SHIM_DIR)/tests/test_shim.c $(SHIM_DIR)/src/host.cpp $(SHIM_DIR)/src/onboard.cpp \
+                  $(SHIM_DIR)/include/subgoal_shim.h
+	@mkdir -p $(BUILD)/obj-san/shim
+	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -g -O1 $(SHIM_SAN) -I$(SHIM_DIR)/include -Itests/c \
+	  -c $< -o $(BUILD)/obj-san/shim/test_shim.o
+	$(CXX) $(filter-out -O2,$(SHIM_CXXFLAGS)) -O1 $(SHIM_SAN) -c $(SHIM_DIR)/src/host.cpp \
+	  -o $(BUILD)/obj-san/shim/host.o
+	$(CXX) $(filter-out -O2,$(SHIM_CXXFLAGS)) -O1 $(SHIM_SAN) -DEIGEN_NO_MALLOC \
+	  -c $(SHIM_DIR)/src/onboard.cpp -o $(BUILD)/obj-san/shim/onboard.o
+	$(CXX) $(SHIM_SAN) $(BUILD)/obj-san/shim/test_shim.o $(BUILD)/obj-san/shim/host.o \
+	  $(BUILD)/obj-san/shim/onboard.o -lm -o $@

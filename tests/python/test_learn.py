@@ -34,6 +34,7 @@ def test_shim_wls_matches_numpy(rng):
         _shim.wls(np.array([[1.0], [np.nan]]), np.array([1.0, 2.0]))
 
 
+@pytest.mark.filterwarnings("ignore::sklearn.exceptions.SkipTestWarning")
 def test_sklearn_compatible(rng):
     check_estimator(ModelTreeRegressor())
     model = ModelTreeRegressor(min_samples_leaf=8, smoothing=False)

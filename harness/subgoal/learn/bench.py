@@ -72,19 +72,28 @@ def main(argv: list[str]) -> int:
     metrics: dict[str, object] = {}
     notes: dict[str, str] = {}
     print(f"learn bench: WEKA M5P figures {source}")
-    print(f"{'data set':<16} {'ours MAE':>9} {'unsmoothed':>10} {'WEKA MAE':>9} "
-          f"{'ours fit s':>10} {'WEKA fit s':>10}")
+    print(f"{'data set':<16} {'ours MAE':>9} {'WEKA MAE':>9} {'ours -U':>9} {'WEKA -U':>9} "
+          f"{'SDR/subtree':>11} {'ours fit s':>10} {'WEKA fit s':>10}")
     for name in DATASETS:
         X, y, Xt, yt = load(name)
         model = ModelTreeRegressor().fit(X, y)
         ours = float(np.mean(np.abs(model.predict(Xt) - yt)))
         plain = ModelTreeRegressor(smoothing=False).fit(X, y)
         ours_plain = float(np.mean(np.abs(plain.predict(Xt) - yt)))
+        paper = ModelTreeRegressor(impurity_order=2.0, node_features="subtree").fit(X, y)
+        ours_paper = float(np.mean(np.abs(paper.predict(Xt) - yt)))
         t = fit_seconds(X, y, reps)
         w = weka[name]
         metrics[f"learn_mae_{name}"] = ours
         metrics[f"learn_mae_{name}_unsmoothed"] = ours_plain
         metrics[f"learn_mae_{name}_weka"] = float(w["test_mae"])
+        if "test_mae_unsmoothed" in w:
+            metrics[f"learn_mae_{name}_unsmoothed_weka"] = float(w["test_mae_unsmoothed"])
+            notes[f"learn_mae_{name}_unsmoothed"] = (f"goal <= learn_mae_{name}_unsmoothed_weka "
+                                                     "(WEKA M5P -U); test MAE, smoothing off")
+        metrics[f"learn_mae_{name}_sdr_subtree"] = ours_paper
+        notes[f"learn_mae_{name}_sdr_subtree"] = ("test MAE with impurity_order=2 (Quinlan's SDR) "
+                                                  "and node_features='subtree' (M5 as published)")
         metrics[f"learn_fit_s_{name}"] = t
         metrics[f"learn_fit_s_{name}_weka"] = float(w["fit_s_warm_median"])
         metrics[f"learn_leaves_{name}"] = model.n_leaves_
@@ -93,8 +102,9 @@ def main(argv: list[str]) -> int:
                                       "options (smoothed), 3000 train / 1000 test rows")
         notes[f"learn_mae_{name}_weka"] = f"WEKA 3.8.7 M5P default options, same split ({source})"
         notes[f"learn_fit_s_{name}_weka"] = f"s, median of 20 warm JVM builds ({source})"
-        print(f"{name:<16} {ours:>9.4f} {ours_plain:>10.4f} {w['test_mae']:>9.4f} {t:>10.4f} "
-              f"{w['fit_s_warm_median']:>10.4f}")
+        print(f"{name:<16} {ours:>9.4f} {w['test_mae']:>9.4f} {ours_plain:>9.4f} "
+              f"{w.get('test_mae_unsmoothed', float('nan')):>9.4f} {ours_paper:>11.4f} "
+              f"{t:>10.4f} {w['fit_s_warm_median']:>10.4f}")
     metrics["learn_fit_s_3000x5"] = metrics["learn_fit_s_synthetic"]
     notes["learn_fit_s_3000x5"] = ("goal < learn_fit_s_synthetic_weka (WEKA M5P warm); s, median "
                                    f"of {reps} fits of 3000 rows x 5 features")
