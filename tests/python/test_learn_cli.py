@@ -44,11 +44,14 @@ def test_fit_and_predict(tmp_path, capsys):
     assert np.mean(np.abs(expect - test.data[:, 5])) < 0.6
 
 
-def test_options(tmp_path):
+def test_options(tmp_path, capsys):
     out = tmp_path / "m.sgmt"
     assert main(["fit-tree", "--train", str(FIX / "goto_pose_like_train.csv"), "--target",
                  "duration", "--out", str(out), "--min-leaf", "30", "--no-smoothing",
-                 "--clamp"]) == 0
+                 "--clamp", "--test", str(FIX / "goto_pose_like_test.csv"), "--text"]) == 0
+    text = capsys.readouterr().out
+    mae = float(text.split("test MAE ")[1].split()[0])
+    assert 0.05 < mae < 0.2 and "LM1: y = " in text
     t = ModelTable.load(out)
     assert t.has_clamp and t.n_features == 5
     meta = json.loads((tmp_path / "m.sgmt.json").read_text())

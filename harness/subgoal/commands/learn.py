@@ -43,7 +43,17 @@ def _fit_tree(args: argparse.Namespace) -> int:
     model = ModelTreeRegressor(min_samples_leaf=args.min_leaf, smoothing=not args.no_smoothing)
     model.fit(X, y, feature_names=features)
     data = model.to_table(name=name, clamp=args.clamp)
-    ModelTable(data, args.out)  # validate with the C loader before writing
+    table_c = ModelTable(data, args.out)  # validate with the C loader before writing
+    test_line = ""
+    if args.test:  # read and check before anything is written
+        test = read_csv(args.test)
+        missing = [c for c in features + [args.target] if c not in test.names]
+        if missing:
+            raise DataError(f"{args.test}: missing column(s) {', '.join(map(repr, missing))}")
+        Xt = test.data[:, [test.names.index(c) for c in features]]
+        yt = test.data[:, test.names.index(args.target)]
+        test_mae = float(np.mean(np.abs(table_c.predict(Xt) - yt))) if len(yt) else float("nan")
+        test_line = f"test MAE {test_mae:.6g} on {len(yt)} rows of {args.test}"
     meta = {"features": features, "target": args.target, "train": str(args.train),
             "rows": int(len(y)), "min_leaf": args.min_leaf, "smoothing": not args.no_smoothing,
             "clamp": bool(args.clamp), "learner": "subgoal M5'"}
@@ -52,6 +62,8 @@ def _fit_tree(args: argparse.Namespace) -> int:
     print(f"wrote {args.out}: {len(features)} features ({', '.join(features)}), "
           f"{model.n_leaves_} leaves, depth {model.depth_}; training MAE {train_mae:.6g} "
           f"on {len(y)} rows")
+    if test_line:
+        print(test_line)
     if args.text:
         print(model.to_text())
     return 0
@@ -132,6 +144,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--clamp", action="store_true",
                    help="store the training box: features are clamped to it before prediction")
     p.add_argument("--name", default="", help="action type the model is for (stored in the table)")
+    p.add_argument("--test", help="CSV file with the same columns: report the table's MAE on it")
     p.add_argument("--text", action="store_true", help="print the tree and its leaf models")
     p.set_defaults(run=_fit_tree)
 
