@@ -48,7 +48,9 @@ def test_options(tmp_path, capsys):
     out = tmp_path / "m.sgmt"
     assert main(["fit-tree", "--train", str(FIX / "goto_pose_like_train.csv"), "--target",
                  "duration", "--out", str(out), "--min-leaf", "30", "--no-smoothing",
-                 "--clamp", "--test", str(FIX / "goto_pose_like_test.csv"), "--text"]) == 0
+                 "--clamp", "--test", str(FIX / "goto_pose_like_test.csv"), "--text",
+                 "--plot", str(tmp_path / "fit.png")]) == 0
+    assert (tmp_path / "fit.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text = capsys.readouterr().out
     mae = float(text.split("test MAE ")[1].split()[0])
     assert 0.05 < mae < 0.2 and "LM1: y = " in text

@@ -64,6 +64,13 @@ def _fit_tree(args: argparse.Namespace) -> int:
           f"on {len(y)} rows")
     if test_line:
         print(test_line)
+    if args.plot:
+        from subgoal.learn.plots import fit_figure
+
+        fit_figure(args.plot, y, table_c.predict(X), yt if args.test else None,
+                   table_c.predict(Xt) if args.test else None,
+                   title=f"{Path(args.out).name}: {args.target} from {', '.join(features)}")
+        print(f"wrote {args.plot}")
     if args.text:
         print(model.to_text())
     return 0
@@ -146,6 +153,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--name", default="", help="action type the model is for (stored in the table)")
     p.add_argument("--test", help="CSV file with the same columns: report the table's MAE on it")
     p.add_argument("--text", action="store_true", help="print the tree and its leaf models")
+    p.add_argument("--plot", help="PNG to write: predicted vs actual and residuals (train, test)")
     p.set_defaults(run=_fit_tree)
 
     p = sub.add_parser(
