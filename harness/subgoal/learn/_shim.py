@@ -26,6 +26,10 @@ int sgs_wls(const double *X, size_t n, size_t p, size_t ldx, const double *y, co
 int sgs_m5_fit(const double *X, size_t n, size_t p, size_t ldx, const double *y, const double *w,
                const unsigned char *allowed, double ridge, double *coef, size_t *n_params,
                double *abs_err_sum, double *est_err);
+int sgs_m5_fit_nodes(const double *X, size_t n_rows, size_t p, size_t ldx, const double *y,
+                     const size_t *index, const size_t *offset, size_t n_nodes,
+                     const unsigned char *allowed, double ridge, double *coef, size_t *n_params,
+                     double *abs_err_sum, size_t *failed_node);
 """
 
 ffi = cffi.FFI()
@@ -106,3 +110,34 @@ def m5_fit(X: np.ndarray, y: np.ndarray, allowed: np.ndarray | None = None,
     _check(lib().sgs_m5_fit(_dptr(X), X.shape[0], X.shape[1], X.shape[1], _dptr(y), _dptr(wv),
                             mask, float(ridge), _dptr(coef), n_params, err, est), "sgs_m5_fit")
     return NodeModel(coef, int(n_params[0]), float(err[0]), float(est[0]))
+
+
+def m5_fit_nodes(X: np.ndarray, y: np.ndarray, rows: list[np.ndarray],
+                 allowed: np.ndarray | None = None,
+                 ridge: float = 1e-8) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """m5_fit for many row subsets of (X, y) in one call: returns coefficients (n_nodes, p + 1),
+    parameter counts and sums of absolute residuals. `allowed`: (n_nodes, p) or None."""
+    X = _rows(X)
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    n_nodes, p = len(rows), X.shape[1]
+    coef = np.empty((n_nodes, p + 1))
+    n_params = np.empty(n_nodes, dtype=np.uintp)
+    err = np.empty(n_nodes)
+    if n_nodes == 0:
+        return coef, n_params.astype(np.int64), err
+    index = np.ascontiguousarray(np.concatenate(rows), dtype=np.uintp)
+    offset = np.zeros(n_nodes + 1, dtype=np.uintp)
+    np.cumsum([r.size for r in rows], out=offset[1:])
+    mask = ffi.NULL
+    if allowed is not None:
+        mask_arr = np.ascontiguousarray(allowed, dtype=np.uint8)
+        if mask_arr.shape != (n_nodes, p):
+            raise ValueError(f"allowed must be ({n_nodes}, {p}), got {mask_arr.shape}")
+        mask = ffi.cast("unsigned char *", ffi.from_buffer(mask_arr))
+    failed = ffi.new("size_t *")
+    code = lib().sgs_m5_fit_nodes(
+        _dptr(X), X.shape[0], p, p, _dptr(y), ffi.cast("size_t *", ffi.from_buffer(index)),
+        ffi.cast("size_t *", ffi.from_buffer(offset)), n_nodes, mask, float(ridge), _dptr(coef),
+        ffi.cast("size_t *", ffi.from_buffer(n_params)), _dptr(err), failed)
+    _check(code, f"sgs_m5_fit_nodes (node {failed[0]})")
+    return coef, n_params.astype(np.int64), err

@@ -128,33 +128,45 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
         d = X.shape[1]
         # Differences at rounding level (exact fits) are ties, and ties favour the smaller tree.
         tie = (1e-9 + 100.0 * self.ridge) * float(np.mean(np.abs(y - y.mean())))
-        for i in reversed(range(len(nodes))):  # children always come after their parent
-            node = nodes[i]
-            if node.is_leaf:
-                yy = y[node.rows]
-                mean = float(yy.mean())
-                node.coef = np.zeros(d + 1)
-                node.coef[0] = mean
-                node.n_params = 1
-                node.abs_err = float(np.abs(yy - mean).sum())
-                node.sub_err, node.sub_params = node.abs_err, 1
-                node.tested = np.zeros(d, dtype=bool)
-                continue
-            left, right = nodes[node.left], nodes[node.right]
-            tested = left.tested | right.tested
-            tested[node.feature] = True
-            node.tested = tested
-            allowed = tested if self.node_features == "subtree" else None
-            fit = _shim.m5_fit(X[node.rows], y[node.rows], allowed, self.ridge)
-            node.coef, node.n_params, node.abs_err = fit.coef, fit.n_params, fit.abs_err
+        leaves = [nd for nd in nodes if nd.is_leaf]
+        inner = [i for i, nd in enumerate(nodes) if not nd.is_leaf]
+        # Leaves of the grown tree predict their mean: all at once.
+        rows = np.concatenate([nd.rows for nd in leaves])
+        sizes = np.array([nd.n for nd in leaves])
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        means = np.add.reduceat(y[rows], starts) / sizes
+        errs = np.add.reduceat(np.abs(y[rows] - np.repeat(means, sizes)), starts)
+        for nd, mean, err in zip(leaves, means.tolist(), errs.tolist()):
+            nd.coef = np.zeros(d + 1)
+            nd.coef[0] = mean
+            nd.n_params, nd.abs_err = 1, err
+            nd.tested = np.zeros(d, dtype=bool)
+        # Features tested below each inner node (children come after their parent).
+        for i in reversed(inner):
+            nd = nodes[i]
+            nd.tested = nodes[nd.left].tested | nodes[nd.right].tested
+            nd.tested[nd.feature] = True
+        # Every inner node's linear model in one call of the shim.
+        allowed = (np.array([nodes[i].tested for i in inner]) if self.node_features == "subtree"
+                   else None)
+        coef, n_params, abs_err = _shim.m5_fit_nodes(X, y, [nodes[i].rows for i in inner],
+                                                     allowed, self.ridge)
+        for q, i in enumerate(inner):
+            nodes[i].coef = coef[q]
+            nodes[i].n_params, nodes[i].abs_err = int(n_params[q]), float(abs_err[q])
+        # Pruning, bottom-up.
+        for nd in nodes:
+            nd.sub_err, nd.sub_params = nd.abs_err, nd.n_params
+        for i in reversed(inner):
+            nd = nodes[i]
+            left, right = nodes[nd.left], nodes[nd.right]
             sub_err = left.sub_err + right.sub_err
             sub_params = left.sub_params + right.sub_params + 1
-            if self.prune and (estimated_error(node.n, node.n_params, node.abs_err)
-                               <= estimated_error(node.n, sub_params, sub_err) + tie):
-                node.feature, node.left, node.right = LEAF, -1, -1  # the subtree goes
-                node.sub_err, node.sub_params = node.abs_err, node.n_params
+            if self.prune and (estimated_error(nd.n, nd.n_params, nd.abs_err)
+                               <= estimated_error(nd.n, sub_params, sub_err) + tie):
+                nd.feature, nd.left, nd.right = LEAF, -1, -1  # the subtree goes
             else:
-                node.sub_err, node.sub_params = sub_err, sub_params
+                nd.sub_err, nd.sub_params = sub_err, sub_params
 
     def _smooth(self, nodes: list[TreeNode]) -> None:
         k = float(self.smoothing_constant)

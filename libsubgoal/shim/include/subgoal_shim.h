@@ -58,6 +58,16 @@ int sgs_m5_fit(const double *X, size_t n, size_t p, size_t ldx, const double *y,
                const unsigned char *allowed, double ridge, double *coef, size_t *n_params,
                double *abs_err_sum, double *est_err);
 
+/* sgs_m5_fit (unweighted) for many nodes of one data set in one call: node i uses the rows
+ * index[offset[i] .. offset[i + 1]) of X and y (offset has n_nodes + 1 entries, each node at
+ * least one row) and the columns with allowed[i * p + j] != 0 (allowed may be NULL: all).
+ * Writes coef[i * (p + 1) ..], n_params[i], abs_err_sum[i]. On failure *failed_node (may be
+ * NULL) tells which node; on success it is n_nodes. */
+int sgs_m5_fit_nodes(const double *X, size_t n_rows, size_t p, size_t ldx, const double *y,
+                     const size_t *index, const size_t *offset, size_t n_nodes,
+                     const unsigned char *allowed, double ridge, double *coef, size_t *n_params,
+                     double *abs_err_sum, size_t *failed_node);
+
 /* ---- onboard part: no heap, fixed maximum size ----------------------------------------- */
 #define SGS_FIXED_MAX_FEATURES 8
 

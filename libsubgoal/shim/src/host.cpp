@@ -151,6 +151,55 @@ extern "C" int sgs_wls(const double *X, size_t n, size_t p, size_t ldx, const do
     }
 }
 
+namespace {
+// The M5' node model on checked inputs (may throw std::bad_alloc).
+int m5_fit_checked(const double *X, size_t n, size_t p, size_t ldx, const double *y,
+                   const double *w, const unsigned char *allowed, double ridge, double *coef,
+                   size_t *n_params, double *abs_err_sum, double *est_err) {
+    Centred c;
+    centre(X, n, p, ldx, y, w, allowed, c);
+    std::vector<int> cur = c.spread;
+    VectorXd beta;
+    if (!solve(c, cur, ridge, beta)) return SGS_E_SOLVE;
+    double err = abs_err(c, cur, beta);
+    double est = estimate(n, cur.size() + 1, err / c.wsum);
+    // Error differences at the level of the ridge bias are not evidence: treat them as ties.
+    const double tol = (1e-9 + 100.0 * ridge) * (c.w.dot(c.yc.cwiseAbs()) / c.wsum) + 1e-300;
+    std::vector<int> trial;
+    VectorXd trial_beta;
+    while (!cur.empty()) {
+        size_t best = cur.size();
+        double best_est = 0.0, best_err = 0.0;
+        VectorXd best_beta;
+        for (size_t drop = 0; drop < cur.size(); ++drop) {
+            trial.clear();
+            for (size_t a = 0; a < cur.size(); ++a)
+                if (a != drop) trial.push_back(cur[a]);
+            if (!solve(c, trial, ridge, trial_beta)) continue;
+            double e = abs_err(c, trial, trial_beta);
+            double t = estimate(n, trial.size() + 1, e / c.wsum);
+            if (best == cur.size() || t < best_est) {
+                best = drop;
+                best_est = t;
+                best_err = e;
+                best_beta = trial_beta;
+            }
+        }
+        // "Lowers or keeps": ties within rounding (exact fits) favour the smaller model.
+        if (best == cur.size() || best_est > est + tol) break;
+        cur.erase(cur.begin() + (std::ptrdiff_t)best);
+        beta = best_beta;
+        est = best_est;
+        err = best_err;
+    }
+    write_coef(c, cur, beta, coef);
+    if (n_params) *n_params = cur.size() + 1;
+    if (abs_err_sum) *abs_err_sum = err;
+    if (est_err) *est_err = est;
+    return SGS_OK;
+}
+}  // namespace
+
 extern "C" int sgs_m5_fit(const double *X, size_t n, size_t p, size_t ldx, const double *y,
                           const double *w, const unsigned char *allowed, double ridge, double *coef,
                           size_t *n_params, double *abs_err_sum, double *est_err) {
@@ -159,46 +208,46 @@ extern "C" int sgs_m5_fit(const double *X, size_t n, size_t p, size_t ldx, const
     int st = check_inputs(X, n, p, ldx, y, w);
     if (st != SGS_OK) return st;
     try {
-        Centred c;
-        centre(X, n, p, ldx, y, w, allowed, c);
-        std::vector<int> cur = c.spread;
-        VectorXd beta;
-        if (!solve(c, cur, ridge, beta)) return SGS_E_SOLVE;
-        double err = abs_err(c, cur, beta);
-        double est = estimate(n, cur.size() + 1, err / c.wsum);
-        // Error differences at the level of the ridge bias are not evidence: treat them as ties.
-        const double tol = (1e-9 + 100.0 * ridge) * (c.w.dot(c.yc.cwiseAbs()) / c.wsum) + 1e-300;
-        std::vector<int> trial;
-        VectorXd trial_beta;
-        while (!cur.empty()) {
-            size_t best = cur.size();
-            double best_est = 0.0, best_err = 0.0;
-            VectorXd best_beta;
-            for (size_t drop = 0; drop < cur.size(); ++drop) {
-                trial.clear();
-                for (size_t a = 0; a < cur.size(); ++a)
-                    if (a != drop) trial.push_back(cur[a]);
-                if (!solve(c, trial, ridge, trial_beta)) continue;
-                double e = abs_err(c, trial, trial_beta);
-                double t = estimate(n, trial.size() + 1, e / c.wsum);
-                if (best == cur.size() || t < best_est) {
-                    best = drop;
-                    best_est = t;
-                    best_err = e;
-                    best_beta = trial_beta;
-                }
+        return m5_fit_checked(X, n, p, ldx, y, w, allowed, ridge, coef, n_params, abs_err_sum,
+                              est_err);
+    } catch (const std::bad_alloc &) {
+        return SGS_E_INTERNAL;
+    } catch (...) {
+        return SGS_E_INTERNAL;
+    }
+}
+
+extern "C" int sgs_m5_fit_nodes(const double *X, size_t n_rows, size_t p, size_t ldx,
+                                const double *y, const size_t *index, const size_t *offset,
+                                size_t n_nodes, const unsigned char *allowed, double ridge,
+                                double *coef, size_t *n_params, double *abs_err_sum,
+                                size_t *failed_node) {
+    if (failed_node) *failed_node = 0;
+    if (!coef || !index || !offset || !n_params || !abs_err_sum) return SGS_E_NULL;
+    if (!(ridge >= 0.0) || !std::isfinite(ridge)) return SGS_E_ARGUMENT;
+    int st = check_inputs(X, n_rows, p, ldx, y, nullptr);
+    if (st != SGS_OK) return st;
+    try {
+        RowMat Xs;
+        VectorXd ys;
+        for (size_t i = 0; i < n_nodes; ++i) {
+            if (failed_node) *failed_node = i;
+            if (offset[i + 1] <= offset[i]) return SGS_E_ARGUMENT;
+            const size_t n = offset[i + 1] - offset[i];
+            Xs.resize((Eigen::Index)n, (Eigen::Index)p);
+            ys.resize((Eigen::Index)n);
+            for (size_t r = 0; r < n; ++r) {
+                const size_t row = index[offset[i] + r];
+                if (row >= n_rows) return SGS_E_ARGUMENT;
+                for (size_t j = 0; j < p; ++j) Xs((Eigen::Index)r, (Eigen::Index)j) = X[row * ldx + j];
+                ys((Eigen::Index)r) = y[row];
             }
-            // "Lowers or keeps": ties within rounding (exact fits) favour the smaller model.
-            if (best == cur.size() || best_est > est + tol) break;
-            cur.erase(cur.begin() + (std::ptrdiff_t)best);
-            beta = best_beta;
-            est = best_est;
-            err = best_err;
+            st = m5_fit_checked(Xs.data(), n, p, p, ys.data(), nullptr,
+                                allowed ? allowed + i * p : nullptr, ridge, coef + i * (p + 1),
+                                n_params + i, abs_err_sum + i, nullptr);
+            if (st != SGS_OK) return st;
         }
-        write_coef(c, cur, beta, coef);
-        if (n_params) *n_params = cur.size() + 1;
-        if (abs_err_sum) *abs_err_sum = err;
-        if (est_err) *est_err = est;
+        if (failed_node) *failed_node = n_nodes;
         return SGS_OK;
     } catch (const std::bad_alloc &) {
         return SGS_E_INTERNAL;

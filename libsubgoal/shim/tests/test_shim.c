@@ -181,6 +181,50 @@ static void test_accumulator(void) {
     CHECK_EQ_INT(acc.n, N);
 }
 
+static void test_many_nodes(void) {
+    /* One call for several row subsets equals one call per subset. */
+    static double X[N * 3], y[N];
+    static size_t index[N];
+    unsigned s = 13u;
+    for (int i = 0; i < N; ++i) {
+        for (int j = 0; j < 3; ++j) X[i * 3 + j] = unif(&s);
+        y[i] = (i % 2 ? 1.0 : -2.0) * X[i * 3] + X[i * 3 + 2] + 0.1 * unif(&s);
+        index[i] = (size_t)((i * 7) % N); /* a permutation: 7 and N = 200 are coprime */
+    }
+    size_t offset[4] = {0, 50, 60, N};
+    unsigned char allowed[9] = {1, 1, 1, 0, 1, 1, 1, 0, 1};
+    double coef[12], err[3];
+    size_t v[3], failed = 99;
+    CHECK_EQ_INT(sgs_m5_fit_nodes(X, N, 3, 3, y, index, offset, 3, allowed, 1e-8, coef, v, err,
+                                  &failed), SGS_OK);
+    CHECK_EQ_INT(failed, 3);
+    for (int k = 0; k < 3; ++k) {
+        static double Xk[N * 3], yk[N];
+        size_t n = offset[k + 1] - offset[k];
+        for (size_t r = 0; r < n; ++r) {
+            size_t row = index[offset[k] + r];
+            for (int j = 0; j < 3; ++j) Xk[r * 3 + j] = X[row * 3 + j];
+            yk[r] = y[row];
+        }
+        double c[4], e;
+        size_t vk;
+        CHECK_EQ_INT(sgs_m5_fit(Xk, n, 3, 3, yk, NULL, allowed + 3 * k, 1e-8, c, &vk, &e, NULL),
+                     SGS_OK);
+        CHECK_EQ_INT(v[k], vk);
+        CHECK_NEAR(err[k], e, 1e-12);
+        for (int j = 0; j < 4; ++j) CHECK_NEAR(coef[k * 4 + j], c[j], 1e-12);
+    }
+    index[55] = N; /* out of range: node 1 fails */
+    CHECK_EQ_INT(sgs_m5_fit_nodes(X, N, 3, 3, y, index, offset, 3, NULL, 1e-8, coef, v, err,
+                                  &failed), SGS_E_ARGUMENT);
+    CHECK_EQ_INT(failed, 1);
+    index[55] = 0;
+    offset[1] = 0; /* an empty node */
+    CHECK_EQ_INT(sgs_m5_fit_nodes(X, N, 3, 3, y, index, offset, 3, NULL, 1e-8, coef, v, err,
+                                  &failed), SGS_E_ARGUMENT);
+    CHECK_EQ_INT(failed, 0);
+}
+
 static void test_errors(void) {
     double X[4] = {1, 2, 3, 4}, y[4] = {1, 2, 3, 4}, w[4] = {1, 1, 1, 1}, c[3];
     CHECK_EQ_INT(sgs_wls(NULL, 4, 1, 1, y, NULL, 0.0, c), SGS_E_NULL);
@@ -212,6 +256,7 @@ int main(void) {
     test_degenerate_columns();
     test_elimination();
     test_accumulator();
+    test_many_nodes();
     test_errors();
     return check_summary("shim");
 }
