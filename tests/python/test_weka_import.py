@@ -24,16 +24,19 @@ def weka_predictions(path: Path) -> np.ndarray:
     return np.array([float(r[2]) for r in rows])
 
 
-@pytest.mark.parametrize("name", ["synthetic", "goto_pose_like"])
-def test_imported_table_reproduces_weka(name):
+@pytest.mark.parametrize("name,variant", [("synthetic", ""), ("goto_pose_like", ""),
+                                          ("synthetic", "U"), ("synthetic", "R")])
+def test_imported_table_reproduces_weka(name, variant):
+    """Default options, -U (unsmoothed) and -R (regression tree, constant leaves)."""
     train = read_csv(FIX / f"{name}_train.csv")
     test = read_csv(FIX / f"{name}_test.csv")
-    model = parse_m5p((FIX / f"{name}_m5p.txt").read_text(), name, train.names)
+    stem = f"{name}_{variant}" if variant else name
+    model = parse_m5p((FIX / f"{stem}_m5p.txt").read_text(), name, train.names)
     assert model.target == train.names[-1] and model.feature_names == train.names[:-1]
-    assert model.smoothed and model.pruned
+    assert model.smoothed == (variant != "U") and model.pruned
     table = ModelTable(model.tree.to_bytes())
     X, y = test.data[:, :-1], test.data[:, -1]
-    ours, weka = table.predict(X), weka_predictions(FIX / f"{name}_weka_pred.csv")
+    ours, weka = table.predict(X), weka_predictions(FIX / f"{stem}_weka_pred.csv")
     assert len(weka) == len(X)
     # WEKA prints thresholds to 3 decimals: rows that close to a threshold may take the other
     # branch in WEKA (which compares against the unrounded float). Leave them out, count them.
@@ -46,9 +49,13 @@ def test_imported_table_reproduces_weka(name):
     tol = 5e-5 * (1.0 + np.abs(X).sum(axis=1)) + 1e-9
     diff = np.abs(ours - weka)
     assert np.all(diff[~near] <= tol[~near]), f"worst excess {np.max(diff[~near] - tol[~near])}"
-    results = json.loads((FIX / "weka_results.json").read_text())["datasets"][name]
-    assert results["rules"] == model.tree.n_leaves
-    assert np.mean(np.abs(weka - y)) == pytest.approx(results["test_mae"], abs=1e-6)
+    if variant == "R":
+        assert np.all(model.tree.coefficients[:, 1:] == 0.0)
+    if variant in ("", "U"):
+        results = json.loads((FIX / "weka_results.json").read_text())["datasets"][name]
+        assert results["rules"] == model.tree.n_leaves
+        key = "test_mae" if not variant else "test_mae_unsmoothed"
+        assert np.mean(np.abs(weka - y)) == pytest.approx(results[key], abs=1e-6)
 
 
 def test_single_leaf_and_run_information():

@@ -35,7 +35,7 @@ class WekaFormatError(ValueError):
     """The text is not M5P output we can read; the message names file and line."""
 
 
-_HEADER = re.compile(r"^M5 (pruned|unpruned) model tree:\s*$")
+_HEADER = re.compile(r"^M5 (pruned|unpruned) (model|regression) tree:\s*$")
 _SPLIT = re.compile(r"^(?P<indent>(?:\|   )*)(?P<attr>\S.*?) (?P<op><=|>) +(?P<value>\S+) :"
                     r"(?: (?P<leaf>LM(?P<lm>\d+) \([^)]*\)))?\s*$")
 _LEAF = re.compile(r"^LM(?P<lm>\d+) \([^)]*\)\s*$")
@@ -78,7 +78,7 @@ def parse_m5p(text: str, source: str = "<text>",
     i = start + 1
     smoothed = False
     while i < len(lines) and (not lines[i].strip() or lines[i].strip().startswith("(")):
-        smoothed = smoothed or "smoothed" in lines[i]
+        smoothed = smoothed or lines[i].strip() == "(using smoothed linear models)"
         i += 1
     if i >= len(lines):
         raise WekaFormatError(f"{source}:{start + 1}: model tree header but no tree follows")
