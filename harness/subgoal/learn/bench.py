@@ -5,6 +5,8 @@ figures recorded by make_fixtures.sh are used, and the output says which."""
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
 import json
 import shutil
 import statistics
@@ -14,18 +16,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from subgoal.learn import ModelTreeRegressor
 from subgoal.paths import REPO
 
 FIX = REPO / "tests" / "fixtures" / "weka"
 DATASETS = ["synthetic", "goto_pose_like"]
-
-
-def load(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    tr = np.loadtxt(FIX / f"{name}_train.csv", delimiter=",", skiprows=1)
-    te = np.loadtxt(FIX / f"{name}_test.csv", delimiter=",", skiprows=1)
-    return tr[:, :-1], tr[:, -1], te[:, :-1], te[:, -1]
 
 
 def fit_seconds(X: np.ndarray, y: np.ndarray, reps: int, **params: object) -> float:
@@ -38,7 +35,12 @@ def fit_seconds(X: np.ndarray, y: np.ndarray, reps: int, **params: object) -> fl
     return statistics.median(times)
 
 
-def weka_live(workdir: Path) -> dict[str, dict[str, float]] | None:
+def sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def weka_live(workdir: Path, sets: dict[str, Path], reps: dict[str, int]) -> dict[str, dict] | None:
+    """Run WEKA M5P (TimeM5P) on each set; None if java, mvn or the jar are missing."""
     if not (shutil.which("java") and shutil.which("javac") and shutil.which("mvn")):
         return None
     cp = subprocess.run(["bash", str(FIX / "weka_classpath.sh"), "--offline"],
@@ -51,10 +53,10 @@ def weka_live(workdir: Path) -> dict[str, dict[str, float]] | None:
                       capture_output=True).returncode != 0:
         return None
     out = {}
-    for name in DATASETS:
+    for name, folder in tqdm(sets.items(), desc="WEKA M5P", unit="set", leave=False):
         run = subprocess.run(["java", "-cp", f"{classpath}:{workdir}", "TimeM5P",
-                              str(FIX / f"{name}_train.csv"), str(FIX / f"{name}_test.csv"), "30"],
-                             capture_output=True, text=True)
+                              str(folder / f"{name}_train.csv"), str(folder / f"{name}_test.csv"),
+                              str(reps.get(name, 1))], capture_output=True, text=True)
         if run.returncode != 0:
             return None
         out[name] = json.loads(run.stdout.strip().splitlines()[-1])
@@ -64,47 +66,79 @@ def weka_live(workdir: Path) -> dict[str, dict[str, float]] | None:
 def main(argv: list[str]) -> int:
     out_path = Path(argv[0])
     reps = int(argv[1]) if len(argv) > 1 else 15
-    weka = weka_live(out_path.parent / "weka-classes")
+    data_dir = out_path.parent / "learn-data"
+    data_dir.mkdir(parents=True, exist_ok=True)
+    spec = importlib.util.spec_from_file_location("make_data", FIX / "make_data.py")
+    make_data = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+    spec.loader.exec_module(make_data)  # type: ignore[union-attr]
+    extra = make_data.write_sets(data_dir, extra=True)
+    sets = {name: FIX for name in DATASETS} | {name: data_dir for name in extra}
+    recorded = json.loads((FIX / "weka_results.json").read_text())
+    weka = weka_live(out_path.parent / "weka-classes", sets,
+                     {name: 30 for name in DATASETS})
     source = "live"
     if weka is None:
-        weka = json.loads((FIX / "weka_results.json").read_text())["datasets"]
         source = "recorded by tests/fixtures/weka/make_fixtures.sh (java/WEKA not available now)"
+        weka = dict(recorded["datasets"])
+        for name in extra:
+            rec = recorded.get("extra_splits", {}).get(name)
+            if rec and rec["sha256_train"] == sha256(data_dir / f"{name}_train.csv") and \
+                    rec["sha256_test"] == sha256(data_dir / f"{name}_test.csv"):
+                weka[name] = rec
+            else:
+                print(f"learn bench: {name}: regenerated data differ from the recorded; no WEKA "
+                      "figure for it")
     metrics: dict[str, object] = {}
     notes: dict[str, str] = {}
     print(f"learn bench: WEKA M5P figures {source}")
-    print(f"{'data set':<16} {'ours MAE':>9} {'WEKA MAE':>9} {'ours -U':>9} {'WEKA -U':>9} "
-          f"{'SDR/subtree':>11} {'ours fit s':>10} {'WEKA fit s':>10}")
+    print(f"{'split':<18} {'ours MAE':>9} {'WEKA MAE':>9} {'ours -U':>9} {'WEKA -U':>9} "
+          f"{'subtree':>11}")
+    per_kind: dict[str, list[tuple[float, float, float, float]]] = {k: [] for k in DATASETS}
+    for name, folder in sets.items():
+        tr = np.loadtxt(folder / f"{name}_train.csv", delimiter=",", skiprows=1)
+        te = np.loadtxt(folder / f"{name}_test.csv", delimiter=",", skiprows=1)
+        X, y, Xt, yt = tr[:, :-1], tr[:, -1], te[:, :-1], te[:, -1]
+
+        def test_mae(**params: object) -> float:
+            model = ModelTreeRegressor(**params).fit(X, y)
+            return float(np.mean(np.abs(model.predict(Xt) - yt)))
+
+        ours, ours_plain = test_mae(), test_mae(smoothing=False)
+        ours_paper = test_mae(node_features="subtree")
+        w = weka.get(name)
+        w_mae = float(w["test_mae"]) if w else float("nan")
+        w_plain = float(w.get("test_mae_unsmoothed", float("nan"))) if w else float("nan")
+        kind = next(k for k in DATASETS if name == k or name.startswith(k + "_s"))
+        per_kind[kind].append((ours, w_mae, ours_plain, w_plain))
+        print(f"{name:<18} {ours:>9.4f} {w_mae:>9.4f} {ours_plain:>9.4f} {w_plain:>9.4f} "
+              f"{ours_paper:>11.4f}")
+        if name in DATASETS:
+            metrics[f"learn_mae_{name}"] = ours
+            metrics[f"learn_mae_{name}_weka"] = w_mae
+            metrics[f"learn_mae_{name}_unsmoothed"] = ours_plain
+            metrics[f"learn_mae_{name}_unsmoothed_weka"] = w_plain
+            metrics[f"learn_mae_{name}_subtree"] = ours_paper
+            notes[f"learn_mae_{name}"] = (f"goal <= learn_mae_{name}_weka; test MAE, default "
+                                          "options (smoothed), committed split 3000/1000 rows")
+            notes[f"learn_mae_{name}_unsmoothed"] = f"goal <= learn_mae_{name}_unsmoothed_weka (M5P -U)"
+            notes[f"learn_mae_{name}_subtree"] = ("test MAE with node_features='subtree' (node "
+                                                  "models as published)")
+    for kind, rows in per_kind.items():
+        arr = np.array(rows)
+        n = len(rows)
+        metrics[f"learn_mae_{kind}_mean{n}"] = float(np.mean(arr[:, 0]))
+        metrics[f"learn_mae_{kind}_mean{n}_weka"] = float(np.nanmean(arr[:, 1]))
+        metrics[f"learn_mae_{kind}_unsmoothed_mean{n}"] = float(np.mean(arr[:, 2]))
+        metrics[f"learn_mae_{kind}_unsmoothed_mean{n}_weka"] = float(np.nanmean(arr[:, 3]))
+        notes[f"learn_mae_{kind}_mean{n}"] = (f"goal <= learn_mae_{kind}_mean{n}_weka; mean test "
+                                              f"MAE over {n} splits (committed + make_data --extra)")
     for name in DATASETS:
-        X, y, Xt, yt = load(name)
-        model = ModelTreeRegressor().fit(X, y)
-        ours = float(np.mean(np.abs(model.predict(Xt) - yt)))
-        plain = ModelTreeRegressor(smoothing=False).fit(X, y)
-        ours_plain = float(np.mean(np.abs(plain.predict(Xt) - yt)))
-        paper = ModelTreeRegressor(impurity_order=2.0, node_features="subtree").fit(X, y)
-        ours_paper = float(np.mean(np.abs(paper.predict(Xt) - yt)))
-        t = fit_seconds(X, y, reps)
-        w = weka[name]
-        metrics[f"learn_mae_{name}"] = ours
-        metrics[f"learn_mae_{name}_unsmoothed"] = ours_plain
-        metrics[f"learn_mae_{name}_weka"] = float(w["test_mae"])
-        if "test_mae_unsmoothed" in w:
-            metrics[f"learn_mae_{name}_unsmoothed_weka"] = float(w["test_mae_unsmoothed"])
-            notes[f"learn_mae_{name}_unsmoothed"] = (f"goal <= learn_mae_{name}_unsmoothed_weka "
-                                                     "(WEKA M5P -U); test MAE, smoothing off")
-        metrics[f"learn_mae_{name}_sdr_subtree"] = ours_paper
-        notes[f"learn_mae_{name}_sdr_subtree"] = ("test MAE with impurity_order=2 (Quinlan's SDR) "
-                                                  "and node_features='subtree' (M5 as published)")
+        tr = np.loadtxt(FIX / f"{name}_train.csv", delimiter=",", skiprows=1)
+        t = fit_seconds(tr[:, :-1], tr[:, -1], reps)
         metrics[f"learn_fit_s_{name}"] = t
-        metrics[f"learn_fit_s_{name}_weka"] = float(w["fit_s_warm_median"])
-        metrics[f"learn_leaves_{name}"] = model.n_leaves_
-        metrics[f"learn_leaves_{name}_weka"] = int(w["rules"])
-        notes[f"learn_mae_{name}"] = ("goal <= learn_mae_" + name + "_weka; test MAE, default "
-                                      "options (smoothed), 3000 train / 1000 test rows")
-        notes[f"learn_mae_{name}_weka"] = f"WEKA 3.8.7 M5P default options, same split ({source})"
+        metrics[f"learn_fit_s_{name}_weka"] = float(weka[name]["fit_s_warm_median"])
         notes[f"learn_fit_s_{name}_weka"] = f"s, median of 20 warm JVM builds ({source})"
-        print(f"{name:<16} {ours:>9.4f} {w['test_mae']:>9.4f} {ours_plain:>9.4f} "
-              f"{w.get('test_mae_unsmoothed', float('nan')):>9.4f} {ours_paper:>11.4f} "
-              f"{t:>10.4f} {w['fit_s_warm_median']:>10.4f}")
+        print(f"fit {name}: ours {t:.4f} s, WEKA {weka[name]['fit_s_warm_median']:.4f} s (warm)")
     metrics["learn_fit_s_3000x5"] = metrics["learn_fit_s_synthetic"]
     notes["learn_fit_s_3000x5"] = ("goal < learn_fit_s_synthetic_weka (WEKA M5P warm); s, median "
                                    f"of {reps} fits of 3000 rows x 5 features")

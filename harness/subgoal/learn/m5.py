@@ -2,9 +2,9 @@
 "Inducing model trees for continuous classes"), scikit-learn compatible.
 
 Growing: a node is split on the feature and threshold that maximise the impurity reduction
-I(T) - sum_i |T_i|/|T| I(T_i) with I = var^(1/order): order 2 is Quinlan's standard-deviation
-reduction (SDR), order 5 (the default) what WEKA's M5P implements; at least `min_samples_leaf`
-rows on each side; a node is not split if it has fewer than 2 * min_samples_leaf rows or its target's standard
+I(T) - sum_i |T_i|/|T| I(T_i) with I = var^(1/order): order 2 (the default) is Quinlan's
+standard-deviation reduction SDR, order 5 what WEKA's M5P implements; at least
+`min_samples_leaf` rows on each side; a node is not split if it has fewer than 2 * min_samples_leaf rows or its target's standard
 deviation is below `min_sd_fraction` of the whole training set's. The split search is vectorised:
 every feature's rows are kept sorted (sorted once at the root, then partitioned stably), and all
 candidate thresholds of all features are scored at once from cumulative sums.
@@ -62,9 +62,9 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     min_sd_fraction : do not split nodes whose target sd is below this fraction of the global sd.
     max_depth : longest root-to-leaf path in nodes; capped at 64, the limit of .sgmt tables.
     ridge : relative ridge of the least-squares fits (stabilises collinear features).
-    impurity_order : splits maximise the reduction of var^(1/impurity_order); 2 is Quinlan's
-        standard-deviation reduction exactly, 5 (default) is what WEKA's M5P implementation uses
-        (Y. Wang's `Impurity` of order 5) and measured better on our data (see make bench).
+    impurity_order : splits maximise the reduction of var^(1/impurity_order); 2 (default) is
+        Quinlan's standard-deviation reduction, 5 is what WEKA's M5P implementation uses (Y.
+        Wang's `Impurity` of order 5; much worse on our piecewise-linear data, see make bench).
     node_features : "all" (default): a node's linear model may use every feature, attribute
         elimination picks among them; "subtree": only features tested in the node's subtree,
         as in Quinlan 1992 and Wang & Witten 1997. "all" measured better on our data.
@@ -77,7 +77,7 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     def __init__(self, min_samples_leaf: int = 4, smoothing: bool = True,
                  smoothing_constant: float = 15.0, prune: bool = True,
                  min_sd_fraction: float = 0.05, max_depth: int | None = None,
-                 ridge: float = 1e-8, impurity_order: float = 5.0,
+                 ridge: float = 1e-8, impurity_order: float = 2.0,
                  node_features: str = "all") -> None:
         self.min_samples_leaf = min_samples_leaf
         self.smoothing = smoothing
