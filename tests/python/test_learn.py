@@ -179,3 +179,17 @@ def test_depth_is_capped_for_tables(rng):
                                max_depth=64).fit(X, y)
     assert model.depth_ <= 64
     ModelTable(model.to_table())  # the C loader accepts it
+
+
+def test_save_writes_table_and_sidecar(rng, tmp_path):
+    import json
+
+    X, y = piecewise(rng, 300, noise=0.1)
+    model = fit_from_arrays(X, y, ["a", "b", "c"])
+    model.save(tmp_path / "m.sgmt", name="reach", clamp=True, episodes=300)
+    table = ModelTable.load(tmp_path / "m.sgmt")
+    assert table.name == "reach" and table.has_clamp
+    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
+    assert meta["features"] == ["a", "b", "c"] and meta["episodes"] == 300
+    assert meta["params"]["min_samples_leaf"] == 4
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.sgmt", "m.sgmt.json"]

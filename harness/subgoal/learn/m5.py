@@ -26,6 +26,8 @@ table stays one linear model per leaf, and predict() is exactly what the table c
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted
@@ -263,6 +265,18 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     def to_table(self, name: str = "", clamp: bool = False) -> bytes:
         """The .sgmt bytes of this model (docs/model-format.md)."""
         return self.to_model_tree(name, clamp).to_bytes()
+
+    def save(self, path: str | Path, name: str = "", clamp: bool = False,
+             **meta: object) -> None:
+        """Write the table and its sidecar PATH.json (feature names, parameters, `meta`),
+        each atomically."""
+        from subgoal.learn.csvio import write_model
+
+        info: dict[str, object] = {"features": list(self.feature_names_), "clamp": clamp,
+                                   "learner": "subgoal M5'", "params": self.get_params(),
+                                   "leaves": int(self.n_leaves_)}
+        info.update(meta)
+        write_model(path, self.to_table(name, clamp), info)
 
     def to_text(self) -> str:
         """A readable listing in the style of WEKA's M5P output."""
