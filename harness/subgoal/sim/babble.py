@@ -1,12 +1,38 @@
 """Motor babbling: random parameterisations of an action, executed in the simulator, in parallel
 processes. Each episode k of a seed is independent of the others (its own world seed and random
-parameters), so results do not depend on the number of processes."""
+parameters drawn from (seed, k) alone), so results do not depend on the number of processes.
+
+The parameters cover the action's *operating range*: the ranges the planner
+(subgoal.planning.instantiate) and the paper's episodes (subgoal.sim.episodes) use.
+
+| world/action | start | goal |
+| --- | --- | --- |
+| soccer goto_pose (approachBall) | anywhere on the field, any heading, v in [0, 0.5] | the ball, at rest >= 1 m away on the field (as in the episodes); any heading; v in [0, 0.3] (slow, for dribbleBall) |
+| soccer dribble_ball | the ball's region, any heading, v in [0, 0.3] | anywhere on the field >= 0.5 m away, any heading, v in [0, 0.3] |
+| kitchen goto_pose_arm | the kitchen floor (x in [-1.5, 2], y in [-1.5, 2]), any heading, at rest (3/4) or v in [0, 0.6]; arm anywhere in q1 [-1.5, 1.5], q2 [-2.6, 0] | the same floor box, any heading, at rest (3/4) or v in [0, 0.4]; arm posture as the start |
+| kitchen goto_pose | as goto_pose_arm without the arm | |
+| kitchen grip, put | d in [0.40, 0.80] from table 0's edge, arm posture as above | target 0.08-0.35 m behind the edge, +-0.30 m lateral |
+| arm2 reach | q1 in [-0.9, 0.9], q2 in [-0.6, 1.2] (the letters +-0.2 rad), dq in [-vc, vc] | the same box and velocity range; vc in [0.5, 1.5] rad/s, acc in [1, 3] rad/s^2 per joint |
+
+The kitchen's navigation is babbled on the open floor (tables and cups removed): the controller
+does not avoid obstacles, a duration model is for collision-free paths, and the planner places
+the base in front of tables, not into them.
+
+Files: `babble_to_csv` appends one CSV row per finished episode (k, parameters, the C features
+of `subgoal.catalogue`, duration, success, failure) and flushes it; a sidecar FILE.json records
+world, action, seed and the sampler version. Re-running with the same arguments continues after
+the last complete row (a torn last line from a crash is dropped), so an interrupted run followed
+by a rerun gives the same file as one uninterrupted run."""
 
 from __future__ import annotations
 
+import csv
+import json
 import math
 import multiprocessing as mp
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 from tqdm import tqdm
@@ -16,6 +42,20 @@ from subgoal.sim.world import World
 #: the actions babbling knows, per world
 BABBLE_ACTIONS = {"soccer": ("goto_pose", "dribble_ball"), "arm2": ("reach",),
                   "kitchen": ("goto_pose", "goto_pose_arm", "grip", "put")}
+
+#: changes whenever random_params or the episode set-up changes (files of another version are
+#: not continued)
+SAMPLER_VERSION = 2
+
+FIELD = (5.0, 3.5)            # soccer: robot region (|x|, |y|), as subgoal.sim.episodes
+BALL_REGION = (4.5, 3.0)      # soccer: ball region, as subgoal.sim.episodes
+SLOW = 0.3                    # m/s, dribbleBall's start speed bound (anchoring.SLOW_MAX)
+KITCHEN_FLOOR = ((-1.5, 2.0), (-1.5, 2.0))
+KITCHEN_Q1 = (-1.5, 1.5)      # rad, instantiate.KITCHEN_Q1
+KITCHEN_Q2 = (-2.6, 0.0)      # rad, instantiate.KITCHEN_Q2
+NEAR_TABLE = (0.40, 0.80)     # m, instantiate.NEAR_TABLE
+ARM2_Q1 = (-0.9, 0.9)         # rad: the letters' way-points +- 0.2
+ARM2_Q2 = (-0.6, 1.2)
 
 
 @dataclass
@@ -27,73 +67,297 @@ class BabbleRow:
     failure: str
 
 
-def random_params(world: str, action: str, rng: np.random.Generator) -> list[float]:
-    """Random parameters of an action within the region the robot works in."""
+def _pose_pair(rng: np.random.Generator, start: tuple[float, float],
+               goal: tuple[float, float], min_dist: float) -> tuple[float, float, float, float]:
     u = rng.uniform
-    if world == "soccer" and action in ("goto_pose", "dribble_ball"):
-        x, y = u(-5, 5), u(-3.5, 3.5)
-        while True:
-            xg, yg = u(-5, 5), u(-3.5, 3.5)
-            if math.hypot(xg - x, yg - y) > 0.3:
-                break
-        if action == "goto_pose":
-            return [x, y, u(-math.pi, math.pi), u(0, 2.0), xg, yg, u(-math.pi, math.pi), u(0, 0.5)]
-        return [x, y, u(-math.pi, math.pi), u(0, 0.3), xg, yg, u(-math.pi, math.pi), u(0, 0.5)]
+    x, y = u(-start[0], start[0]), u(-start[1], start[1])
+    while True:
+        xg, yg = u(-goal[0], goal[0]), u(-goal[1], goal[1])
+        if math.hypot(xg - x, yg - y) >= min_dist:
+            return x, y, xg, yg
+
+
+def _maybe_rest(rng: np.random.Generator, vmax: float) -> float:
+    """At rest with probability 3/4 (the planner's usual case), else uniform in [0, vmax]."""
+    moving, v = rng.uniform() < 0.25, rng.uniform(0.0, vmax)
+    return v if moving else 0.0
+
+
+def random_params(world: str, action: str, rng: np.random.Generator) -> list[float]:
+    """Random parameters of an action within its operating range (table in the module doc)."""
+    u = rng.uniform
+    pi = math.pi
+    if world == "soccer" and action == "goto_pose":
+        x, y, xg, yg = _pose_pair(rng, FIELD, BALL_REGION, 1.0)
+        return [x, y, u(-pi, pi), u(0, 0.5), xg, yg, u(-pi, pi), u(0, SLOW)]
+    if world == "soccer" and action == "dribble_ball":
+        x, y, xg, yg = _pose_pair(rng, BALL_REGION, FIELD, 0.5)
+        return [x, y, u(-pi, pi), u(0, SLOW), xg, yg, u(-pi, pi), u(0, SLOW)]
     if world == "arm2" and action == "reach":
-        vc = [u(0.3, 2.0), u(0.3, 2.0)]
-        return [u(-1, 1), u(-0.5, 1.0), u(-0.5, 0.5) * vc[0], u(-0.5, 0.5) * vc[1], vc[0], vc[1],
-                u(-1, 1), u(-0.5, 1.0), u(-0.6, 0.6) * vc[0], u(-0.6, 0.6) * vc[1],
-                u(1, 5), u(1, 5)]
+        vc = [u(0.5, 1.5), u(0.5, 1.5)]
+        acc = [u(1.0, 3.0), u(1.0, 3.0)]
+        q0 = [u(*ARM2_Q1), u(*ARM2_Q2)]
+        dq0 = [u(-1, 1) * vc[0], u(-1, 1) * vc[1]]
+        qg = [u(*ARM2_Q1), u(*ARM2_Q2)]
+        dqg = [u(-1, 1) * vc[0], u(-1, 1) * vc[1]]
+        return [*q0, *dq0, *vc, *qg, *dqg, *acc]
     if world == "kitchen" and action in ("goto_pose", "goto_pose_arm"):
-        # the open floor of the default kitchen, west of table A and south of table B
-        p = [u(-1.5, 1.0), u(-1.5, 1.5), u(-math.pi, math.pi), u(0, 0.6),
-             u(-1.5, 1.0), u(-1.5, 1.5), u(-math.pi, math.pi), u(0, 0.4)]
+        (x0, x1), (y0, y1) = KITCHEN_FLOOR
+        p = [u(x0, x1), u(y0, y1), u(-pi, pi), _maybe_rest(rng, 0.6)]
+        while True:
+            xg, yg = u(x0, x1), u(y0, y1)
+            if math.hypot(xg - p[0], yg - p[1]) >= 0.2:
+                break
+        p += [xg, yg, u(-pi, pi), _maybe_rest(rng, 0.4)]
         if action == "goto_pose_arm":
-            p += [u(-1.5, 1.5), u(-2.4, 0), u(-1.5, 1.5), u(-2.4, 0)]
+            p += [u(*KITCHEN_Q1), u(*KITCHEN_Q2), u(*KITCHEN_Q1), u(*KITCHEN_Q2)]
         return p
     if world == "kitchen" and action in ("grip", "put"):
-        return [u(0.40, 0.80), u(0.08, 0.35), u(-0.45, 0.45), u(-1.5, 1.5), u(-2.4, 0.0)]
-    raise ValueError(f"no babbling for {action!r} in the {world} world")
+        return [u(*NEAR_TABLE), u(0.08, 0.35), u(-0.30, 0.30), u(*KITCHEN_Q1), u(*KITCHEN_Q2)]
+    raise ValueError(f"no babbling for {action!r} in the {world} world; known: "
+                     + "; ".join(f"{w}: {', '.join(a)}" for w, a in BABBLE_ACTIONS.items()))
 
 
-def _setup(world: World, action: str) -> None:
-    if world.name == "soccer" and action == "goto_pose":  # babble navigation without the ball
-        s = world.state()
-        s.ball_present = False
-        world.set_state(s)
+def _setup(world: World, action: str, params: list[float]) -> None:
+    s = world.state()
+    if world.name == "soccer" and action == "goto_pose":  # approachBall: the ball at the goal
+        s.ball_present = True
+        s.ball = (params[4], params[5])
+        s.ball_v = (0.0, 0.0)
+    elif world.name == "kitchen" and action in ("goto_pose", "goto_pose_arm"):  # open floor
+        s.tables, s.cups, s.held_cup = [], [], -1
+    else:
+        return
+    world.set_state(s)
+
+
+def episode_seed(seed: int, k: int) -> int:
+    """The simulator's noise seed of episode k."""
+    return (seed * 1_000_003 + k) & 0xFFFFFFFF
 
 
 def babble_one(world: World, action: str, k: int, seed: int) -> BabbleRow:
     rng = np.random.default_rng([seed, k, 7])
-    world.reset(seed=(seed * 1_000_003 + k) & 0xFFFFFFFF)
-    _setup(world, action)
+    world.reset(seed=episode_seed(seed, k))
     p = random_params(world.name, action, rng)
+    _setup(world, action, p)
     r = world.execute(action, p)
     return BabbleRow(k, p, r.duration, r.success, r.failure)
 
 
+_WORLDS: dict[tuple[str, tuple[tuple[str, float], ...]], World] = {}
+
+
 def _work(args: tuple[str, str, int, int, int, dict]) -> list[BabbleRow]:
     world_name, action, seed, lo, hi, options = args
-    w = World(world_name, seed=seed, **options)
+    key = (world_name, tuple(sorted(options.items())))
+    if key not in _WORLDS:  # one world per process, reset for every episode
+        _WORLDS[key] = World(world_name, seed=seed, **options)
+    w = _WORLDS[key]
     return [babble_one(w, action, k, seed) for k in range(lo, hi)]
+
+
+def iter_babble(world: str, action: str, start: int, stop: int, seed: int = 0,
+                processes: int = 1, chunk: int = 8, **options: float) -> Iterator[list[BabbleRow]]:
+    """Episodes start..stop-1 in k order, in chunks as they finish (in `processes` processes)."""
+    random_params(world, action, np.random.default_rng(0))  # unknown action: fail here
+    jobs = [(world, action, seed, lo, min(stop, lo + chunk), options)
+            for lo in range(start, stop, chunk)]
+    if processes <= 1 or len(jobs) <= 1:
+        for j in jobs:
+            yield _work(j)
+        return
+    with mp.get_context("fork").Pool(processes) as pool:
+        yield from pool.imap(_work, jobs)
 
 
 def babble(world: str, action: str, n: int, seed: int = 0, processes: int = 1,
            progress: bool = False, **options: float) -> list[BabbleRow]:
     """n random episodes of an action, in `processes` worker processes (rows in k order)."""
-    chunk = 25
-    jobs = [(world, action, seed, lo, min(n, lo + chunk), options) for lo in range(0, n, chunk)]
     rows: list[BabbleRow] = []
     bar = tqdm(total=n, desc=f"babble {world}/{action}", disable=not progress, unit="ep")
-    if processes <= 1:
-        for j in jobs:
-            part = _work(j)
-            rows += part
-            bar.update(len(part))
-    else:
-        with mp.get_context("fork").Pool(processes) as pool:
-            for part in pool.imap(_work, jobs):
-                rows += part
-                bar.update(len(part))
+    for part in iter_babble(world, action, 0, n, seed, processes, chunk=25, **options):
+        rows += part
+        bar.update(len(part))
     bar.close()
     return rows
+
+
+# --- CSV files that survive interruption --------------------------------------------------------
+
+class BabbleFileError(ValueError):
+    """A babble file that cannot be continued or read (names the file and line)."""
+
+
+def csv_columns(action: str) -> list[str]:
+    from subgoal.catalogue import action_type
+
+    t = action_type(action)
+    return (["k"] + list(t.param_names) + [f"f_{f}" for f in t.feature_names]
+            + ["duration", "success", "failure"])
+
+
+def _row_line(action: str, row: BabbleRow) -> str:
+    from subgoal.catalogue import action_type
+
+    f = action_type(action).features(np.asarray(row.params, dtype=np.float64))
+    cells = [str(row.k)] + [repr(float(v)) for v in row.params] + [repr(float(v)) for v in f]
+    cells += [repr(float(row.duration)), "1" if row.success else "0", row.failure]
+    return ",".join(cells) + "\n"
+
+
+@dataclass
+class BabbleData:
+    """The rows of a babble file as arrays (features from the file, computed by C)."""
+
+    path: Path
+    world: str
+    action: str
+    seed: int
+    k: np.ndarray
+    params: np.ndarray
+    features: np.ndarray
+    duration: np.ndarray
+    success: np.ndarray
+    failure: list[str]
+    feature_names: list[str]
+
+    def __len__(self) -> int:
+        return len(self.k)
+
+    def head(self, n: int) -> "BabbleData":
+        return BabbleData(self.path, self.world, self.action, self.seed, self.k[:n],
+                          self.params[:n], self.features[:n], self.duration[:n],
+                          self.success[:n], self.failure[:n], self.feature_names)
+
+    @property
+    def sim_seconds(self) -> float:
+        """Simulated time of all episodes (failed ones until they failed)."""
+        return float(self.duration.sum())
+
+
+def meta_path(path: str | Path) -> Path:
+    p = Path(path)
+    return p.with_name(p.name + ".json")
+
+
+def _expected_meta(world: str, action: str, seed: int, options: dict[str, float]) -> dict:
+    return {"world": world, "action": action, "seed": int(seed), "sampler": SAMPLER_VERSION,
+            "options": {k: float(v) for k, v in sorted(options.items())},
+            "columns": csv_columns(action)}
+
+
+def _complete_rows(path: Path, columns: list[str]) -> int:
+    """Number of complete rows of an existing file; drops a torn last line; checks order."""
+    with open(path, "rb") as f:
+        data = f.read()
+    if not data:
+        return -1
+    end = data.rfind(b"\n") + 1
+    if end < len(data):  # a crash in the middle of a row: drop the torn tail
+        with open(path, "r+b") as f:
+            f.truncate(end)
+        data = data[:end]
+    lines = data.decode().splitlines()
+    if not lines:
+        return -1
+    if lines[0].split(",") != columns:
+        raise BabbleFileError(f"{path}:1: header does not match {columns[1:]}...; "
+                              f"use another --out or delete the file")
+    for i, line in enumerate(lines[1:]):
+        k = line.split(",", 1)[0]
+        if k != str(i) or line.count(",") != len(columns) - 1:
+            raise BabbleFileError(f"{path}:{i + 2}: expected episode {i} with {len(columns)} "
+                                  f"cells; the file is not a babble file of this run")
+    return len(lines) - 1
+
+
+def babble_to_csv(path: str | Path, world: str, action: str, n: int, seed: int = 0,
+                  processes: int = 1, progress: bool = True, fresh: bool = False,
+                  **options: float) -> int:
+    """Make `path` hold episodes 0..n-1 of (world, action, seed): continue an existing file of
+    the same run, append and flush every finished chunk. Returns the number of new episodes."""
+    path = Path(path)
+    if n < 0:
+        raise ValueError(f"--episodes must be >= 0, got {n}")
+    if processes < 1:
+        raise ValueError(f"--workers must be >= 1, got {processes}")
+    random_params(world, action, np.random.default_rng(0))  # unknown world/action: fail early
+    meta = _expected_meta(world, action, seed, options)
+    columns = meta["columns"]
+    mp_ = meta_path(path)
+    if fresh:
+        for p in (path, mp_):
+            p.unlink(missing_ok=True)
+    done = -1
+    if path.exists():
+        if not mp_.exists():
+            raise BabbleFileError(f"{path}: exists but has no {mp_.name}; not a babble file "
+                                  f"(delete it or use --fresh)")
+        old = json.loads(mp_.read_text())
+        if old != meta:
+            diff = [k for k in meta if old.get(k) != meta[k]]
+            raise BabbleFileError(f"{path}: made by another run (differs in {', '.join(diff)}: "
+                                  f"{', '.join(f'{k}={old.get(k)!r}' for k in diff)}); use "
+                                  f"another --out or --fresh")
+        done = _complete_rows(path, columns)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if done < 0:
+        tmp = mp_.with_name(mp_.name + ".tmp")
+        tmp.write_text(json.dumps(meta, indent=1) + "\n")
+        tmp.replace(mp_)
+        with open(path, "w") as f:
+            f.write(",".join(columns) + "\n")
+        done = 0
+    if done >= n:
+        return 0
+    bar = tqdm(total=n, initial=done, desc=f"babble {world}/{action}", disable=not progress,
+               unit="ep", smoothing=0.1)
+    with open(path, "a") as f:
+        for part in iter_babble(world, action, done, n, seed, processes, **options):
+            f.write("".join(_row_line(action, r) for r in part))
+            f.flush()
+            bar.update(len(part))
+    bar.close()
+    return n - done
+
+
+def read_babble_csv(path: str | Path) -> BabbleData:
+    """Read a babble file written by babble_to_csv (with its sidecar)."""
+    path = Path(path)
+    mp_ = meta_path(path)
+    if not path.exists():
+        raise BabbleFileError(f"{path}: no such file")
+    if not mp_.exists():
+        raise BabbleFileError(f"{path}: no sidecar {mp_.name}; not a babble file")
+    meta = json.loads(mp_.read_text())
+    action = meta["action"]
+    columns = csv_columns(action)
+    from subgoal.catalogue import action_type
+
+    t = action_type(action)
+    npar, nf = t.n_params, t.n_features
+    ks, P, F, dur, ok, fail = [], [], [], [], [], []
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader, None)
+        if header != columns:
+            raise BabbleFileError(f"{path}:1: header does not match the {action} layout")
+        for line_no, cells in enumerate(reader, start=2):
+            if len(cells) != len(columns):
+                raise BabbleFileError(f"{path}:{line_no}: {len(cells)} cells, expected "
+                                      f"{len(columns)}")
+            try:
+                nums = [float(c) for c in cells[:-1]]
+            except ValueError as exc:
+                raise BabbleFileError(f"{path}:{line_no}: {exc}") from None
+            ks.append(int(nums[0]))
+            P.append(nums[1:1 + npar])
+            F.append(nums[1 + npar:1 + npar + nf])
+            dur.append(nums[1 + npar + nf])
+            ok.append(nums[2 + npar + nf] == 1.0)
+            fail.append(cells[-1])
+    return BabbleData(path, meta["world"], action, int(meta["seed"]), np.array(ks, dtype=int),
+                      np.array(P, dtype=np.float64).reshape(-1, npar),
+                      np.array(F, dtype=np.float64).reshape(-1, nf), np.array(dur),
+                      np.array(ok, dtype=bool), fail, list(t.feature_names))

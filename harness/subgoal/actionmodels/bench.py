@@ -1,0 +1,68 @@
+"""`python -m subgoal.actionmodels.bench OUT.json` (make bench): model accuracy and babbling
+throughput.
+
+model_mae_<world>_<action>: test MAE (s) of each model on its Table I test set (n/3 episodes,
+fresh seed; model trained on the n training episodes), recomputed from the committed sidecars
+and the babble data (reused from build/models-data or rebabbled), next to the paper's value
+(paper_mae_<...>). babble_eps_<world>_<action>_w1 / _w2: episodes per wall second of
+`subgoal babble` into a CSV file (features, flush) with 1 and 2 worker processes, median of 3,
+side by side in the same run."""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from subgoal.actionmodels.learning import LearnConfig
+from subgoal.actionmodels.specs import PAPER_TABLE1
+from subgoal.paths import build_dir, models_dir
+from subgoal.reports.table1 import table1
+from subgoal.sim.babble import babble_to_csv
+
+THROUGHPUT = (("soccer", "dribble_ball", 400), ("kitchen", "goto_pose_arm", 300))
+
+
+def throughput(world: str, action: str, n: int, workers: int) -> float:
+    rates = []
+    for rep in range(3):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            babble_to_csv(Path(tmp) / "b.csv", world, action, n, seed=900 + rep,
+                          processes=workers, progress=False)
+            rates.append(n / (time.perf_counter() - t0))
+    return statistics.median(rates)
+
+
+def main(argv: list[str]) -> int:
+    out: dict[str, object] = {}
+    notes: dict[str, str] = {}
+    rows = table1(models_dir(), build_dir() / "models-data", LearnConfig(), progress=False)
+    for r in rows:
+        key = r.model.replace("/", "_")
+        out[f"model_mae_{key}"] = round(r.test_mae, 4)
+        out[f"paper_mae_{key}"] = r.paper_mae
+        notes[f"model_mae_{key}"] = (f"goal <= {r.paper_mae} s (paper {r.paper_robot} "
+                                     f"{r.paper_action}); s, n={r.n}, test n/3={r.n_test}; "
+                                     f"{'met' if r.met else 'NOT met'}")
+    for world, action, n in THROUGHPUT:
+        w1 = throughput(world, action, n, 1)
+        w2 = throughput(world, action, n, 2)
+        out[f"babble_eps_{world}_{action}_w1"] = round(w1, 1)
+        out[f"babble_eps_{world}_{action}_w2"] = round(w2, 1)
+        notes[f"babble_eps_{world}_{action}_w2"] = (f"episodes/s, 2 processes, {n} episodes "
+                                                    f"into CSV, median of 3; speed-up over 1 "
+                                                    f"process {w2 / w1:.2f}x (goal ~2x)")
+    out["_notes"] = notes
+    Path(argv[0]).parent.mkdir(parents=True, exist_ok=True)
+    with open(argv[0], "w") as f:
+        json.dump(out, f, indent=1)
+    print(json.dumps(out, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
