@@ -1,10 +1,9 @@
-"""Quick action models for loop tests and demos: a few hundred babbled episodes per action, a small
-CART regression tree (scikit-learn) on the C features, a least-squares linear model in every leaf,
-exported as an .sgmt table named <world>-<action>.sgmt.
+"""Quick action models for loop tests and demos: a few hundred babbled episodes per action, fitted
+with subgoal.learn's M5' learner on the C features, exported as <world>-<action>.sgmt.
 
-These are real learned tables, but crude (no M5' pruning or smoothing, few samples): they serve
-to exercise the LCM loop end to end with valid models of the right feature counts. The models of
-record are learned by `subgoal.learn` (models/README.md).
+These are real learned tables, but from few samples: they serve to exercise the LCM loop end to
+end with valid models of the right feature counts, without depending on the committed models/.
+The models of record come from `make models` (models/README.md).
 """
 
 from __future__ import annotations
@@ -14,47 +13,18 @@ from pathlib import Path
 import numpy as np
 
 from subgoal.catalogue import action_type
-from subgoal.model_format import LEAF, ModelTree, Node
+from subgoal.model_format import ModelTree
 from subgoal.sim.babble import BABBLE_ACTIONS, babble
 
 
-def fit_table(X: np.ndarray, y: np.ndarray, name: str, max_leaves: int = 8,
-              min_leaf: int = 20, ridge: float = 1e-3) -> ModelTree:
-    """A model tree from features X and durations y: CART splits, linear leaves, clamped to the
-    range of X seen in training."""
-    from sklearn.tree import DecisionTreeRegressor
+def fit_table(X: np.ndarray, y: np.ndarray, name: str, min_leaf: int = 8) -> ModelTree:
+    """A model tree from features X and durations y: subgoal.learn's M5' learner, clamped to the
+    training box."""
+    from subgoal.learn import ModelTreeRegressor
 
     if len(y) < 2 * min_leaf:
         raise ValueError(f"{name}: {len(y)} samples are too few for a tree (need {2 * min_leaf})")
-    cart = DecisionTreeRegressor(max_leaf_nodes=max_leaves, min_samples_leaf=min_leaf,
-                                 random_state=0).fit(X, y)
-    t = cart.tree_
-    leaf_of = cart.apply(X)
-    nodes: list[Node] = []
-    rows: list[np.ndarray] = []
-
-    def emit(i: int) -> int:
-        index = len(nodes)
-        if t.children_left[i] < 0:
-            m = leaf_of == i
-            A = np.hstack([np.ones((int(m.sum()), 1)), X[m]])
-            # ridge-regularised least squares (few samples per leaf, correlated features)
-            reg = ridge * np.eye(A.shape[1])
-            reg[0, 0] = 0.0
-            coef = np.linalg.solve(A.T @ A + reg * len(A), A.T @ y[m])
-            nodes.append(Node(LEAF, 0.0, len(rows)))
-            rows.append(coef)
-            return index
-        node = Node(int(t.feature[i]), float(t.threshold[i]))
-        nodes.append(node)
-        node.left = emit(int(t.children_left[i]))
-        node.right = emit(int(t.children_right[i]))
-        return index
-
-    emit(0)
-    clamp = np.stack([X.min(axis=0), X.max(axis=0)], axis=1)
-    clamp[:, 1] = np.maximum(clamp[:, 1], clamp[:, 0] + 1e-9)
-    return ModelTree(X.shape[1], nodes, np.array(rows), clamp, name)
+    return ModelTreeRegressor(min_samples_leaf=min_leaf).fit(X, y).to_model_tree(name, clamp=True)
 
 
 def quick_model(world: str, action: str, n: int = 300, seed: int = 0,

@@ -53,7 +53,7 @@ def _models(world: str) -> tuple[Path, str]:
     out = ROOT / "build" / "bench-bin" / "models"
     if not sorted(out.glob(f"{world}-*.sgmt")):
         write_quick_models(world, out, n=300, seed=1, processes=2)
-    return out, "quick tables (subgoal.quick_models, 300 episodes per action)"
+    return out, "quick tables (subgoal.quick_models: M5' on 300 episodes per action)"
 
 
 def _wait_for(path: Path, text: str, proc: subprocess.Popen) -> None:

@@ -5,8 +5,9 @@ fault injection: malformed, truncated, unknown-type and over-capacity requests, 
 never answers, a failing action, garbage on the status channel, a second chain while one runs;
 after each the controller must still serve a good chain.
 
-Models: small tables babbled and fitted here (subgoal.quick_models, 150 episodes per action), so
-the loop runs on valid learned tables of the right feature counts without models/ being filled."""
+Models: small tables babbled and fitted here (subgoal.quick_models: M5' on 150 episodes per
+action), so the loop runs on valid learned tables of the right feature counts independently of
+the committed models/ (random trees for the kitchen, where only the boundary matters)."""
 
 from __future__ import annotations
 

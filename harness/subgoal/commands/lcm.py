@@ -290,9 +290,9 @@ def register_lcm_run(sub: argparse._SubParsersAction) -> None:
 
     q = sub.add_parser(
         "quick-models", help="babble and fit small model tables <world>-<action>.sgmt (tests)",
-        description="Babble N episodes per action of a world and fit a small CART tree with "
-                    "linear leaves to each (subgoal.quick_models): valid, crude tables to exercise "
-                    "the LCM loop. The models of record come from the learning pipeline.")
+        description="Babble N episodes per action of a world and fit an M5' model tree to each "
+                    "with subgoal.learn (subgoal.quick_models): valid tables from few samples, "
+                    "to exercise the LCM loop. The models of record come from `make models`.")
     q.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
     q.add_argument("--out", required=True, help="output directory")
     q.add_argument("-n", type=int, default=300, help="episodes per action (default 300)")
