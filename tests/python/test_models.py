@@ -73,6 +73,7 @@ def test_parameters_stay_in_the_operating_range():
         assert 0 <= p[7] <= 0.3 and 0 <= p[3] <= 0.5 and math.hypot(p[4] - p[0], p[5] - p[1]) >= 1
         p = random_params("soccer", "dribble_ball", rng)
         assert 0 <= p[3] <= 0.3 and 0 <= p[7] <= 0.3
+        assert abs(action_type("dribble_ball").features(np.array(p))[2]) <= math.pi / 2 + 1e-12
         p = random_params("kitchen", "grip", rng)
         assert 0.4 <= p[0] <= 0.8 and -1.5 <= p[3] <= 1.5 and -2.6 <= p[4] <= 0
         p = random_params("kitchen", "goto_pose_arm", rng)
@@ -168,6 +169,7 @@ def test_table1_structure_on_a_tiny_run(tmp_path, capsys):
     again = json.loads((out / "table1.json").read_text())["rows"]
     assert [r["test_mae"] for r in again] == [r["test_mae"] for r in rows]
     assert all("reused" in r["source"] and "DIFFERENT" not in r["source"] for r in again)
+    assert all("learned" in r["source"] and "DIFFERENT" not in r["source"] for r in rows)
     assert main(args[:args.index("--only")] + ["--only", "soccer-reach"]) == 1
     assert "unknown model(s) soccer-reach" in capsys.readouterr().err
 

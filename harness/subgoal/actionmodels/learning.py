@@ -8,10 +8,12 @@ Rounds: the training set grows geometrically, n_r = first_round * growth^(r - 1)
 1000, ...). After each round the learner is fitted on the successful training episodes (every
 candidate setting in LearnConfig.candidates; the one with the lowest validation MAE wins) and
 scored on the validation set. Stop rule: after at least min_rounds rounds, stop as soon as the
-validation MAE improved by less than rel_tol (3 %) relative to the previous round; at most
-max_rounds rounds. (Geometric rounds make the rule mean the same at every n: a fixed step of
-250 episodes adds 50 % more data at n = 500 but 6 % at n = 4000, so "less than 3 % better"
-would stop a still-improving curve there.)
+validation MAE improved by less than rel_tol (3 %) relative to the previous round in each of the
+last `patience` (2) rounds (one flat round of a noisy curve does not stop it); at most
+max_rounds (6, i.e. 8000 training episodes, which keeps `make models` at a few minutes).
+Geometric rounds make the rule mean the same at every n: a fixed step of 250 episodes adds 50 %
+more data at n = 500 but 6 % at n = 4000, so "less than 3 % better" would stop a still-improving
+curve there.
 
 Outputs: models/<world>-<action>.sgmt (fitted on training + validation episodes, as the paper
 trained its refinement models on all data; name = action type; features clamped to the training
@@ -31,7 +33,7 @@ import numpy as np
 from subgoal.catalogue import action_type
 from subgoal.learn import ModelTreeRegressor
 from subgoal.learn.csvio import atomic_write_bytes, atomic_write_text
-from subgoal.sim.babble import (SAMPLER_VERSION, BabbleData, babble_to_csv, read_babble_csv)
+from subgoal.sim.babble import SAMPLER_VERSION, BabbleData, babble_to_csv, read_babble_csv
 from subgoal.tables import ModelTable
 
 #: learner settings tried on the validation set (smoothing off measured better on the soccer
@@ -44,8 +46,9 @@ class LearnConfig:
     first_round: int = 250
     growth: float = 2.0
     min_rounds: int = 3
-    max_rounds: int = 7
+    max_rounds: int = 6
     rel_tol: float = 0.03
+    patience: int = 2
     n_val: int = 1000
     workers: int = 2
     candidates: tuple[dict[str, Any], ...] = DEFAULT_CANDIDATES
@@ -63,6 +66,8 @@ class LearnConfig:
                              f"({self.max_rounds})")
         if self.n_val < 10:
             raise ValueError(f"the validation set needs at least 10 episodes, got {self.n_val}")
+        if self.patience < 1:
+            raise ValueError(f"patience must be >= 1, got {self.patience}")
         if self.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {self.workers}")
         if not self.candidates:
@@ -126,8 +131,9 @@ class LearnResult:
     plot_path: str = ""
 
 
-def _babble(path: Path, world: str, action: str, n: int, seed: int, cfg: LearnConfig,
-            progress: bool, fresh: bool) -> BabbleData:
+def ensure_data(path: Path, world: str, action: str, n: int, seed: int, cfg: LearnConfig,
+                progress: bool, fresh: bool) -> BabbleData:
+    """Episodes 0..n-1 of the babble file `path` (babbled or continued as needed)."""
     babble_to_csv(path, world, action, n, seed, processes=cfg.workers, progress=progress,
                   fresh=fresh)
     data = read_babble_csv(path)
@@ -148,14 +154,14 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
     cfg.check()
     names = list(action_type(action).feature_names)
     files = data_files(data_dir, world, action)
-    val = _babble(files["val"], world, action, cfg.n_val, seed + 1, cfg, progress, fresh)
+    val = ensure_data(files["val"], world, action, cfg.n_val, seed + 1, cfg, progress, fresh)
     Xv, yv = xy(val)
     rounds: list[RoundResult] = []
     stop = f"max_rounds ({cfg.max_rounds}) reached"
     train = val  # replaced in the first round
     for r in range(1, cfg.max_rounds + 1):
         n = cfg.round_size(r)
-        train = _babble(files["train"], world, action, n, seed, cfg, progress,
+        train = ensure_data(files["train"], world, action, n, seed, cfg, progress,
                         fresh and r == 1)
         X, y = xy(train)
         scores = [mae(fit(X, y, p, names).predict(Xv), yv) for p in cfg.candidates]
@@ -163,12 +169,12 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
         rounds.append(RoundResult(n, int(len(y)), scores[best], scores, best))
         log(f"{world}/{action} round {r}: n={n} ({len(y)} successful), validation MAE "
             f"{scores[best]:.4f} s (" + ", ".join(f"{s:.4f}" for s in scores) + ")")
-        if r >= cfg.min_rounds and len(rounds) >= 2:
-            prev, cur = rounds[-2].val_mae, rounds[-1].val_mae
-            rel = (prev - cur) / prev if prev > 0 else 0.0
-            if rel < cfg.rel_tol:
-                stop = (f"validation MAE improved {100 * rel:.1f} % < {100 * cfg.rel_tol:g} % "
-                        f"in round {r}")
+        if r >= cfg.min_rounds and len(rounds) > cfg.patience:
+            rel = [(a.val_mae - b.val_mae) / a.val_mae if a.val_mae > 0 else 0.0
+                   for a, b in zip(rounds[-cfg.patience - 1:-1], rounds[-cfg.patience:])]
+            if all(x < cfg.rel_tol for x in rel):
+                stop = (f"validation MAE improved " + ", ".join(f"{100 * x:.1f}" for x in rel)
+                        + f" % (< {100 * cfg.rel_tol:g} %) in the last {cfg.patience} round(s)")
                 break
     last = rounds[-1]
     params = dict(cfg.candidates[last.best])
@@ -176,7 +182,7 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
     model_train = fit(X, y, params, names)
     # Table I: a separate test set of n/3 episodes from a fresh seed, never used above
     n_test = test_size(last.n_train)
-    test = _babble(files["test"], world, action, n_test, seed + 2, cfg, progress, fresh)
+    test = ensure_data(files["test"], world, action, n_test, seed + 2, cfg, progress, fresh)
     Xt, yt = xy(test)
     test_mae = mae(model_train.predict(Xt), yt)
     # the committed model: training + validation episodes
@@ -194,7 +200,8 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
         world=world, action=action, seed=seed, rounds=rounds, stop_reason=stop,
         learner={"class": "subgoal.learn.ModelTreeRegressor", **final.get_params()},
         n_train=last.n_train, n_val=cfg.n_val, n_test=n_test,
-        success_rate_train=float(np.mean(train.success)), failures_train=dict(sorted(fails.items())),
+        success_rate_train=float(np.mean(train.success)),
+        failures_train=dict(sorted(fails.items())),
         train_sim_s=train.sim_seconds,
         total_sim_s=train.sim_seconds + val.sim_seconds + test.sim_seconds,
         val_mae=last.val_mae, test_mae=test_mae, leaves=int(final.n_leaves_),

@@ -29,7 +29,8 @@ def _learn(args: argparse.Namespace) -> int:
     seed = args.seed if args.seed is not None else (spec.seed if spec else 0)
     cfg = LearnConfig(first_round=args.first_round, growth=args.growth,
                       min_rounds=args.min_rounds, max_rounds=args.max_rounds,
-                      rel_tol=args.rel_tol, n_val=args.val, workers=args.workers)
+                      rel_tol=args.rel_tol, patience=args.patience, n_val=args.val,
+                      workers=args.workers)
     out_dir = Path(args.out).parent if args.out else models_dir()
     if args.out and Path(args.out).name != f"{args.world}-{args.action}.sgmt":
         raise ValueError(f"--out {args.out}: the file must be named "
@@ -69,10 +70,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "learn", help="babble in rounds until the held-out MAE stabilises; write the model",
         description="Learn an action's duration model: babble training episodes in geometric "
                     "rounds (250, 500, 1000, ...), fit an M5' model tree on the successful ones, "
-                    "stop when the validation MAE improves by less than --rel-tol over a round "
-                    "(after --min-rounds). Writes models/<world>-<action>.sgmt, its .json "
-                    "sidecar (n, MAE, seeds, simulated data-gathering time) and a learning-curve "
-                    "PNG. The test MAE uses n/3 further episodes from a fresh seed.")
+                    "stop when the validation MAE improves by less than --rel-tol per round "
+                    "in each of --patience rounds (after --min-rounds). Writes "
+                    "models/<world>-<action>.sgmt, its .json sidecar (n, MAE, seeds, simulated "
+                    "data-gathering time) and a learning-curve PNG. The test MAE uses n/3 "
+                    "further episodes from a fresh seed.")
     _common(p)
     p.add_argument("--seed", type=int, default=None,
                    help="training data seed (default: the fixed seed of `make models`); "
@@ -85,8 +87,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--first-round", type=int, default=250, help="episodes of round 1 (250)")
     p.add_argument("--growth", type=float, default=2.0, help="round size factor (2)")
     p.add_argument("--min-rounds", type=int, default=3, help="at least this many rounds (3)")
-    p.add_argument("--max-rounds", type=int, default=7, help="at most this many rounds (7)")
+    p.add_argument("--max-rounds", type=int, default=6, help="at most this many rounds (6)")
     p.add_argument("--rel-tol", type=float, default=0.03,
                    help="stop when the validation MAE improves by less than this (0.03)")
+    p.add_argument("--patience", type=int, default=2,
+                   help="... in each of this many consecutive rounds (2)")
     p.add_argument("--val", type=int, default=1000, help="validation episodes (1000)")
     p.set_defaults(run=_learn)

@@ -18,13 +18,13 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
-from subgoal.actionmodels.learning import (LearnConfig, _babble, data_files, fit, hmm, learn,
-                                           mae, read_sidecar, test_size, xy)
+from subgoal.actionmodels.learning import (LearnConfig, data_files, ensure_data, fit, hmm,
+                                           learn, mae, read_sidecar, test_size, xy)
 from subgoal.actionmodels.specs import MODEL_SPECS, PAPER_TABLE1, ModelSpec
 from subgoal.catalogue import action_type
 from subgoal.paths import build_dir, models_dir, reports_dir
+from subgoal.sim.babble import SAMPLER_VERSION, BabbleData, BabbleFileError, read_babble_csv
 
 
 @dataclass
@@ -38,6 +38,7 @@ class Table1Row:
     test_mae: float
     n_test: int
     n_test_success: int
+    mae_at_paper_n: float | None   # the same learner on the first paper_n training episodes
     paper_robot: str
     paper_action: str
     paper_n: int
@@ -51,39 +52,51 @@ def evaluate(spec: ModelSpec, mdir: Path, ddir: Path, cfg: LearnConfig, relearn:
              progress: bool) -> Table1Row:
     paper = PAPER_TABLE1[spec.paper]
     side = mdir / f"{spec.key}.json"
+    files = data_files(ddir, spec.world, spec.action)
     if relearn or not side.exists():
         res = learn(spec.world, spec.action, spec.seed, cfg, mdir, ddir,
                     reports_dir() / "learning" if mdir.resolve() == models_dir().resolve()
                     else mdir, progress=progress, paper_mae=paper.mae)
-        n, sim_s, test_mae_, n_test = res.n_train, res.train_sim_s, res.test_mae, res.n_test
-        files = data_files(ddir, spec.world, spec.action)
-        from subgoal.sim.babble import read_babble_csv
-
-        n_ok = int(read_babble_csv(files["test"]).head(n_test).success.sum())
-        source = f"learned ({res.stop_reason})"
+        side = mdir / f"{spec.key}.json"
+        learned = f"learned ({res.stop_reason})"
     else:
-        d = read_sidecar(side)
-        if (d["world"], d["action"]) != (spec.world, spec.action):
-            raise ValueError(f"{side}: is for {d['world']}/{d['action']}")
-        n, seed = int(d["n_train"]), int(d["seed"])
-        params = {k: v for k, v in d["learner"].items() if k != "class"}
-        files = data_files(ddir, spec.world, spec.action)
-        train = _babble(files["train"], spec.world, spec.action, n, seed, cfg, progress, False)
-        n_test = test_size(n)
-        test = _babble(files["test"], spec.world, spec.action, n_test, seed + 2, cfg, progress,
-                       False)
-        X, y = xy(train)
-        Xt, yt = xy(test)
-        model = fit(X, y, params, list(action_type(spec.action).feature_names))
-        test_mae_ = mae(model.predict(Xt), yt)
-        sim_s, n_ok = train.sim_seconds, int(len(yt))
-        recorded = d.get("test_mae")
-        same = recorded is not None and abs(recorded - test_mae_) <= 1e-6 * max(1.0, recorded)
-        source = f"{side.name} reused, refitted" + ("" if same else
-                                                   f" (sidecar said {recorded}: DIFFERENT)")
-    return Table1Row(spec.robot, spec.label, f"{spec.world}/{spec.action}", n, sim_s, hmm(sim_s),
-                     test_mae_, n_test, n_ok, paper.robot, paper.action, paper.n, paper.duration,
-                     paper.mae, bool(test_mae_ <= paper.mae), source)
+        learned = ""
+    d = read_sidecar(side)
+    if (d["world"], d["action"]) != (spec.world, spec.action):
+        raise ValueError(f"{side}: is for {d['world']}/{d['action']}")
+    if d.get("sampler_version") != SAMPLER_VERSION:
+        raise ValueError(f"{side}: learned from babbling sampler version "
+                         f"{d.get('sampler_version')}, this is version {SAMPLER_VERSION}: "
+                         f"run `make models` or use --relearn")
+    n, seed = int(d["n_train"]), int(d["seed"])
+    params = {k: v for k, v in d["learner"].items() if k != "class"}
+
+    def data(path: Path, n_: int, seed_: int) -> BabbleData:
+        try:
+            return ensure_data(path, spec.world, spec.action, n_, seed_, cfg, progress, False)
+        except BabbleFileError:  # data of another run: make this model's data again
+            return ensure_data(path, spec.world, spec.action, n_, seed_, cfg, progress, True)
+
+    train = data(files["train"], n, seed)
+    n_test = test_size(n)
+    test = data(files["test"], n_test, seed + 2)
+    names = list(action_type(spec.action).feature_names)
+    X, y = xy(train)
+    Xt, yt = xy(test)
+    test_mae_ = mae(fit(X, y, params, names).predict(Xt), yt)
+    at_paper = None
+    if n >= paper.n:  # the same learner on the paper's number of episodes, same test set
+        Xp, yp = xy(train.head(paper.n))
+        at_paper = mae(fit(Xp, yp, params, names).predict(Xt), yt)
+    recorded = d.get("test_mae")
+    same = recorded is not None and abs(recorded - test_mae_) <= 1e-6 * max(1.0, recorded)
+    source = learned or f"{side.name} reused, refitted"
+    if not same:
+        source += f" (sidecar said {recorded}: DIFFERENT)"
+    return Table1Row(spec.robot, spec.label, f"{spec.world}/{spec.action}", n,
+                     train.sim_seconds, hmm(train.sim_seconds), test_mae_, n_test, int(len(yt)),
+                     at_paper, paper.robot, paper.action, paper.n, paper.duration, paper.mae,
+                     bool(test_mae_ <= paper.mae), source)
 
 
 def table1(mdir: Path, ddir: Path, cfg: LearnConfig, relearn: bool = False,
@@ -103,14 +116,16 @@ def to_markdown(rows: list[Table1Row]) -> str:
     out = ["# Table I: action model accuracy (simulated robots; paper's values alongside)", "",
            "n: training episodes; duration: simulated time of those episodes (h:mm; the "
            "paper's is real time); MAE: on a separate test set of n/3 episodes from a fresh "
-           "seed, model trained on the n episodes.", "",
-           "| robot | action (model) | n | duration | MAE | paper robot / action | paper n | "
-           "paper duration | paper MAE | MAE <= paper |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+           "seed, model trained on the n episodes. MAE at paper n: the same learner trained on "
+           "the first n episodes of the paper's row, same test set.", "",
+           "| robot | action (model) | n | duration | MAE | MAE at paper n | paper robot / "
+           "action | paper n | paper duration | paper MAE | MAE <= paper |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        at = "-" if r.mae_at_paper_n is None else f"{r.mae_at_paper_n:.3f} s"
         out.append(f"| {r.robot} | {r.action} (`{r.model}`) | {r.n} | {r.duration} | "
-                   f"{r.test_mae:.3f} s | {r.paper_robot} {r.paper_action} | {r.paper_n} | "
-                   f"{r.paper_duration} | {r.paper_mae:.2f} s | "
+                   f"{r.test_mae:.3f} s | {at} | {r.paper_robot} {r.paper_action} | "
+                   f"{r.paper_n} | {r.paper_duration} | {r.paper_mae:.2f} s | "
                    f"{'yes' if r.met else '**no**'} |")
     out += ["", "Sources: " + "; ".join(f"`{r.model}`: {r.source}" for r in rows), ""]
     return "\n".join(out)
@@ -148,7 +163,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=2, help="babbling processes (default 2)")
     p.add_argument("--first-round", type=int, default=250, help="with --relearn: round 1 size")
     p.add_argument("--min-rounds", type=int, default=3, help="with --relearn")
-    p.add_argument("--max-rounds", type=int, default=7, help="with --relearn")
+    p.add_argument("--max-rounds", type=int, default=6, help="with --relearn")
     p.add_argument("--val", type=int, default=1000, help="with --relearn: validation episodes")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(run=_run)

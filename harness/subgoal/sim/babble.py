@@ -5,14 +5,21 @@ parameters drawn from (seed, k) alone), so results do not depend on the number o
 The parameters cover the action's *operating range*: the ranges the planner
 (subgoal.planning.instantiate) and the paper's episodes (subgoal.sim.episodes) use.
 
-| world/action | start | goal |
-| --- | --- | --- |
-| soccer goto_pose (approachBall) | anywhere on the field, any heading, v in [0, 0.5] | the ball, at rest >= 1 m away on the field (as in the episodes); any heading; v in [0, 0.3] (slow, for dribbleBall) |
-| soccer dribble_ball | the ball's region, any heading, v in [0, 0.3] | anywhere on the field >= 0.5 m away, any heading, v in [0, 0.3] |
-| kitchen goto_pose_arm | the kitchen floor (x in [-1.5, 2], y in [-1.5, 2]), any heading, at rest (3/4) or v in [0, 0.6]; arm anywhere in q1 [-1.5, 1.5], q2 [-2.6, 0] | the same floor box, any heading, at rest (3/4) or v in [0, 0.4]; arm posture as the start |
-| kitchen goto_pose | as goto_pose_arm without the arm | |
-| kitchen grip, put | d in [0.40, 0.80] from table 0's edge, arm posture as above | target 0.08-0.35 m behind the edge, +-0.30 m lateral |
-| arm2 reach | q1 in [-0.9, 0.9], q2 in [-0.6, 1.2] (the letters +-0.2 rad), dq in [-vc, vc] | the same box and velocity range; vc in [0.5, 1.5] rad/s, acc in [1, 3] rad/s^2 per joint |
+- soccer goto_pose (approachBall): start anywhere on the field (|x| <= 5, |y| <= 3.5), any
+  heading, v in [0, 0.5]; goal: the ball, at rest >= 1 m away (|x| <= 4.5, |y| <= 3, as the
+  episodes), any goal heading, goal speed in [0, 0.3] (slow, for dribbleBall).
+- soccer dribble_ball: start in the ball's region, any heading, v in [0, 0.3]; goal anywhere on
+  the field >= 0.5 m away, facing onward (goal heading within +-pi/2 of the start-goal line, as
+  every goal in front of the opponent goal and the paper's example), goal speed in [0, 0.3].
+- kitchen goto_pose_arm: start and goal on the kitchen floor (x, y in [-1.5, 2]), any headings,
+  at rest (probability 3/4: grip and put need a standing base) or moving (v <= 0.6, goal
+  v <= 0.4); arm start and goal postures in the planner's range q1 [-1.5, 1.5], q2 [-2.6, 0].
+  kitchen goto_pose: the same without the arm.
+- kitchen grip, put: d in [0.40, 0.80] from table 0's edge, the target 0.08-0.35 m behind the
+  edge and within +-0.30 m laterally, arm start posture as above.
+- arm2 reach: way-points q1 in [-0.9, 0.9], q2 in [-0.6, 1.2] (the letters +-0.2 rad),
+  way-point velocities in [-vc, vc], cruise speeds vc in [0.5, 1.5] rad/s, accelerations in
+  [1, 3] rad/s^2 per joint.
 
 The kitchen's navigation is babbled on the open floor (tables and cups removed): the controller
 does not avoid obstacles, a duration model is for collision-free paths, and the planner places
@@ -45,7 +52,7 @@ BABBLE_ACTIONS = {"soccer": ("goto_pose", "dribble_ball"), "arm2": ("reach",),
 
 #: changes whenever random_params or the episode set-up changes (files of another version are
 #: not continued)
-SAMPLER_VERSION = 2
+SAMPLER_VERSION = 3
 
 FIELD = (5.0, 3.5)            # soccer: robot region (|x|, |y|), as subgoal.sim.episodes
 BALL_REGION = (4.5, 3.0)      # soccer: ball region, as subgoal.sim.episodes
@@ -77,6 +84,10 @@ def _pose_pair(rng: np.random.Generator, start: tuple[float, float],
             return x, y, xg, yg
 
 
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
 def _maybe_rest(rng: np.random.Generator, vmax: float) -> float:
     """At rest with probability 3/4 (the planner's usual case), else uniform in [0, vmax]."""
     moving, v = rng.uniform() < 0.25, rng.uniform(0.0, vmax)
@@ -92,7 +103,9 @@ def random_params(world: str, action: str, rng: np.random.Generator) -> list[flo
         return [x, y, u(-pi, pi), u(0, 0.5), xg, yg, u(-pi, pi), u(0, SLOW)]
     if world == "soccer" and action == "dribble_ball":
         x, y, xg, yg = _pose_pair(rng, BALL_REGION, FIELD, 0.5)
-        return [x, y, u(-pi, pi), u(0, SLOW), xg, yg, u(-pi, pi), u(0, SLOW)]
+        line = math.atan2(yg - y, xg - x)
+        phig = _wrap(line + u(-0.5 * pi, 0.5 * pi))  # facing onward: |goal_heading_rel| <= pi/2
+        return [x, y, u(-pi, pi), u(0, SLOW), xg, yg, phig, u(0, SLOW)]
     if world == "arm2" and action == "reach":
         vc = [u(0.5, 1.5), u(0.5, 1.5)]
         acc = [u(1.0, 3.0), u(1.0, 3.0)]
