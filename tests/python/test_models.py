@@ -189,3 +189,36 @@ def test_committed_models_are_valid():
         assert t.n_features == action_type(spec.action).n_features
         side = read_sidecar(models_dir() / f"{spec.key}.json")
         assert side["seed"] == spec.seed and side["n_train"] >= 250
+        # every leaf has a slope: refinement needs the durations to depend on the parameters
+        slopes = ModelTree.from_bytes(t.data).coefficients[:, 1:]
+        assert np.all(np.any(slopes != 0, axis=1)), f"{path}: constant leaves"
+
+
+def test_babble_sigint_keeps_finished_rows_and_resumes(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out, ref = tmp_path / "i.csv", tmp_path / "ref.csv"
+    n = 600
+    cmd = [sys.executable, "-m", "subgoal.cli", "babble", "--world", "arm2", "--action", "reach",
+           "--episodes", str(n), "--seed", "5", "--workers", "2", "--quiet", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        if out.exists() and out.read_text().count("\n") > 40:
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=60)[1].decode()
+    kept = out.read_text()
+    assert kept.endswith("\n")
+    rows = kept.count("\n") - 1
+    if proc.returncode == 0:
+        pytest.skip("babbling finished before the interrupt arrived")
+    assert proc.returncode == 130 and "interrupted" in err and 40 <= rows < n
+    babble_to_csv(out, "arm2", "reach", n, seed=5, processes=1, progress=False)
+    babble_to_csv(ref, "arm2", "reach", n, seed=5, processes=2, progress=False)
+    assert out.read_bytes() == ref.read_bytes()
+    assert out.read_text().startswith(kept)

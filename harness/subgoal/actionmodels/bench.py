@@ -11,6 +11,7 @@ side by side in the same run."""
 from __future__ import annotations
 
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -26,15 +27,21 @@ from subgoal.sim.babble import babble_to_csv
 THROUGHPUT = (("soccer", "dribble_ball", 400), ("kitchen", "goto_pose_arm", 300))
 
 
-def throughput(world: str, action: str, n: int, workers: int) -> float:
-    rates = []
+def throughput(world: str, action: str, n: int, workers: int) -> tuple[float, float]:
+    """Median episodes per wall second and median CPU cores busy (own + children's CPU time
+    per wall second: below `workers` when other processes hold the cores)."""
+    rates, cores = [], []
     for rep in range(3):
         with tempfile.TemporaryDirectory() as tmp:
-            t0 = time.perf_counter()
+            c0, t0 = os.times(), time.perf_counter()
             babble_to_csv(Path(tmp) / "b.csv", world, action, n, seed=900 + rep,
                           processes=workers, progress=False)
-            rates.append(n / (time.perf_counter() - t0))
-    return statistics.median(rates)
+            wall, c1 = time.perf_counter() - t0, os.times()
+            rates.append(n / wall)
+            cpu = (c1.user - c0.user) + (c1.children_user - c0.children_user) + \
+                (c1.system - c0.system) + (c1.children_system - c0.children_system)
+            cores.append(cpu / wall)
+    return statistics.median(rates), statistics.median(cores)
 
 
 def main(argv: list[str]) -> int:
@@ -49,13 +56,17 @@ def main(argv: list[str]) -> int:
                                      f"{r.paper_action}); s, n={r.n}, test n/3={r.n_test}; "
                                      f"{'met' if r.met else 'NOT met'}")
     for world, action, n in THROUGHPUT:
-        w1 = throughput(world, action, n, 1)
-        w2 = throughput(world, action, n, 2)
+        w1, c1 = throughput(world, action, n, 1)
+        w2, c2 = throughput(world, action, n, 2)
         out[f"babble_eps_{world}_{action}_w1"] = round(w1, 1)
         out[f"babble_eps_{world}_{action}_w2"] = round(w2, 1)
-        notes[f"babble_eps_{world}_{action}_w2"] = (f"episodes/s, 2 processes, {n} episodes "
-                                                    f"into CSV, median of 3; speed-up over 1 "
-                                                    f"process {w2 / w1:.2f}x (goal ~2x)")
+        out[f"babble_cores_busy_{world}_{action}_w2"] = round(c2, 2)
+        notes[f"babble_eps_{world}_{action}_w2"] = (
+            f"episodes/s, 2 processes, {n} episodes into CSV, median of 3; speed-up over 1 "
+            f"process {w2 / w1:.2f}x (goal ~2x when both cores are free)")
+        notes[f"babble_cores_busy_{world}_{action}_w2"] = (
+            f"CPU s per wall s of the 2-process run (1 process: {c1:.2f}); below 2 means other "
+            f"load held a core, not that babbling serialises")
     out["_notes"] = notes
     Path(argv[0]).parent.mkdir(parents=True, exist_ok=True)
     with open(argv[0], "w") as f:

@@ -36,9 +36,13 @@ from subgoal.learn.csvio import atomic_write_bytes, atomic_write_text
 from subgoal.sim.babble import SAMPLER_VERSION, BabbleData, babble_to_csv, read_babble_csv
 from subgoal.tables import ModelTable
 
-#: learner settings tried on the validation set (smoothing off measured better on the soccer
-#: data; both stay candidates so the validation set decides per action)
-DEFAULT_CANDIDATES: tuple[dict[str, Any], ...] = ({}, {"smoothing": False})
+#: learner settings tried on the validation set: M5 smoothing with k = 15 (M5's), 5 and 2.
+#: Unsmoothed trees were as accurate as k = 2 on the soccer data but keep the grown tree's
+#: constant leaves (30 % of the soccer leaves): flat regions where the model says a free
+#: parameter does not matter, which subgoal refinement cannot optimise; smoothed leaves all
+#: inherit slopes from their ancestors' models.
+DEFAULT_CANDIDATES: tuple[dict[str, Any], ...] = (
+    {}, {"smoothing_constant": 5.0}, {"smoothing_constant": 2.0})
 
 
 @dataclass
@@ -274,6 +278,9 @@ def learning_curve_figure(res: LearnResult, path: Path, paper_mae: float | None)
     if paper_mae is not None:
         ax.axhline(paper_mae, color="tab:red", ls="--", lw=1, label=f"paper {paper_mae:.2f} s")
     ax.set_xscale("log")
+    ax.set_xticks(ns)
+    ax.set_xticks([], minor=True)
+    ax.set_xticklabels([str(n) for n in ns])
     ax.set_xlabel("training episodes n")
     ax.set_ylabel("MAE of the duration [s]")
     ax.set_title(f"{res.world} {res.action}: learning curve")
