@@ -79,7 +79,7 @@ def _array(values: Sequence[float] | np.ndarray | None, n: int, what: str) -> An
 
 def options(mode: str = "default", strategy: str = "refined", budget: int = 4000, seed: int = 1,
             horizon: int | None = None, first_action: int = 0, population: int = 32,
-            stall: int = 24, max_depth: int = 256, tolerance: float = 1e-9,
+            stall: int = 24, max_depth: int = 128, tolerance: float = 1e-9,
             max_actions: int = 16, black_box: bool = False) -> Any:
     """A filled `sg_refine_options *` (without warm start and limits)."""
     if mode not in MODES:

@@ -45,7 +45,7 @@ void sg_refine_defaults(sg_refine_options *o)
     o->max_actions = 16u;
     o->population = 32u;
     o->stall = 24u;
-    o->max_depth = 256u;
+    o->max_depth = 128u;
     o->tolerance = 1e-9;
     o->x0 = NULL;
     o->lower = NULL;
@@ -71,7 +71,7 @@ static int options_ok(const sg_refine_options *o)
 /* The workspace, in order; every block aligned. */
 typedef struct {
     size_t glo, ghi, gper, chosen, var_of, xdef;          /* per free parameter */
-    size_t var, lo, hi, periodic, mask, perm, seen, step; /* per active variable */
+    size_t var, lo, hi, periodic, vdirect, mask, perm, seen, step; /* per active variable */
     size_t x, xt, xb;                                     /* decision vectors */
     size_t act, act_t, act_b, astamp, pmap;               /* per window action */
     size_t pop, fit, kid, kfit;                           /* GA */
@@ -104,6 +104,7 @@ static void make_layout(size_t n, const sg_refine_options *o, layout *L)
     L->lo = add_block(&at, n * sizeof(sg_real));
     L->hi = add_block(&at, n * sizeof(sg_real));
     L->periodic = add_block(&at, n);
+    L->vdirect = add_block(&at, n);
     L->mask = add_block(&at, n * sizeof(uint64_t));
     L->perm = add_block(&at, n * sizeof(uint32_t));
     L->seen = add_block(&at, n * sizeof(uint32_t));
@@ -306,9 +307,13 @@ static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *gh
         p->hi[n] = ghi[k];
         p->periodic[n] = (unsigned char)(gper[k] == 1u);
         p->mask[n] = 0;
+        p->vdirect[n] = (unsigned char)!(p->opt->flags & SG_REFINE_FLAG_BLACK_BOX);
         for (a = 0; a < p->count; ++a)
-            if (sg_chain_action_uses_free(p->chain, p->first + a, k))
+            if (sg_chain_action_uses_free(p->chain, p->first + a, k)) {
                 p->mask[n] |= (uint64_t)1u << a;
+                if (!sg_is_direct_type(sg_chain_action_type(p->chain, p->first + a)))
+                    p->vdirect[n] = 0;
+            }
         p->seen[n] = 0;
         p->step[n] = 0.1 * (p->hi[n] - p->lo[n]);
         ++n;
@@ -488,6 +493,7 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
     p.lo = (sg_real *)(void *)(b + L.lo);
     p.hi = (sg_real *)(void *)(b + L.hi);
     p.periodic = b + L.periodic;
+    p.vdirect = b + L.vdirect;
     p.mask = (uint64_t *)(void *)(b + L.mask);
     p.perm = (uint32_t *)(void *)(b + L.perm);
     p.seen = (uint32_t *)(void *)(b + L.seen);

@@ -35,6 +35,7 @@ typedef struct {
     uint32_t *var;           /* active variable -> index in the decision vector */
     sg_real *lo, *hi;        /* their bounds */
     unsigned char *periodic; /* full-circle angular ranges (wrap instead of clamp) */
+    unsigned char *vdirect;  /* only direct-type actions read the variable: exact line search */
     uint64_t *mask;          /* window actions that read each active variable */
     sg_real *x, *xt, *xb;    /* current, trial and best decision vectors (n_free each) */
     sg_real *act, *act_t, *act_b; /* per window action: cost at x, trial, best */
@@ -42,7 +43,7 @@ typedef struct {
     uint32_t *perm, *seen;   /* per active variable: visiting order, time of its last search */
     sg_real *step;           /* per active variable: pattern step (non-direct line search) */
     rf_pmap *pmap;           /* count x SG_MAX_PARAMS */
-    int direct;              /* every window action is a direct type */
+    int direct;              /* every window action is a direct type: branch and bound */
     sg_real f, fb;           /* objective at x and at xb */
     uint32_t clock;
     uint32_t evals, budget;  /* for this objective */

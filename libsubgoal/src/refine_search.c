@@ -18,6 +18,13 @@
 /* Relative improvement below which a move does not count (rounding noise). */
 #define RF_EPS 1e-13
 
+#ifndef RF_KICK
+#define RF_KICK 3u
+#endif
+#ifndef RF_RESTART
+#define RF_RESTART 0.2
+#endif
+
 typedef struct {
     rf_problem *p;
     size_t i;
@@ -60,7 +67,8 @@ static void try_crossing(line_state *ls, const rf_pmap *m, sg_real t)
     try_value(ls, nextafter(v, m->s > 0.0 ? INFINITY : -INFINITY));
 }
 
-/* Exact line search along active variable i when every window action is a direct type: along
+/* Exact line search along active variable i when every window action reading it is a direct
+ * type (the others are constant along x_i): along
  * x_i each tree is piecewise linear with pieces ending at the thresholds of the splits met on
  * the way (splits on features that x_i moves explore both children; the others follow the
  * current point), and at clamp bounds; the sum is linear between these points, so its minimum
@@ -124,26 +132,35 @@ static int line_direct(rf_problem *p, size_t i)
     return 0;
 }
 
-/* Line search for other types: a few stratified samples over the range and a pattern step
- * around the current value that grows on success and halves on failure. */
+/* Line search for other types: after a (re)start of the variable, its range ends (linear
+ * pieces have their minimum there) and a few stratified samples; always a pattern step around
+ * the current value that grows on success and halves on failure. */
 static int line_sampled(rf_problem *p, size_t i)
 {
     line_state ls;
     size_t s;
     const size_t n_samples = 3u;
     sg_real x0 = p->x[p->var[i]], w = p->hi[i] - p->lo[i];
+    int fresh = p->step[i] >= 0.1 * w;
     ls.p = p;
     ls.i = i;
     ls.best_v = x0;
     ls.best_f = p->f;
-    try_value(&ls, rf_fix(p, i, x0 + p->step[i]));
-    try_value(&ls, rf_fix(p, i, x0 - p->step[i]));
-    if (ls.best_f < p->f - RF_EPS * fabs(p->f)) {
-        p->step[i] = p->step[i] * 1.5 < 0.5 * w ? p->step[i] * 1.5 : 0.5 * w;
-    } else {
-        p->step[i] *= 0.5;
+    if (fresh) {
+        try_value(&ls, p->lo[i]);
+        try_value(&ls, p->hi[i]);
         for (s = 0; s < n_samples; ++s)
             try_value(&ls, p->lo[i] + w * ((sg_real)s + rf_unit(&p->rng)) / (sg_real)n_samples);
+    }
+    if (ls.best_v == x0) {
+        try_value(&ls, rf_fix(p, i, x0 + p->step[i]));
+        try_value(&ls, rf_fix(p, i, x0 - p->step[i]));
+        if (ls.best_v != x0)
+            p->step[i] = p->step[i] * 1.5 < 0.5 * w ? p->step[i] * 1.5 : 0.5 * w;
+        else
+            p->step[i] *= 0.5;
+    } else {
+        p->step[i] = 0.099 * w; /* moved far: search locally from there */
     }
     if (ls.best_f < p->f - RF_EPS * fabs(p->f)) {
         rf_accept_var(p, i, ls.best_v, ls.best_f, ls.best_act);
@@ -157,7 +174,7 @@ static int line_sampled(rf_problem *p, size_t i)
 static int needs_search(const rf_problem *p, size_t i)
 {
     size_t a;
-    if (!p->direct && p->step[i] > 1e-7 * (p->hi[i] - p->lo[i]))
+    if (!p->vdirect[i] && p->step[i] > 1e-3 * (p->hi[i] - p->lo[i]))
         return 1;
     for (a = 0; a < p->count; ++a)
         if (((p->mask[i] >> a) & 1u) && p->astamp[a] > p->seen[i])
@@ -183,7 +200,7 @@ void rf_local(rf_problem *p)
             if (!needs_search(p, v))
                 continue;
             searched = 1;
-            if (p->direct)
+            if (p->vdirect[v])
                 (void)line_direct(p, v);
             else
                 (void)line_sampled(p, v);
@@ -207,13 +224,13 @@ void rf_search_ils(rf_problem *p)
         uint64_t kicked = 0;
         for (i = 0; i < n; ++i)
             p->xt[p->var[i]] = p->xb[p->var[i]];
-        if (rf_unit(&p->rng) < 0.2 || n == 1u) {
+        if (rf_unit(&p->rng) < RF_RESTART || n == 1u) {
             for (i = 0; i < n; ++i) {
                 p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
                 kicked |= p->mask[i];
             }
         } else {
-            uint32_t nk = 1u + rf_below(&p->rng, n < 3u ? (uint32_t)n : 3u), q;
+            uint32_t nk = 1u + rf_below(&p->rng, n < RF_KICK ? (uint32_t)n : RF_KICK), q;
             for (q = 0; q < nk; ++q) {
                 size_t v = rf_below(&p->rng, (uint32_t)n);
                 p->xt[p->var[v]] = p->lo[v] + (p->hi[v] - p->lo[v]) * rf_unit(&p->rng);

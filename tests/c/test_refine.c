@@ -320,6 +320,38 @@ static void test_soccer_and_receding_horizon(void)
     CHECK_EQ_INT(sg_refine_commit(NULL, 0, x, 0, &n_out), SG_E_NULL);
 }
 
+/* A mixed objective: goto_pose and dribble_ball (black box) plus a direct2 action on its own
+ * free ids 30, 31: those get the exact line search and reach the direct action's optimum 0 at
+ * (10, 0) exactly; the objective as a whole is not eligible for branch and bound. */
+static void test_mixed_chain(void)
+{
+    sg_model m1, m2, m3;
+    sg_chain *c = soccer_chain(&m1, &m2, NULL);
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[4], per[3];
+    const int32_t a3[2] = {30, 31};
+    size_t size = tb_small_table(g_t1);
+    CHECK_EQ_INT(sg_model_view(g_t1, size, &m3), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 30, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 31, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m3, a3, 2), SG_OK);
+    sg_refine_defaults(&o);
+    o.budget = 2000;
+    memset(&r, 0, sizeof r);
+    r.x = x;
+    r.n_x = 4;
+    r.per_action = per;
+    r.n_per_action = 3;
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_OK);
+    CHECK_NEAR(per[2], 0.0, 1e-12);
+    CHECK_NEAR(x[2], 10.0, 0.0);
+    CHECK(x[3] <= 3.0);
+    CHECK(r.certified == 0);
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_E_STRUCTURE);
+}
+
 static void test_commit_compacts(void)
 {
     sg_model m;
@@ -453,6 +485,7 @@ int main(void)
 {
     test_modes_on_direct_chain();
     test_soccer_and_receding_horizon();
+    test_mixed_chain();
     test_commit_compacts();
     test_errors();
     return check_summary("test_refine");

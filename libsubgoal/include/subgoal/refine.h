@@ -110,7 +110,7 @@ typedef struct sg_refine_result {
 
 /* Fills the defaults: DEFAULT mode, REFINED strategy over the whole rest of the chain,
  * budget 4000, seed 1, first_action 0, max_actions 16, population 32, stall 24,
- * max_depth 256, tolerance 1e-9, no warm start, no extra limits. */
+ * max_depth 128, tolerance 1e-9, no warm start, no extra limits. */
 void sg_refine_defaults(sg_refine_options *options);
 
 /* Bytes of workspace sg_refine needs for a chain with n_free free parameters (0 if the options
