@@ -42,6 +42,7 @@ typedef struct {
     uint32_t *astamp;        /* per window action: time of the last change of its inputs */
     uint32_t *perm, *seen;   /* per active variable: visiting order, time of its last search */
     sg_real *step;           /* per active variable: pattern step (non-direct line search) */
+    sg_real min_step;        /* pattern steps converge below min_step * range */
     rf_pmap *pmap;           /* count x SG_MAX_PARAMS */
     int direct;              /* every window action is a direct type: branch and bound */
     sg_real f, fb;           /* objective at x and at xb */

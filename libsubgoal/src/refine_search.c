@@ -18,6 +18,9 @@
 /* Relative improvement below which a move does not count (rounding noise). */
 #define RF_EPS 1e-13
 
+/* Pattern steps stop at this share of the range while searching; the final polish goes finer. */
+#define RF_MIN_STEP 1e-3
+
 #ifndef RF_KICK
 #define RF_KICK 3u
 #endif
@@ -174,7 +177,7 @@ static int line_sampled(rf_problem *p, size_t i)
 static int needs_search(const rf_problem *p, size_t i)
 {
     size_t a;
-    if (!p->vdirect[i] && p->step[i] > 1e-3 * (p->hi[i] - p->lo[i]))
+    if (!p->vdirect[i] && p->step[i] > p->min_step * (p->hi[i] - p->lo[i]))
         return 1;
     for (a = 0; a < p->count; ++a)
         if (((p->mask[i] >> a) & 1u) && p->astamp[a] > p->seen[i])
@@ -217,10 +220,12 @@ void rf_search_ils(rf_problem *p)
 {
     uint32_t stall = 0;
     size_t i, n = p->n_var;
+    sg_real ft;
+    p->min_step = RF_MIN_STEP;
     rf_local(p);
     rf_update_best(p);
     while (rf_can_eval(p)) {
-        sg_real ft, before = p->fb;
+        sg_real before = p->fb;
         uint64_t kicked = 0;
         for (i = 0; i < n; ++i)
             p->xt[p->var[i]] = p->xb[p->var[i]];
@@ -250,6 +255,27 @@ void rf_search_ils(rf_problem *p)
             stall = 0;
         else if (p->opt->stall > 0u && ++stall >= p->opt->stall)
             break;
+    }
+    /* polish the best point with fine pattern steps (sampled variables only) */
+    if (p->err == SG_OK && rf_can_eval(p)) {
+        int any = 0;
+        for (i = 0; i < n; ++i) {
+            p->xt[p->var[i]] = p->xb[p->var[i]];
+            if (!p->vdirect[i]) {
+                p->step[i] = 2e-3 * (p->hi[i] - p->lo[i]);
+                any = 1;
+            }
+        }
+        if (!any)
+            return;
+        ft = rf_eval_trial(p);
+        if (p->err != SG_OK)
+            return;
+        rf_accept_trial(p, ft);
+        p->min_step = 1e-7;
+        rf_local(p);
+        p->min_step = RF_MIN_STEP;
+        rf_update_best(p);
     }
 }
 

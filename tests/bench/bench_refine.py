@@ -160,6 +160,46 @@ def baseline(problems: list[Any], refs: np.ndarray, name: str,
             "budgets_seen": len(budgets)}
 
 
+def soccer_problem(rng: np.random.Generator) -> Any:
+    """A soccer-like chain of non-direct types (the paper's Figure 1): approachBall (goto_pose
+    from a random start to the ball) then dribbleBall to a pose before the goal; free: the
+    approach heading (full circle, periodic) and speed in [0, 0.3]; random trees of 16..32
+    leaves over the 5 goto_pose features."""
+    from subgoal.chain import ActionChain
+    from subgoal.model_format import random_tree
+    from subgoal.tables import ModelTable
+
+    chain = ActionChain(max_actions=2, max_ids=16)
+    start = rng.uniform([-4.0, -3.0, -math.pi], [4.0, 3.0, math.pi])
+    ball = rng.uniform([-3.0, -2.0], [3.0, 2.0])
+    for i, v in ((1, start[0]), (2, start[1]), (3, start[2]), (4, 0.0), (11, ball[0]),
+                 (12, ball[1]), (21, 4.5), (22, 0.0), (23, 0.0), (24, 0.0)):
+        chain.bind(i, float(v))
+    chain.set_free(13, -math.pi, math.pi, angular=True)
+    chain.set_free(14, 0.0, 0.3)
+    for k, (name, ids) in enumerate((("goto_pose", [1, 2, 3, 4, 11, 12, 13, 14]),
+                                     ("dribble_ball", [11, 12, 13, 14, 21, 22, 23, 24]))):
+        tree = random_tree(rng, 5, int(rng.integers(16, 33)), (0.0, 3.2), name=name,
+                           coef_scale=0.3, intercept=3.0)
+        chain.add(name, ids, ModelTable(tree.to_bytes(), f"{name} {k}"), name)
+    return chain
+
+
+def soccer_bench(n: int) -> dict[str, Any]:
+    rng = np.random.default_rng(SEED + 1)
+    problems = [soccer_problem(rng) for _ in range(n)]
+    refs = []
+    grid = np.array([(a, v) for a in np.linspace(-math.pi, math.pi, 721)
+                     for v in np.linspace(0.0, 0.3, 31)])
+    for ch in tqdm(problems, desc="soccer reference (grid + 100k search)", leave=False):
+        g = min(ch.cost(x)[0] for x in grid)
+        b = Refiner(ch, budget=100_000, stall=0, seed=99).run().total
+        refs.append(min(g, b))
+    refs_a = np.array(refs)
+    return {"default": run_mode(problems, refs_a, "soccer DEFAULT", mode="default"),
+            "ga": run_mode(problems, refs_a, "soccer GA", mode="ga")}
+
+
 def figure(path: Path, curves: dict[str, tuple[list[int], list[float]]]) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -216,6 +256,9 @@ def main(argv: list[str]) -> int:
                              black_box=True, stall=0)
     curve_ga = success_curve(problems, refs, cx_ga, "curve GA", mode="ga")
 
+    # --- the soccer-like chain of non-direct types (2 free parameters, black box) -------------
+    soccer = soccer_bench(10 if quick else 50)
+
     # --- scipy DE and pycma CMA-ES on the same cost function ----------------------------------
     de = baseline(problems, refs, "scipy DE", run_de)
     cm = baseline(problems, refs, "pycma CMA-ES (BIPOP restarts)", run_cma)
@@ -252,6 +295,11 @@ def main(argv: list[str]) -> int:
         "refine_cma_evals_median_10d": cm["evals_median"],
         "refine_cma_evals95_10d": cm["evals95"],
         "refine_cma_ms_to_gap_10d": cm["ms_median"],
+        "refine_soccer_success": soccer["default"]["success"],
+        "refine_soccer_gap_p95": soccer["default"]["gap_p95"],
+        "refine_soccer_us": soccer["default"]["us_median"],
+        "refine_soccer_evals": soccer["default"]["evals_median"],
+        "refine_soccer_ga_success": soccer["ga"]["success"],
         "refine_reference_certified": certified / n_problems,
         "refine_reference_violations": int(violations + de["violations"] + cm["violations"]),
     }
@@ -279,6 +327,10 @@ def main(argv: list[str]) -> int:
                                    "reached)",
         "refine_cma_ms_to_gap_10d": "median wall ms to reach the gap (Python-driven, where "
                                     "reached)",
+        "refine_soccer_success": "soccer-like chains of goto_pose + dribble_ball (non-direct, "
+                                 "2 free incl. a periodic angle, random trees): DEFAULT (iterated "
+                                 "local search) within 0.1 % of a 721x31 grid + 100k search",
+        "refine_soccer_us": "median us per soccer refinement (stops after 24 stalled rounds)",
         "refine_reference_certified": "share of reference optima with a branch-and-bound "
                                       "certificate",
         "refine_reference_violations": "runs (200k search, DE, CMA-ES) that beat the reference "
@@ -286,7 +338,7 @@ def main(argv: list[str]) -> int:
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(metrics, indent=2) + "\n")
-    detail = {"modes": modes, "curves": {"default": [cx_default, curve_default],
+    detail = {"modes": modes, "soccer": soccer, "curves": {"default": [cx_default, curve_default],
                                          "blackbox": [cx_bb, curve_bb], "ga": [cx_ga, curve_ga],
                                          "de": [de["curve_x"], de["curve"]],
                                          "cma": [cm["curve_x"], cm["curve"]]},
@@ -301,6 +353,9 @@ def main(argv: list[str]) -> int:
     })
     for name, m in modes.items():
         print(f"{name:>9}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
+              f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
+    for name, m in soccer.items():
+        print(f"soccer {name:>7}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
               f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
     for name, b in (("DE", de), ("CMA-ES", cm)):
         print(f"{name:>9}: reached the gap on {b['success_cap']:.0%} within {CAP}, evals median "

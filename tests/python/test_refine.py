@@ -145,3 +145,32 @@ def test_cli_refine(tmp_path, capsys) -> None:
     assert len(data["refined"]["x"]) == 10
     assert main(["refine", str(tmp_path / "missing.json")]) == 1
     assert "error" in capsys.readouterr().err
+
+
+def test_random_configurations_hold_the_guarantees() -> None:
+    """Random budgets, modes, strategies, limits and warm starts: x within the (limited)
+    bounds, evaluations within the budget, never worse than the start point, and no method
+    below a certified optimum."""
+    rng = np.random.default_rng(99)
+    for trial in range(40):
+        chain = random_problem(rng, n_leaves=(4, 12))
+        lower = rng.uniform(0.0, 0.5, 10) if trial % 2 else None
+        upper = rng.uniform(0.5, 1.0, 10) if trial % 3 else None
+        x0 = rng.uniform(-0.5, 1.5, 10) if trial % 4 == 0 else None
+        lo = np.maximum(0.0, lower) if lower is not None else np.zeros(10)
+        hi = np.minimum(1.0, upper) if upper is not None else np.ones(10)
+        start = np.clip(x0 if x0 is not None else chain.default_x(), lo, hi)
+        budget = int(rng.integers(1, 400))
+        totals = {}
+        for mode in ("default", "ga", "exact"):
+            strategy = ("refined", "greedy")[trial % 2]
+            r = chain.refine(mode=mode, strategy=strategy, budget=budget, seed=trial,
+                             lower=lower, upper=upper, x0=x0)
+            assert np.all(r.x >= lo) and np.all(r.x <= hi), (trial, mode)
+            assert r.evaluations <= budget
+            if strategy == "refined":
+                assert r.total <= chain.cost(start)[0] + 1e-12
+                totals[mode] = r
+        if "exact" in totals and totals["exact"].certified:
+            best = totals["exact"].total
+            assert all(t.total >= best - 1e-9 * abs(best) for t in totals.values())

@@ -8,25 +8,26 @@
  *   st = sg_refine(chain, &o, ws, ws_bytes, &r);
  *
  * Modes (how one objective is minimised):
- *   SG_REFINE_DEFAULT  seeded iterated local search: start from the warm start / default values,
- *                      coordinate descent with exact line searches, then kicks and restarts until
- *                      the budget is used or no restart improved for `stall` rounds. When every
- *                      action of the objective is a direct type (features are the parameters,
- *                      sg_direct_features), the cost is piecewise linear along each coordinate,
- *                      so a line search evaluates only the split thresholds met on the way
- *                      (both sides of each) and the range ends: the 1-D minimum is exact. Other
- *                      types get a sampled line search plus a shrinking pattern step. No
- *                      optimality guarantee; the result is never worse than the best seed.
+ *   SG_REFINE_DEFAULT  when every action of the objective is a direct type (features are the
+ *                      parameters, sg_direct_features; any affine parameter references): the
+ *                      branch and bound of SG_REFINE_EXACT within the budget, status SG_OK
+ *                      whether or not it finished (result.certified tells). Otherwise: iterated
+ *                      local search from the warm start / default values: coordinate descent,
+ *                      then kicks of the best point and restarts, until the budget is used or
+ *                      no round improved for `stall` rounds. A variable that only direct types
+ *                      read gets an exact line search (the cost is piecewise linear along it:
+ *                      only the thresholds met on the way, both sides, and the range ends are
+ *                      evaluated); others a sampled line search with a shrinking pattern step.
  *   SG_REFINE_GA       the paper's baseline: real-coded elitist GA, one float per parameter,
  *                      tournament selection, BLX-0.5 crossover, Gaussian mutation; genes are
  *                      clamped into their range, or wrapped on periodic (full-circle) angles.
  *   SG_REFINE_EXACT    branch and bound over the cells of the model trees, for objectives whose
- *                      actions are all direct types (any affine parameter references): lower
- *                      bounds from the leaf linear models over boxes; a local search gives the
- *                      incumbent. Finishing within the budget proves optimality within
- *                      `tolerance` (result.certified = 1, result.lower_bound). Other objectives:
- *                      SG_E_STRUCTURE. Budget used first: SG_E_NOT_CONVERGED with the best point
- *                      found and a valid lower bound.
+ *                      actions are all direct types: lower bounds from the leaf linear models
+ *                      over boxes; the start point is the first incumbent. Finishing within the
+ *                      budget proves optimality within `tolerance` (result.certified = 1,
+ *                      result.lower_bound). Other objectives: SG_E_STRUCTURE. Budget or depth
+ *                      used up first: SG_E_NOT_CONVERGED with the best point found and a valid
+ *                      lower bound.
  *
  * Strategies (which objectives), over the actions [first_action, n_actions):
  *   SG_STRATEGY_DEFAULT  the default values (sg_chain_default_x, or the warm start), no search.
