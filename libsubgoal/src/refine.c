@@ -284,13 +284,71 @@ static sg_status global_bounds(const sg_chain *c, const sg_refine_options *o, si
     return SG_OK;
 }
 
+/* The features of an action as affine maps of single active variables (rf_pmap), from its
+ * parameters' maps pm; returns 0 if the action's features are not of that form over the
+ * objective's box ("structured" actions are direct types, and reach whose positions are
+ * constants and whose magnitudes keep their sign over the box). */
+static int feature_structure(const rf_problem *p, const sg_action_type *t, const rf_pmap *pm,
+                             rf_pmap *out)
+{
+    uint32_t j;
+    if (p->opt->flags & SG_REFINE_FLAG_BLACK_BOX)
+        return 0;
+    if (sg_is_direct_type(t)) {
+        for (j = 0; j < t->n_params; ++j)
+            out[j] = pm[j];
+        return 1;
+    }
+    if (t == &sg_type_reach) { /* catalogue.c, reach_features: per joint j */
+        for (j = 0; j < 2u; ++j) {
+            const rf_pmap *q0 = &pm[j], *qg = &pm[6u + j];
+            rf_pmap *f = &out[5u * j];
+            sg_real d;
+            int neg, k;
+            if (q0->var >= 0 || qg->var >= 0)
+                return 0; /* moving positions: |d| and the direction are not affine */
+            d = qg->o - q0->o;
+            neg = d < 0.0;
+            f[0].var = -1;
+            f[0].neg = 0;
+            f[0].s = 1.0;
+            f[0].o = fabs(d);
+            f[1] = pm[2u + j]; /* s * dq */
+            f[2] = pm[8u + j]; /* s * dqg */
+            for (k = 1; k <= 2; ++k) {
+                if (f[k].var < 0)
+                    f[k].o = neg ? -f[k].o : f[k].o;
+                else
+                    f[k].neg = neg;
+            }
+            for (k = 3; k <= 4; ++k) { /* |vc|, |acc|: affine while the sign is fixed */
+                const rf_pmap *m = &pm[k == 3 ? 4u + j : 10u + j];
+                f[k] = *m;
+                if (m->var < 0) {
+                    f[k].o = fabs(m->o);
+                } else {
+                    sg_real a = m->s * p->lo[m->var] + m->o, b = m->s * p->hi[m->var] + m->o;
+                    if (a >= 0.0 && b >= 0.0)
+                        f[k].neg = 0;
+                    else if (a <= 0.0 && b <= 0.0)
+                        f[k].neg = 1;
+                    else
+                        return 0;
+                }
+            }
+        }
+        return 1;
+    }
+    return 0;
+}
+
 /* Sets up the objective over window actions [first, first + count) and the variables that those
  * actions read and that are not chosen yet. Returns the number of active variables. */
 static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *ghi,
                             const unsigned char *gper, const unsigned char *chosen,
                             int32_t *var_of)
 {
-    size_t k, a, j, n = 0;
+    size_t k, a, j, n = 0, i;
     p->direct = 1;
     for (k = 0; k < p->n_free; ++k) {
         int used = 0;
@@ -307,13 +365,10 @@ static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *gh
         p->hi[n] = ghi[k];
         p->periodic[n] = (unsigned char)(gper[k] == 1u);
         p->mask[n] = 0;
-        p->vdirect[n] = (unsigned char)!(p->opt->flags & SG_REFINE_FLAG_BLACK_BOX);
+        p->vdirect[n] = 1;
         for (a = 0; a < p->count; ++a)
-            if (sg_chain_action_uses_free(p->chain, p->first + a, k)) {
+            if (sg_chain_action_uses_free(p->chain, p->first + a, k))
                 p->mask[n] |= (uint64_t)1u << a;
-                if (!sg_is_direct_type(sg_chain_action_type(p->chain, p->first + a)))
-                    p->vdirect[n] = 0;
-            }
         p->seen[n] = 0;
         p->step[n] = 0.1 * (p->hi[n] - p->lo[n]);
         ++n;
@@ -321,16 +376,16 @@ static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *gh
     p->n_var = n;
     for (a = 0; a < p->count; ++a) {
         const sg_action_type *t = sg_chain_action_type(p->chain, p->first + a);
+        rf_pmap pm[SG_MAX_PARAMS];
         p->astamp[a] = 0;
-        if (!sg_is_direct_type(t) || (p->opt->flags & SG_REFINE_FLAG_BLACK_BOX))
-            p->direct = 0;
         for (j = 0; j < t->n_params && j < SG_MAX_PARAMS; ++j) {
-            rf_pmap *m = &p->pmap[a * SG_MAX_PARAMS + j];
+            rf_pmap *m = &pm[j];
             sg_param_ref ref;
             int fi = -1;
             sg_real v = 0.0;
             (void)sg_chain_action_ref(p->chain, p->first + a, j, &ref, &fi);
             m->s = ref.scale;
+            m->neg = 0;
             if (fi >= 0 && var_of[fi] >= 0) {
                 m->var = var_of[fi];
                 m->o = ref.offset;
@@ -340,8 +395,14 @@ static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *gh
                 else
                     (void)sg_chain_id_info(p->chain, ref.id, NULL, &v);
                 m->var = -1;
-                m->o = ref.scale * v + ref.offset;
+                m->o = ref.scale * v + ref.offset; /* as the chain computes the parameter */
             }
+        }
+        if (!feature_structure(p, t, pm, &p->pmap[a * SG_MAX_PARAMS])) {
+            p->direct = 0;
+            for (i = 0; i < n; ++i)
+                if ((p->mask[i] >> a) & 1u)
+                    p->vdirect[i] = 0;
         }
     }
     p->clock = 1;
@@ -533,11 +594,6 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
         r->x[k] = xdef[k] = p.x[k] = into_range(v, glo[k], ghi[k], gper[k] != 0u);
         chosen[k] = 0;
     }
-    if (o->mode == SG_REFINE_EXACT)
-        for (k = o->first_action; k < n_act; ++k)
-            if (!sg_is_direct_type(sg_chain_action_type(chain, k)) ||
-                (o->flags & SG_REFINE_FLAG_BLACK_BOX))
-                FAIL(SG_E_STRUCTURE);
 
     /* count the objectives that have something to choose, to share the budget */
     for (w = 0; window(o, n_act, w, &first, &count, &fix); ++w) {
@@ -561,6 +617,10 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
             p.nodes = 0;
             p.err = SG_OK;
             if (share > 0u && setup_problem(&p, glo, ghi, gper, chosen, var_of) > 0u) {
+                if (o->mode == SG_REFINE_EXACT && !p.direct) {
+                    memcpy(r->x, xdef, n * sizeof(sg_real));
+                    FAIL(SG_E_STRUCTURE);
+                }
                 solve(&p, o->mode);
                 spent += p.evals;
                 r->nodes += p.nodes;

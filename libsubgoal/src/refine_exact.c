@@ -44,7 +44,7 @@ static void feature_interval(const rf_pmap *m, const sg_real *blo, const sg_real
     if (m->var < 0) {
         *lo = *hi = m->o;
     } else {
-        sg_real a = m->s * blo[m->var] + m->o, b = m->s * bhi[m->var] + m->o;
+        sg_real a = rf_feat(m, blo[m->var]), b = rf_feat(m, bhi[m->var]);
         *lo = a < b ? a : b;
         *hi = a < b ? b : a;
     }
@@ -191,22 +191,22 @@ static sg_real box_bound(rf_problem *p, const sg_real *blo, const sg_real *bhi, 
                     if (hi <= cl || lo >= ch)
                         continue;
                 }
-                g[pm->var] += sg_rd_f64(c + 8u * (1u + j)) * pm->s;
+                g[pm->var] += sg_rd_f64(c + 8u * (1u + j)) * (pm->neg ? -pm->s : pm->s);
             }
         }
     }
     return total;
 }
 
-/* Whether the rounded feature s * v + o is <= t, exactly as the chain computes it. */
-static int on_left(const rf_pmap *m, sg_real v, sg_real t) { return m->s * v + m->o <= t; }
+/* Whether the rounded feature at v is <= t, exactly as the chain computes it. */
+static int on_left(const rf_pmap *m, sg_real v, sg_real t) { return rf_feat(m, v) <= t; }
 
 /* Splits [lo, hi] of a variable where the feature crosses t: the children are [lo, c] and
  * [next(c), hi], each entirely on one side. Returns 0 if the box cannot be split there. */
 static int split_point(const rf_pmap *m, sg_real lo, sg_real hi, sg_real t, sg_real *c)
 {
     int side = on_left(m, lo, t), k;
-    sg_real v = (t - m->o) / m->s;
+    sg_real v = rf_inverse(m, t);
     if (!isfinite(v))
         return 0;
     v = v < lo ? lo : (v > hi ? hi : v);

@@ -6,12 +6,30 @@
 
 #define RF_TWO_PI 6.28318530717958647692
 
-/* Parameter j of a window action as a function of the active variables: p = s * x[var] + o,
- * or the constant o when var < 0 (a bound id, or a free id outside the objective). */
+/* Feature j of a window action as a function of the active variables, exactly as the chain
+ * and the feature map compute it: f = s * x[var] + o, negated when neg (an exact operation),
+ * or the constant o when var < 0. Direct types: the parameters themselves; reach with bound
+ * positions: signed velocities and magnitudes (refine.c, feature_structure). */
 typedef struct {
     int32_t var;
+    int32_t neg;
     sg_real s, o;
 } rf_pmap;
+
+static inline sg_real rf_feat(const rf_pmap *m, sg_real x)
+{
+    sg_real v = m->s * x + m->o;
+    return m->neg ? -v : v;
+}
+
+/* 1 if the feature grows with x. */
+static inline int rf_increasing(const rf_pmap *m) { return (m->s > 0.0) != (m->neg != 0); }
+
+/* The x where the feature equals t (before rounding). */
+static inline sg_real rf_inverse(const rf_pmap *m, sg_real t)
+{
+    return ((m->neg ? -t : t) - m->o) / m->s;
+}
 
 /* One branch-and-bound frame (refine_exact.c). */
 typedef struct {
@@ -35,7 +53,7 @@ typedef struct {
     uint32_t *var;           /* active variable -> index in the decision vector */
     sg_real *lo, *hi;        /* their bounds */
     unsigned char *periodic; /* full-circle angular ranges (wrap instead of clamp) */
-    unsigned char *vdirect;  /* only direct-type actions read the variable: exact line search */
+    unsigned char *vdirect;  /* only structured actions read the variable: exact line search */
     uint64_t *mask;          /* window actions that read each active variable */
     sg_real *x, *xt, *xb;    /* current, trial and best decision vectors (n_free each) */
     sg_real *act, *act_t, *act_b; /* per window action: cost at x, trial, best */
@@ -43,8 +61,8 @@ typedef struct {
     uint32_t *perm, *seen;   /* per active variable: visiting order, time of its last search */
     sg_real *step;           /* per active variable: pattern step (non-direct line search) */
     sg_real min_step;        /* pattern steps converge below min_step * range */
-    rf_pmap *pmap;           /* count x SG_MAX_PARAMS */
-    int direct;              /* every window action is a direct type: branch and bound */
+    rf_pmap *pmap;           /* count x SG_MAX_PARAMS: the feature maps of the window actions */
+    int direct;              /* every window action is structured: branch and bound */
     sg_real f, fb;           /* objective at x and at xb */
     uint32_t clock;
     uint32_t evals, budget;  /* for this objective */

@@ -56,22 +56,22 @@ static void try_value(line_state *ls, sg_real v)
 static sg_real feature_at(const rf_problem *p, size_t a, size_t j)
 {
     const rf_pmap *m = &p->pmap[a * SG_MAX_PARAMS + j];
-    return m->var >= 0 ? m->s * p->x[p->var[m->var]] + m->o : m->o;
+    return m->var >= 0 ? rf_feat(m, p->x[p->var[m->var]]) : m->o;
 }
 
-/* Candidates where feature j (= s * x_i + o) crosses value t: the last point on the
- * "<= t" side and the first one past it. */
+/* Candidates where a feature (affine in x_i) crosses value t: the last point on the "<= t"
+ * side and the first one past it. */
 static void try_crossing(line_state *ls, const rf_pmap *m, sg_real t)
 {
-    sg_real v = (t - m->o) / m->s;
+    sg_real v = rf_inverse(m, t);
     if (!isfinite(v))
         return;
     try_value(ls, v);
-    try_value(ls, nextafter(v, m->s > 0.0 ? INFINITY : -INFINITY));
+    try_value(ls, nextafter(v, rf_increasing(m) ? INFINITY : -INFINITY));
 }
 
-/* Exact line search along active variable i when every window action reading it is a direct
- * type (the others are constant along x_i): along
+/* Exact line search along active variable i when every window action reading it is
+ * structured (features affine in single variables; the others are constant along x_i): along
  * x_i each tree is piecewise linear with pieces ending at the thresholds of the splits met on
  * the way (splits on features that x_i moves explore both children; the others follow the
  * current point), and at clamp bounds; the sum is linear between these points, so its minimum

@@ -47,7 +47,8 @@ static const status_entry k_statuses[] = {
     {SG_E_INFEASIBLE, "SG_E_INFEASIBLE", "no feasible parameter values"},
     {SG_E_NOT_CONVERGED, "SG_E_NOT_CONVERGED", "budget used up before the requested guarantee"},
     {SG_E_STRUCTURE, "SG_E_STRUCTURE",
-     "exact refinement needs actions whose features are their parameters (direct types)"},
+     "exact refinement needs features affine in the free parameters (direct types; reach with "
+     "bound way-point positions)"},
     {SG_E_MSG_DECODE, "SG_E_MSG_DECODE", "message could not be decoded (malformed or truncated)"},
     {SG_E_MSG_VERSION, "SG_E_MSG_VERSION", "unsupported message format version"},
     {SG_E_MSG_INVALID, "SG_E_MSG_INVALID", "message violates its documented limits"},

@@ -174,3 +174,86 @@ def test_random_configurations_hold_the_guarantees() -> None:
         if "exact" in totals and totals["exact"].certified:
             best = totals["exact"].total
             assert all(t.total >= best - 1e-9 * abs(best) for t in totals.values())
+
+
+def reach_features(P: np.ndarray) -> np.ndarray:
+    """numpy reference of the reach feature map (docs/actions.md), rows of 12 parameters."""
+    out = []
+    for j in range(2):
+        d = P[:, 6 + j] - P[:, j]
+        s = np.where(d < 0.0, -1.0, 1.0)
+        out += [np.abs(d), s * P[:, 2 + j], s * P[:, 8 + j], np.abs(P[:, 4 + j]),
+                np.abs(P[:, 10 + j])]
+    return np.stack(out, axis=1)
+
+
+def test_exact_on_reach_chain_matches_brute_force() -> None:
+    """Manipulation: three reach actions through four bound way-points; free: the joint
+    velocities at the two inner way-points and one cruise speed. Their features are affine in
+    the free parameters, so the branch and bound applies and must match a brute force over the
+    grid of thresholds (numpy features and numpy trees)."""
+    rng = np.random.default_rng(21)
+    for trial in range(6):
+        chain = ActionChain(max_actions=3, max_ids=64)
+        q = rng.uniform(-1.5, 1.5, (4, 2))
+        for k in range(4):
+            chain.bind(10 * k + 1, q[k, 0])
+            chain.bind(10 * k + 2, q[k, 1])
+            for j in (3, 4):
+                if k in (0, 3):
+                    chain.bind(10 * k + j, 0.0)
+                else:
+                    chain.set_free(10 * k + j, -1.0, 1.0)
+        for k in range(3):
+            chain.bind(100 + 2 * k, 1.0)
+            chain.bind(101 + 2 * k, 1.2)
+        chain.set_free(102, 0.5, 2.0)  # action 2's cruise speed of joint 1
+        chain.bind(200, 2.0)
+        chain.bind(201, 3.0)
+        trees = []
+        for k in range(3):
+            tree = random_tree(rng, 10, int(rng.integers(8, 17)), (-1.0, 2.0), intercept=4.0,
+                               coef_scale=0.5)
+            trees.append(tree)
+            ids = [10 * k + 1, 10 * k + 2, 10 * k + 3, 10 * k + 4, 100 + 2 * k, 101 + 2 * k,
+                   10 * (k + 1) + 1, 10 * (k + 1) + 2, 10 * (k + 1) + 3, 10 * (k + 1) + 4,
+                   200, 201]
+            chain.add("reach", ids, ModelTable(tree.to_bytes()), f"r{k + 1}")
+        r = chain.refine(mode="exact", budget=200_000, max_depth=1024)
+        assert r.certified and r.status == "SG_OK"
+        # the grid: range ends and both sides of every threshold of the features that read
+        # each variable, mapped back to the variable (feature = sign * x)
+        free = chain.free_ids  # 13, 14, 23, 24, 102
+        feature_of = {2: 1, 3: 6, 8: 2, 9: 7, 4: 3, 5: 8, 10: 4, 11: 9}  # param col -> feature
+        cands: dict[int, set[float]] = {i: set(chain.free_info(chain.free_index(i))[1:3])
+                                        for i in free}
+        for k, tree in enumerate(trees):
+            p0 = chain.action_params(k, chain.default_x())
+            for col, (i, _, _) in enumerate(chain.actions[k].refs):
+                if i not in free:
+                    continue
+                f = feature_of[col]
+                joint = 0 if col in (2, 8, 4, 10) else 1
+                sign = -1.0 if (p0[6 + joint] - p0[joint] < 0 and col in (2, 3, 8, 9)) else 1.0
+                for node in tree.nodes:
+                    if node.feature == f:
+                        v = sign * node.threshold
+                        cands[i] |= {v, float(np.nextafter(v, np.inf)),
+                                     float(np.nextafter(v, -np.inf))}
+        grids = []
+        for i in free:
+            _, lo, hi, _ = chain.free_info(chain.free_index(i))
+            grids.append(sorted(c for c in cands[i] if lo <= c <= hi))
+        assert np.prod([len(g) for g in grids]) < 2_000_000
+        X = np.array(list(itertools.product(*grids)))
+        total = np.zeros(len(X))
+        for k, tree in enumerate(trees):
+            P = np.stack([chain.action_params(k, X[0])] * len(X))
+            for col, name in enumerate(chain.actions[k].type.param_names):
+                i = chain.actions[k].refs[col][0]
+                if i in free:
+                    P[:, col] = X[:, free.index(i)]
+            total += tree.predict(reach_features(P))
+        assert r.total == pytest.approx(float(total.min()), abs=1e-9), trial
+        assert chain.refine(budget=4000).certified  # DEFAULT uses the branch and bound too
+        assert not chain.refine(budget=4000, black_box=True).certified

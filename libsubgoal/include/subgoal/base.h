@@ -58,7 +58,7 @@ typedef enum sg_status {
     SG_E_BUDGET = 60,          /* an evaluation budget of zero */
     SG_E_INFEASIBLE = 61,      /* no feasible parameter values */
     SG_E_NOT_CONVERGED = 62,   /* budget used up before the requested guarantee */
-    SG_E_STRUCTURE = 63,       /* exact refinement needs direct (features = parameters) types */
+    SG_E_STRUCTURE = 63,       /* exact refinement needs features affine in the free parameters */
     /* messages (80..99): see the LCM issue */
     SG_E_MSG_DECODE = 80,      /* a message could not be decoded */
     SG_E_MSG_VERSION = 81,     /* a message's format version is not supported */

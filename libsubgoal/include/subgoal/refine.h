@@ -8,21 +8,24 @@
  *   st = sg_refine(chain, &o, ws, ws_bytes, &r);
  *
  * Modes (how one objective is minimised):
- *   SG_REFINE_DEFAULT  when every action of the objective is a direct type (features are the
- *                      parameters, sg_direct_features; any affine parameter references): the
+ *   SG_REFINE_DEFAULT  when every action of the objective is structured (its features are
+ *                      affine functions of single free parameters: direct types, i.e. feature
+ *                      map sg_direct_features, with any affine parameter references; and reach
+ *                      whose way-point positions are bound and whose cruise speed and
+ *                      acceleration keep their sign over their ranges): the
  *                      branch and bound of SG_REFINE_EXACT within the budget, status SG_OK
  *                      whether or not it finished (result.certified tells). Otherwise: iterated
  *                      local search from the warm start / default values: coordinate descent,
  *                      then kicks of the best point and restarts, until the budget is used or
- *                      no round improved for `stall` rounds. A variable that only direct types
- *                      read gets an exact line search (the cost is piecewise linear along it:
+ *                      no round improved for `stall` rounds. A variable that only structured
+ *                      actions read gets an exact line search (the cost is piecewise linear along it:
  *                      only the thresholds met on the way, both sides, and the range ends are
  *                      evaluated); others a sampled line search with a shrinking pattern step.
  *   SG_REFINE_GA       the paper's baseline: real-coded elitist GA, one float per parameter,
  *                      tournament selection, BLX-0.5 crossover, Gaussian mutation; genes are
  *                      clamped into their range, or wrapped on periodic (full-circle) angles.
  *   SG_REFINE_EXACT    branch and bound over the cells of the model trees, for objectives whose
- *                      actions are all direct types: lower bounds from the leaf linear models
+ *                      actions are all structured: lower bounds from the leaf linear models
  *                      over boxes; the start point is the first incumbent. Finishing within the
  *                      budget proves optimality within `tolerance` (result.certified = 1,
  *                      result.lower_bound). Other objectives: SG_E_STRUCTURE. Budget or depth
@@ -137,7 +140,8 @@ sg_status sg_refine_commit(sg_chain *chain, size_t action, sg_real *x, size_t n_
 
 /* Direct action types: feature i is parameter i. The refiner recognises types whose feature
  * map is sg_direct_features (and n_features == n_params) and exploits their structure (exact
- * line searches, branch and bound). Users may define their own types with this feature map. */
+ * line searches, branch and bound). Users may define their own types with this feature map.
+ * The refiner also knows the structure of the built-in reach type (refine.c). */
 sg_status sg_direct_features(const sg_action_type *type, const sg_real *params, sg_real *features);
 
 /* Built-in direct types "direct1" .. "direct16": n parameters p0..p{n-1}, unitless, default 0.
