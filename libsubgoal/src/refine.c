@@ -342,6 +342,36 @@ static int feature_structure(const rf_problem *p, const sg_action_type *t, const
     return 0;
 }
 
+/* Checks the derived feature maps against the action's real feature map at the current point
+ * and at the corners with every active variable at its lower or upper bound, bit for bit: a
+ * changed feature map in the catalogue then falls back to the black-box methods instead of
+ * giving wrong certificates. */
+static int verify_structure(rf_problem *p, size_t a, const rf_pmap *fm)
+{
+    const sg_action_type *t = sg_chain_action_type(p->chain, p->first + a);
+    sg_real params[SG_MAX_PARAMS], feat[SG_MAX_FEATURES];
+    int corner, ok = 1;
+    size_t i, j;
+    for (corner = 0; corner < 3 && ok; ++corner) {
+        memcpy(p->xt, p->x, p->n_free * sizeof(sg_real));
+        for (i = 0; i < p->n_var && corner > 0; ++i)
+            p->xt[p->var[i]] = corner == 1 ? p->lo[i] : p->hi[i];
+        for (i = 0; i < p->n_var; ++i) /* the current point may still lie outside the limits */
+            p->xt[p->var[i]] = rf_fix(p, i, p->xt[p->var[i]]);
+        if (sg_chain_action_params(p->chain, p->first + a, p->xt, p->n_free, params,
+                                   t->n_params) != SG_OK ||
+            sg_action_features(t, params, t->n_params, feat, t->n_features) != SG_OK)
+            return 0;
+        for (j = 0; j < t->n_features && ok; ++j) {
+            const rf_pmap *m = &fm[j];
+            sg_real v = m->var >= 0 ? rf_feat(m, p->xt[p->var[m->var]]) : m->o;
+            ok = v == feat[j];
+        }
+    }
+    memcpy(p->xt, p->x, p->n_free * sizeof(sg_real));
+    return ok;
+}
+
 /* Sets up the objective over window actions [first, first + count) and the variables that those
  * actions read and that are not chosen yet. Returns the number of active variables. */
 static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *ghi,
@@ -398,7 +428,8 @@ static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *gh
                 m->o = ref.scale * v + ref.offset; /* as the chain computes the parameter */
             }
         }
-        if (!feature_structure(p, t, pm, &p->pmap[a * SG_MAX_PARAMS])) {
+        if (!feature_structure(p, t, pm, &p->pmap[a * SG_MAX_PARAMS]) ||
+            !verify_structure(p, a, &p->pmap[a * SG_MAX_PARAMS])) {
             p->direct = 0;
             for (i = 0; i < n; ++i)
                 if ((p->mask[i] >> a) & 1u)
