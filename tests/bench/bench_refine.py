@@ -200,6 +200,56 @@ def soccer_bench(n: int) -> dict[str, Any]:
             "ga": run_mode(problems, refs_a, "soccer GA", mode="ga")}
 
 
+def reach_problem(rng: np.random.Generator) -> Any:
+    """Manipulation (the paper's letters): five reach actions of the 2-joint arm through six
+    bound way-points; free: the joint velocities at the four inner way-points (in [-1, 1]) and
+    two cruise speeds (in [0.5, 2]), 10 in all; random trees of 16..32 leaves over the 10 reach
+    features. Structured (affine features), so DEFAULT uses the branch and bound."""
+    from subgoal.chain import ActionChain
+    from subgoal.model_format import random_tree
+    from subgoal.tables import ModelTable
+
+    chain = ActionChain(max_actions=5, max_ids=64)
+    q = rng.uniform(-1.5, 1.5, (6, 2))
+    for k in range(6):
+        chain.bind(10 * k + 1, float(q[k, 0]))
+        chain.bind(10 * k + 2, float(q[k, 1]))
+        for j in (3, 4):
+            if k in (0, 5):
+                chain.bind(10 * k + j, 0.0)
+            else:
+                chain.set_free(10 * k + j, -1.0, 1.0)
+    for k in range(5):
+        for j in (0, 1):
+            if (k, j) in ((1, 0), (3, 1)):
+                chain.set_free(100 + 2 * k + j, 0.5, 2.0)
+            else:
+                chain.bind(100 + 2 * k + j, 1.0)
+    chain.bind(200, 2.0)
+    chain.bind(201, 3.0)
+    for k in range(5):
+        tree = random_tree(rng, 10, int(rng.integers(16, 33)), (-1.0, 2.0), name="reach",
+                           intercept=3.0, coef_scale=0.5)
+        ids = [10 * k + 1, 10 * k + 2, 10 * k + 3, 10 * k + 4, 100 + 2 * k, 101 + 2 * k,
+               10 * (k + 1) + 1, 10 * (k + 1) + 2, 10 * (k + 1) + 3, 10 * (k + 1) + 4, 200, 201]
+        chain.add("reach", ids, ModelTable(tree.to_bytes(), f"reach {k}"), f"r{k + 1}")
+    return chain
+
+
+def reach_bench(n: int) -> dict[str, Any]:
+    rng = np.random.default_rng(SEED + 2)
+    problems = [reach_problem(rng) for _ in range(n)]
+    ref = [Refiner(ch, mode="exact", budget=5_000_000, max_depth=4096).run()
+           for ch in tqdm(problems, desc="reach reference (exact)", leave=False)]
+    refs = np.array([r.total for r in ref])
+    out = {"default": run_mode(problems, refs, "reach DEFAULT", mode="default"),
+           "blackbox": run_mode(problems, refs, "reach black box", mode="default",
+                                black_box=True),
+           "ga": run_mode(problems, refs, "reach GA", mode="ga"),
+           "certified": float(np.mean([r.certified for r in ref]))}
+    return out
+
+
 def figure(path: Path, curves: dict[str, tuple[list[int], list[float]]]) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -258,6 +308,7 @@ def main(argv: list[str]) -> int:
 
     # --- the soccer-like chain of non-direct types (2 free parameters, black box) -------------
     soccer = soccer_bench(10 if quick else 50)
+    reach = reach_bench(10 if quick else 50)
 
     # --- scipy DE and pycma CMA-ES on the same cost function ----------------------------------
     de = baseline(problems, refs, "scipy DE", run_de)
@@ -300,6 +351,12 @@ def main(argv: list[str]) -> int:
         "refine_soccer_us": soccer["default"]["us_median"],
         "refine_soccer_evals": soccer["default"]["evals_median"],
         "refine_soccer_ga_success": soccer["ga"]["success"],
+        "refine_reach_success": reach["default"]["success"],
+        "refine_reach_us": reach["default"]["us_median"],
+        "refine_reach_evals": reach["default"]["evals_median"],
+        "refine_reach_blackbox_success": reach["blackbox"]["success"],
+        "refine_reach_ga_success": reach["ga"]["success"],
+        "refine_reach_reference_certified": reach["certified"],
         "refine_reference_certified": certified / n_problems,
         "refine_reference_violations": int(violations + de["violations"] + cm["violations"]),
     }
@@ -331,6 +388,11 @@ def main(argv: list[str]) -> int:
                                  "2 free incl. a periodic angle, random trees): DEFAULT (iterated "
                                  "local search) within 0.1 % of a 721x31 grid + 100k search",
         "refine_soccer_us": "median us per soccer refinement (stops after 24 stalled rounds)",
+        "refine_reach_success": "manipulation chains of 5 reach actions, 10 free (way-point "
+                                "velocities, cruise speeds), random trees: DEFAULT (branch and "
+                                "bound: reach features are affine in them) vs certified optimum",
+        "refine_reach_us": "median us per reach-chain refinement",
+        "refine_reach_blackbox_success": "the same with SG_REFINE_FLAG_BLACK_BOX",
         "refine_reference_certified": "share of reference optima with a branch-and-bound "
                                       "certificate",
         "refine_reference_violations": "runs (200k search, DE, CMA-ES) that beat the reference "
@@ -338,7 +400,7 @@ def main(argv: list[str]) -> int:
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(metrics, indent=2) + "\n")
-    detail = {"modes": modes, "soccer": soccer, "curves": {"default": [cx_default, curve_default],
+    detail = {"modes": modes, "soccer": soccer, "reach": reach, "curves": {"default": [cx_default, curve_default],
                                          "blackbox": [cx_bb, curve_bb], "ga": [cx_ga, curve_ga],
                                          "de": [de["curve_x"], de["curve"]],
                                          "cma": [cm["curve_x"], cm["curve"]]},
@@ -353,6 +415,10 @@ def main(argv: list[str]) -> int:
     })
     for name, m in modes.items():
         print(f"{name:>9}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
+              f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
+    for name in ("default", "blackbox", "ga"):
+        m = reach[name]
+        print(f"reach {name:>8}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
               f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
     for name, m in soccer.items():
         print(f"soccer {name:>7}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
