@@ -470,6 +470,23 @@ static void solve(rf_problem *p, sg_refine_mode mode)
     memcpy(p->x, p->xb, p->n_free * sizeof(sg_real));
 }
 
+/* For errors before the start point is known: the default values, or a warm start given in
+ * place (x0 == x) clamped into the free ranges. Never values outside the ranges. */
+static void start_values(const sg_chain *c, const sg_refine_options *o, sg_real *x, size_t n)
+{
+    size_t k;
+    if (!o->x0 || o->x0 != x) {
+        (void)sg_chain_default_x(c, x, n);
+        return;
+    }
+    for (k = 0; k < n; ++k) {
+        sg_real lo = 0.0, hi = 0.0;
+        int ang = 0;
+        (void)sg_chain_free_info(c, k, NULL, &lo, &hi, &ang);
+        x[k] = isfinite(x[k]) ? into_range(x[k], lo, hi, ang) : lo;
+    }
+}
+
 static int uses_any_unchosen(const sg_chain *c, size_t first, size_t count, size_t n_free,
                              const unsigned char *chosen)
 {
@@ -550,26 +567,27 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
         r->status = (code);    \
         return r->status;      \
     } while (0)
-    if (o->budget == 0u)
-        FAIL(SG_E_BUDGET);
-    if (!options_ok(o) || o->first_action > n_act || n > SG_REFINE_MAX_FREE)
-        FAIL(SG_E_ARGUMENT);
+#define FAIL_START(code)                     \
+    do {                                     \
+        start_values(chain, o, r->x, n);     \
+        FAIL(code);                          \
+    } while (0)
     if (r->n_x < n || (r->per_action && r->n_per_action < n_act))
         FAIL(SG_E_CAPACITY);
-    /* from here on x always holds values within the chain's ranges */
-    st = sg_chain_default_x(chain, r->x, n);
-    if (st != SG_OK)
-        FAIL(st);
+    if (o->budget == 0u)
+        FAIL_START(SG_E_BUDGET);
+    if (!options_ok(o) || o->first_action > n_act || n > SG_REFINE_MAX_FREE)
+        FAIL_START(SG_E_ARGUMENT);
     make_layout(n, o, &L);
     if (!ws)
-        FAIL(SG_E_NULL);
+        FAIL_START(SG_E_NULL);
     if (((uintptr_t)ws % SG_ALIGN) != 0u)
-        FAIL(SG_E_ALIGNMENT);
+        FAIL_START(SG_E_ALIGNMENT);
     if (ws_bytes < L.total)
-        FAIL(SG_E_WORKSPACE);
+        FAIL_START(SG_E_WORKSPACE);
     st = sg_chain_validate(chain);
     if (st != SG_OK)
-        FAIL(st);
+        FAIL_START(st);
 
     memset(&p, 0, sizeof p);
     glo = (sg_real *)(void *)(b + L.glo);
@@ -614,17 +632,22 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
 
     st = global_bounds(chain, o, n, glo, ghi, gper);
     if (st != SG_OK)
-        FAIL(st);
-    for (k = 0; k < n; ++k) {
-        sg_real v = r->x[k];
+        FAIL_START(st);
+    st = sg_chain_default_x(chain, xdef, n);
+    if (st != SG_OK)
+        FAIL_START(st);
+    for (k = 0; k < n; ++k) { /* the start point; x0 may be r->x itself */
+        sg_real v = xdef[k];
         if (o->x0) {
             if (!isfinite(o->x0[k]))
-                FAIL(SG_E_NONFINITE_INPUT);
+                FAIL_START(SG_E_NONFINITE_INPUT);
             v = o->x0[k];
         }
-        r->x[k] = xdef[k] = p.x[k] = into_range(v, glo[k], ghi[k], gper[k] != 0u);
+        xdef[k] = p.x[k] = into_range(v, glo[k], ghi[k], gper[k] != 0u);
         chosen[k] = 0;
     }
+    /* from here on x always holds the start point, within the bounds */
+    memcpy(r->x, xdef, n * sizeof(sg_real));
 
     /* count the objectives that have something to choose, to share the budget */
     for (w = 0; window(o, n_act, w, &first, &count, &fix); ++w) {
@@ -672,6 +695,7 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
         mark_chosen(chain, first, fix, n, chosen);
     }
 #undef FAIL
+#undef FAIL_START
     r->evaluations = spent;
     {
         sg_real total = 0.0;

@@ -217,6 +217,23 @@ static void test_modes_on_direct_chain(void)
         CHECK_EQ_INT(sg_chain_cost_range(c, 1, 1, x, 3, &a2, NULL), SG_OK);
         CHECK_NEAR(r.total, a2, 1e-12);
     }
+    /* the warm start may be the result buffer itself (receding horizon): with a budget of one
+     * evaluation nothing can move, so the result is the warm start */
+    {
+        sg_real xs[3];
+        sg_refine_defaults(&o);
+        o.mode = SG_REFINE_EXACT;
+        CHECK_EQ_INT(run(c, &o, xs, 3, &r), SG_OK);
+        memcpy(x, xs, sizeof xs);
+        o.x0 = x;
+        o.budget = 1;
+        CHECK(run(c, &o, x, 3, &r) == SG_E_NOT_CONVERGED);
+        CHECK(memcmp(x, xs, sizeof xs) == 0);
+        x[0] = 50.0; /* out of range, in place: errors clamp it, never return it */
+        CHECK_EQ_INT(sg_refine(c, &o, g_ws, 8, &r), SG_E_WORKSPACE);
+        CHECK_NEAR(x[0], 10.0, 0.0);
+        CHECK(in_bounds(c, x));
+    }
     /* limits narrow the ranges; a warm start is clamped into them */
     {
         const sg_real lower[3] = {6.0, -1.0, 2.0}, upper[3] = {7.0, 2.0, 2.5}, x0[3] = {100, 1, 2};

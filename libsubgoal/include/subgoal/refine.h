@@ -44,7 +44,7 @@
  * Guarantees in every mode: results lie within the bounds (free ranges intersected with the
  * optional limits), evaluations never exceed the budget (plus one final evaluation of the whole
  * chain for the report), and the same inputs and seed give the same result. On an error, x holds
- * the default values (within bounds) and result.status the code.
+ * the default values, or the warm start, clamped into the bounds, and result.status the code.
  *
  * Receding horizon: after executing action c, call sg_refine_commit(chain, c, ...) to bind the
  * parameters it used (then sg_chain_bind the measured state over them), and refine again with
@@ -91,7 +91,8 @@ typedef struct sg_refine_options {
     uint32_t max_depth;    /* EXACT: branch-and-bound depth (workspace sizing) */
     uint32_t flags;        /* SG_REFINE_FLAG_* */
     sg_real tolerance;     /* EXACT: accepted relative gap (incumbent - bound) / |incumbent| */
-    const sg_real *x0;     /* optional warm start (n_free values, clamped into bounds) or NULL */
+    const sg_real *x0;     /* optional warm start (n_free values, clamped into bounds) or NULL;
+                              may be result->x itself, must not overlap it otherwise */
     const sg_real *lower;  /* optional extra limits per free parameter (n_free values) or NULL */
     const sg_real *upper;  /*   intersected with the free ranges; empty -> SG_E_INFEASIBLE */
 } sg_refine_options;
