@@ -5,9 +5,10 @@
 
 Strategies: "default" (fixed default values), "greedy" (each action's own free parameters
 for that action alone, in order), "refined" (the sum over the current and the next `horizon`
-actions; None = the whole rest of the chain). Modes: "default" (iterated local search with
-exact line searches on direct types), "ga" (the paper's GA), "exact" (branch and bound with a
-certificate, direct types only). docs/refine.md explains the methods and their guarantees.
+actions; None = the whole rest of the chain). Modes: "default" (branch and bound when every
+action is structured: direct<n> types, reach with bound way-points; iterated local search
+otherwise), "ga" (the paper's GA), "exact" (branch and bound with a certificate, structured
+actions only). docs/refine.md explains the methods and their guarantees.
 """
 
 from __future__ import annotations

@@ -388,6 +388,39 @@ static void test_commit_compacts(void)
     CHECK_EQ_INT(n, 0);
 }
 
+/* The firmware loop of docs/refine.md on the direct chain: refine, execute (here: nothing),
+ * commit, refine the rest with the compacted plan as warm start in the same buffer. With the
+ * plan's own values as the "measurements", the optimum of the rest is the rest of the plan. */
+static void test_firmware_loop(void)
+{
+    sg_model m;
+    sg_chain *c = direct_chain(&m);
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[3], per[2], plan_per[2];
+    size_t n_free = 3, step;
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_EXACT;
+    for (step = 0; step < 2; ++step) {
+        o.first_action = (uint32_t)step;
+        o.x0 = step > 0 ? x : NULL;
+        memset(&r, 0, sizeof r);
+        r.x = x;
+        r.n_x = n_free;
+        r.per_action = per;
+        r.n_per_action = 2;
+        CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_OK);
+        CHECK(r.certified == 1);
+        if (step == 0)
+            memcpy(plan_per, per, sizeof per);
+        else
+            CHECK_NEAR(r.total, plan_per[1], 1e-12);
+        CHECK_EQ_INT(sg_refine_commit(c, step, x, n_free, &n_free), SG_OK);
+    }
+    CHECK_EQ_INT(n_free, 0);
+    CHECK_EQ_INT(sg_chain_n_free(c), 0);
+}
+
 static void test_errors(void)
 {
     sg_model m, minf;
@@ -504,6 +537,7 @@ int main(void)
     test_soccer_and_receding_horizon();
     test_mixed_chain();
     test_commit_compacts();
+    test_firmware_loop();
     test_errors();
     return check_summary("test_refine");
 }

@@ -79,9 +79,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("chain", help="chain file (JSON, docs/chain-format.md)")
     p.add_argument("--mode", choices=sorted(MODES), default="default",
-                   help="default: branch and bound on direct types, iterated local search "
-                        "otherwise; ga: the paper's genetic algorithm; exact: certified optimum "
-                        "(direct types only)")
+                   help="default: branch and bound when every action is structured (direct<n>, "
+                        "reach with bound way-points), iterated local search otherwise; ga: the "
+                        "paper's genetic algorithm; exact: certified optimum (structured only)")
     p.add_argument("--budget", type=int, default=4000, help="cost evaluations (default 4000)")
     p.add_argument("--seed", type=int, default=1, help="PRNG seed (default 1)")
     p.add_argument("--horizon", type=_horizon, default=None,
@@ -90,7 +90,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--first-action", type=int, default=0,
                    help="the current action (receding horizon: earlier ones are done)")
     p.add_argument("--black-box", action="store_true",
-                   help="ignore the structure of direct types (for comparisons)")
+                   help="ignore the structure of structured actions (for comparisons)")
     p.add_argument("--listing", action="store_true", help="print the refined chain as a listing")
     p.add_argument("--json", help="also write the results to this JSON file")
     p.set_defaults(run=_run)
