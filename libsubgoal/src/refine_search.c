@@ -18,15 +18,15 @@
 /* Relative improvement below which a move does not count (rounding noise). */
 #define RF_EPS 1e-13
 
-/* Pattern steps stop at this share of the range while searching; the final polish goes finer. */
+/* Tuning of the iterated local search, chosen by measurement on the benchmark (docs/refine.md):
+ * pattern steps stop at RF_MIN_STEP of the range while searching (the final polish goes to
+ * 1e-7); each round restarts from a random point with probability RF_RESTART, else redraws the
+ * variables of one random action with probability RF_ACTION_KICK (its tree couples them), else
+ * redraws 1..RF_KICK random variables of the best point. */
 #define RF_MIN_STEP 1e-3
-
-#ifndef RF_KICK
-#define RF_KICK 3u
-#endif
-#ifndef RF_RESTART
 #define RF_RESTART 0.2
-#endif
+#define RF_ACTION_KICK 0.8
+#define RF_KICK 3u
 
 typedef struct {
     rf_problem *p;
@@ -215,7 +215,8 @@ void rf_local(rf_problem *p)
 }
 
 /* Iterated local search: descend from the start, then repeatedly kick the best point (redraw
- * one to three variables, or all of them now and then) and descend again. */
+ * one action's variables, or one to three variables, or all of them now and then) and descend
+ * again; at the end, polish the best point with fine pattern steps. */
 void rf_search_ils(rf_problem *p)
 {
     uint32_t stall = 0;
@@ -234,6 +235,14 @@ void rf_search_ils(rf_problem *p)
                 p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
                 kicked |= p->mask[i];
             }
+        } else if (p->count > 1u && rf_unit(&p->rng) < RF_ACTION_KICK) {
+            /* redraw the variables of one action: its tree couples them */
+            size_t a = rf_below(&p->rng, (uint32_t)p->count);
+            for (i = 0; i < n; ++i)
+                if ((p->mask[i] >> a) & 1u) {
+                    p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
+                    kicked |= p->mask[i];
+                }
         } else {
             uint32_t nk = 1u + rf_below(&p->rng, n < RF_KICK ? (uint32_t)n : RF_KICK), q;
             for (q = 0; q < nk; ++q) {
