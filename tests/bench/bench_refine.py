@@ -250,6 +250,89 @@ def reach_bench(n: int) -> dict[str, Any]:
     return out
 
 
+def real_soccer_bench(n: int) -> dict[str, Any] | None:
+    """The paper's soccer chain (approachBall, dribbleBall) with the learned models of
+    models/soccer-*.sgmt over random episodes (start pose, ball, target pose)."""
+    from subgoal.paths import models_dir
+    from subgoal.scenarios_paper import soccer_example_chain
+    from subgoal.tables import ModelTable
+    try:
+        ga_m = ModelTable.load(models_dir() / "soccer-goto_pose.sgmt")
+        db_m = ModelTable.load(models_dir() / "soccer-dribble_ball.sgmt")
+    except (FileNotFoundError, OSError):
+        return None
+    rng = np.random.default_rng(SEED + 3)
+    problems = []
+    while len(problems) < n:
+        start = rng.uniform([-3.0, -2.0, -math.pi], [3.0, 2.0, math.pi])
+        ball = rng.uniform([-3.0, -2.0], [3.0, 2.0])
+        goal = rng.uniform([-3.0, -2.0, -math.pi], [3.0, 2.0, math.pi])
+        if min(np.hypot(*(ball - start[:2])), np.hypot(*(goal[:2] - ball))) < 1.2:
+            continue
+        problems.append(soccer_example_chain(ga_m, db_m, (*start, 0.0), tuple(ball), tuple(goal)))
+    grid = np.array([(a, v) for a in np.linspace(-math.pi, math.pi, 721)
+                     for v in np.linspace(0.0, 0.3, 31)])
+    refs, gains = [], []
+    for ch in tqdm(problems, desc="real soccer reference", leave=False):
+        g = min(ch.cost(x)[0] for x in grid)
+        b = Refiner(ch, budget=100_000, stall=0, seed=99).run().total
+        refs.append(min(g, b))
+        greedy = Refiner(ch, strategy="greedy").run().total
+        refined = Refiner(ch).run().total
+        gains.append(100.0 * (greedy - refined) / greedy)
+    refs_a = np.array(refs)
+    return {"default": run_mode(problems, refs_a, "real soccer DEFAULT", mode="default"),
+            "ga": run_mode(problems, refs_a, "real soccer GA", mode="ga"),
+            "gain_vs_greedy_pct": float(np.mean(gains))}
+
+
+def real_arm_bench(n: int) -> dict[str, Any] | None:
+    """Chains of 5 reach actions of the 2-joint arm with the learned models/arm2-reach.sgmt
+    through 6 random way-points; free: the joint velocities at the 4 inner way-points (8, in
+    [-1.4, 1.4], inside the model's training ranges). Structured: branch and bound."""
+    from subgoal.chain import ActionChain
+    from subgoal.paths import models_dir
+    from subgoal.tables import ModelTable
+    try:
+        model = ModelTable.load(models_dir() / "arm2-reach.sgmt")
+    except (FileNotFoundError, OSError):
+        return None
+    rng = np.random.default_rng(SEED + 4)
+    problems = []
+    for _ in range(n):
+        chain = ActionChain(max_actions=5, max_ids=64)
+        q = np.zeros((6, 2))
+        q[0] = rng.uniform(-0.8, 0.8, 2)
+        for k in range(1, 6):
+            q[k] = np.clip(q[k - 1] + rng.uniform(-0.8, 0.8, 2), -1.2, 1.2)
+        for k in range(6):
+            chain.bind(10 * k + 1, float(q[k, 0]))
+            chain.bind(10 * k + 2, float(q[k, 1]))
+            for j in (3, 4):
+                if k in (0, 5):
+                    chain.bind(10 * k + j, 0.0)
+                else:
+                    chain.set_free(10 * k + j, -1.4, 1.4)
+        chain.bind(100, 1.0)
+        chain.bind(101, 1.0)
+        chain.bind(200, 2.0)
+        chain.bind(201, 2.0)
+        for k in range(5):
+            ids = [10 * k + 1, 10 * k + 2, 10 * k + 3, 10 * k + 4, 100, 101, 10 * (k + 1) + 1,
+                   10 * (k + 1) + 2, 10 * (k + 1) + 3, 10 * (k + 1) + 4, 200, 201]
+            chain.add("reach", ids, model, f"reach{k + 1}")
+        problems.append(chain)
+    ref = [Refiner(ch, mode="exact", budget=20_000_000, max_depth=4096).run()
+           for ch in tqdm(problems, desc="real arm reference (exact)", leave=False)]
+    refs = np.array([r.total for r in ref])
+    return {"default": run_mode(problems, refs, "real arm DEFAULT", mode="default"),
+            "blackbox": run_mode(problems, refs, "real arm black box", mode="default",
+                                 black_box=True),
+            "ga": run_mode(problems, refs, "real arm GA", mode="ga"),
+            "certified": float(np.mean([r.certified for r in ref])),
+            "certified_default": float(np.mean([Refiner(ch).run().certified for ch in problems]))}
+
+
 def figure(path: Path, curves: dict[str, tuple[list[int], list[float]]]) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -309,6 +392,8 @@ def main(argv: list[str]) -> int:
     # --- the soccer-like chain of non-direct types (2 free parameters, black box) -------------
     soccer = soccer_bench(10 if quick else 50)
     reach = reach_bench(10 if quick else 50)
+    real_soccer = real_soccer_bench(10 if quick else 50)
+    real_arm = real_arm_bench(10 if quick else 50)
 
     # --- scipy DE and pycma CMA-ES on the same cost function ----------------------------------
     de = baseline(problems, refs, "scipy DE", run_de)
@@ -360,6 +445,22 @@ def main(argv: list[str]) -> int:
         "refine_reference_certified": certified / n_problems,
         "refine_reference_violations": int(violations + de["violations"] + cm["violations"]),
     }
+    if real_soccer:
+        metrics.update({
+            "refine_real_soccer_success": real_soccer["default"]["success"],
+            "refine_real_soccer_us": real_soccer["default"]["us_median"],
+            "refine_real_soccer_evals": real_soccer["default"]["evals_median"],
+            "refine_real_soccer_ga_success": real_soccer["ga"]["success"],
+            "refine_real_soccer_gain_vs_greedy_pct": real_soccer["gain_vs_greedy_pct"]})
+    if real_arm:
+        metrics.update({
+            "refine_real_arm_success": real_arm["default"]["success"],
+            "refine_real_arm_certified": real_arm["certified_default"],
+            "refine_real_arm_us": real_arm["default"]["us_median"],
+            "refine_real_arm_us_p95": real_arm["default"]["us_p95"],
+            "refine_real_arm_evals": real_arm["default"]["evals_median"],
+            "refine_real_arm_blackbox_success": real_arm["blackbox"]["success"],
+            "refine_real_arm_ga_success": real_arm["ga"]["success"]})
     metrics = {k: (v if not (isinstance(v, float) and math.isinf(v)) else 1e30)
                for k, v in metrics.items()}
     metrics["_notes"] = {
@@ -393,6 +494,15 @@ def main(argv: list[str]) -> int:
                                 "bound: reach features are affine in them) vs certified optimum",
         "refine_reach_us": "median us per reach-chain refinement",
         "refine_reach_blackbox_success": "the same with SG_REFINE_FLAG_BLACK_BOX",
+        "refine_real_soccer_success": "the paper's soccer chain with the learned models "
+                                      "(models/soccer-*.sgmt), 50 random episodes: DEFAULT within "
+                                      "0.1 % of a 721x31 grid + 100k search",
+        "refine_real_soccer_gain_vs_greedy_pct": "mean predicted gain of refined over greedy "
+                                                 "(paper, measured: 6.6 %)",
+        "refine_real_arm_success": "5 reach actions with the learned models/arm2-reach.sgmt "
+                                   "(481 leaves), 8 free way-point velocities, 50 chains: "
+                                   "DEFAULT vs certified optimum",
+        "refine_real_arm_certified": "share certified at the default budget",
         "refine_reference_certified": "share of reference optima with a branch-and-bound "
                                       "certificate",
         "refine_reference_violations": "runs (200k search, DE, CMA-ES) that beat the reference "
@@ -400,7 +510,8 @@ def main(argv: list[str]) -> int:
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(metrics, indent=2) + "\n")
-    detail = {"modes": modes, "soccer": soccer, "reach": reach, "curves": {"default": [cx_default, curve_default],
+    detail = {"modes": modes, "soccer": soccer, "reach": reach, "real_soccer": real_soccer,
+              "real_arm": real_arm, "curves": {"default": [cx_default, curve_default],
                                          "blackbox": [cx_bb, curve_bb], "ga": [cx_ga, curve_ga],
                                          "de": [de["curve_x"], de["curve"]],
                                          "cma": [cm["curve_x"], cm["curve"]]},
@@ -420,6 +531,13 @@ def main(argv: list[str]) -> int:
         m = reach[name]
         print(f"reach {name:>8}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
               f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
+    for label, res in (("real soccer", real_soccer), ("real arm", real_arm)):
+        for name in ("default", "blackbox", "ga"):
+            if res and name in res:
+                m = res[name]
+                print(f"{label} {name:>8}: success {m['success']:.0%}, gap p95 "
+                      f"{m['gap_p95']:.2e}, evals median {m['evals_median']:.0f}, "
+                      f"{m['us_median']:.0f} us median")
     for name, m in soccer.items():
         print(f"soccer {name:>7}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
               f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
