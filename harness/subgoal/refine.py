@@ -5,9 +5,10 @@
 
 Strategies: "default" (fixed default values), "greedy" (each action's own free parameters
 for that action alone, in order), "refined" (the sum over the current and the next `horizon`
-actions; None = the whole rest of the chain). Modes: "default" (iterated local search with
-exact line searches on direct types), "ga" (the paper's GA), "exact" (branch and bound with a
-certificate, direct types only). docs/refine.md explains the methods and their guarantees.
+actions; None = the whole rest of the chain). Modes: "default" (branch and bound when every
+action is structured: direct<n> types, reach with bound way-points; iterated local search
+otherwise), "ga" (the paper's GA), "exact" (branch and bound with a certificate, structured
+actions only). docs/refine.md explains the methods and their guarantees.
 """
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ def _array(values: Sequence[float] | np.ndarray | None, n: int, what: str) -> An
 
 def options(mode: str = "default", strategy: str = "refined", budget: int = 4000, seed: int = 1,
             horizon: int | None = None, first_action: int = 0, population: int = 32,
-            stall: int = 24, max_depth: int = 256, tolerance: float = 1e-9,
+            stall: int = 24, max_depth: int = 128, tolerance: float = 1e-9,
             max_actions: int = 16, black_box: bool = False) -> Any:
     """A filled `sg_refine_options *` (without warm start and limits)."""
     if mode not in MODES:

@@ -45,7 +45,7 @@ void sg_refine_defaults(sg_refine_options *o)
     o->max_actions = 16u;
     o->population = 32u;
     o->stall = 24u;
-    o->max_depth = 256u;
+    o->max_depth = 128u;
     o->tolerance = 1e-9;
     o->x0 = NULL;
     o->lower = NULL;
@@ -71,7 +71,7 @@ static int options_ok(const sg_refine_options *o)
 /* The workspace, in order; every block aligned. */
 typedef struct {
     size_t glo, ghi, gper, chosen, var_of, xdef;          /* per free parameter */
-    size_t var, lo, hi, periodic, mask, perm, seen, step; /* per active variable */
+    size_t var, lo, hi, periodic, vdirect, mask, perm, seen, step; /* per active variable */
     size_t x, xt, xb;                                     /* decision vectors */
     size_t act, act_t, act_b, astamp, pmap;               /* per window action */
     size_t pop, fit, kid, kfit;                           /* GA */
@@ -104,6 +104,7 @@ static void make_layout(size_t n, const sg_refine_options *o, layout *L)
     L->lo = add_block(&at, n * sizeof(sg_real));
     L->hi = add_block(&at, n * sizeof(sg_real));
     L->periodic = add_block(&at, n);
+    L->vdirect = add_block(&at, n);
     L->mask = add_block(&at, n * sizeof(uint64_t));
     L->perm = add_block(&at, n * sizeof(uint32_t));
     L->seen = add_block(&at, n * sizeof(uint32_t));
@@ -283,13 +284,101 @@ static sg_status global_bounds(const sg_chain *c, const sg_refine_options *o, si
     return SG_OK;
 }
 
+/* The features of an action as affine maps of single active variables (rf_pmap), from its
+ * parameters' maps pm; returns 0 if the action's features are not of that form over the
+ * objective's box ("structured" actions are direct types, and reach whose positions are
+ * constants and whose magnitudes keep their sign over the box). */
+static int feature_structure(const rf_problem *p, const sg_action_type *t, const rf_pmap *pm,
+                             rf_pmap *out)
+{
+    uint32_t j;
+    if (p->opt->flags & SG_REFINE_FLAG_BLACK_BOX)
+        return 0;
+    if (sg_is_direct_type(t)) {
+        for (j = 0; j < t->n_params; ++j)
+            out[j] = pm[j];
+        return 1;
+    }
+    if (t == &sg_type_reach) { /* catalogue.c, reach_features: per joint j */
+        for (j = 0; j < 2u; ++j) {
+            const rf_pmap *q0 = &pm[j], *qg = &pm[6u + j];
+            rf_pmap *f = &out[5u * j];
+            sg_real d;
+            int neg, k;
+            if (q0->var >= 0 || qg->var >= 0)
+                return 0; /* moving positions: |d| and the direction are not affine */
+            d = qg->o - q0->o;
+            neg = d < 0.0;
+            f[0].var = -1;
+            f[0].neg = 0;
+            f[0].s = 1.0;
+            f[0].o = fabs(d);
+            f[1] = pm[2u + j]; /* s * dq */
+            f[2] = pm[8u + j]; /* s * dqg */
+            for (k = 1; k <= 2; ++k) {
+                if (f[k].var < 0)
+                    f[k].o = neg ? -f[k].o : f[k].o;
+                else
+                    f[k].neg = neg;
+            }
+            for (k = 3; k <= 4; ++k) { /* |vc|, |acc|: affine while the sign is fixed */
+                const rf_pmap *m = &pm[k == 3 ? 4u + j : 10u + j];
+                f[k] = *m;
+                if (m->var < 0) {
+                    f[k].o = fabs(m->o);
+                } else {
+                    sg_real a = m->s * p->lo[m->var] + m->o, b = m->s * p->hi[m->var] + m->o;
+                    if (a >= 0.0 && b >= 0.0)
+                        f[k].neg = 0;
+                    else if (a <= 0.0 && b <= 0.0)
+                        f[k].neg = 1;
+                    else
+                        return 0;
+                }
+            }
+        }
+        return 1;
+    }
+    return 0;
+}
+
+/* Checks the derived feature maps against the action's real feature map at the current point
+ * and at the corners with every active variable at its lower or upper bound, bit for bit: a
+ * changed feature map in the catalogue then falls back to the black-box methods instead of
+ * giving wrong certificates. */
+static int verify_structure(rf_problem *p, size_t a, const rf_pmap *fm)
+{
+    const sg_action_type *t = sg_chain_action_type(p->chain, p->first + a);
+    sg_real params[SG_MAX_PARAMS], feat[SG_MAX_FEATURES];
+    int corner, ok = 1;
+    size_t i, j;
+    for (corner = 0; corner < 3 && ok; ++corner) {
+        memcpy(p->xt, p->x, p->n_free * sizeof(sg_real));
+        for (i = 0; i < p->n_var && corner > 0; ++i)
+            p->xt[p->var[i]] = corner == 1 ? p->lo[i] : p->hi[i];
+        for (i = 0; i < p->n_var; ++i) /* the current point may still lie outside the limits */
+            p->xt[p->var[i]] = rf_fix(p, i, p->xt[p->var[i]]);
+        if (sg_chain_action_params(p->chain, p->first + a, p->xt, p->n_free, params,
+                                   t->n_params) != SG_OK ||
+            sg_action_features(t, params, t->n_params, feat, t->n_features) != SG_OK)
+            return 0;
+        for (j = 0; j < t->n_features && ok; ++j) {
+            const rf_pmap *m = &fm[j];
+            sg_real v = m->var >= 0 ? rf_feat(m, p->xt[p->var[m->var]]) : m->o;
+            ok = v == feat[j];
+        }
+    }
+    memcpy(p->xt, p->x, p->n_free * sizeof(sg_real));
+    return ok;
+}
+
 /* Sets up the objective over window actions [first, first + count) and the variables that those
  * actions read and that are not chosen yet. Returns the number of active variables. */
 static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *ghi,
                             const unsigned char *gper, const unsigned char *chosen,
                             int32_t *var_of)
 {
-    size_t k, a, j, n = 0;
+    size_t k, a, j, n = 0, i;
     p->direct = 1;
     for (k = 0; k < p->n_free; ++k) {
         int used = 0;
@@ -306,6 +395,7 @@ static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *gh
         p->hi[n] = ghi[k];
         p->periodic[n] = (unsigned char)(gper[k] == 1u);
         p->mask[n] = 0;
+        p->vdirect[n] = 1;
         for (a = 0; a < p->count; ++a)
             if (sg_chain_action_uses_free(p->chain, p->first + a, k))
                 p->mask[n] |= (uint64_t)1u << a;
@@ -316,16 +406,16 @@ static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *gh
     p->n_var = n;
     for (a = 0; a < p->count; ++a) {
         const sg_action_type *t = sg_chain_action_type(p->chain, p->first + a);
+        rf_pmap pm[SG_MAX_PARAMS];
         p->astamp[a] = 0;
-        if (!sg_is_direct_type(t) || (p->opt->flags & SG_REFINE_FLAG_BLACK_BOX))
-            p->direct = 0;
         for (j = 0; j < t->n_params && j < SG_MAX_PARAMS; ++j) {
-            rf_pmap *m = &p->pmap[a * SG_MAX_PARAMS + j];
+            rf_pmap *m = &pm[j];
             sg_param_ref ref;
             int fi = -1;
             sg_real v = 0.0;
             (void)sg_chain_action_ref(p->chain, p->first + a, j, &ref, &fi);
             m->s = ref.scale;
+            m->neg = 0;
             if (fi >= 0 && var_of[fi] >= 0) {
                 m->var = var_of[fi];
                 m->o = ref.offset;
@@ -335,8 +425,15 @@ static size_t setup_problem(rf_problem *p, const sg_real *glo, const sg_real *gh
                 else
                     (void)sg_chain_id_info(p->chain, ref.id, NULL, &v);
                 m->var = -1;
-                m->o = ref.scale * v + ref.offset;
+                m->o = ref.scale * v + ref.offset; /* as the chain computes the parameter */
             }
+        }
+        if (!feature_structure(p, t, pm, &p->pmap[a * SG_MAX_PARAMS]) ||
+            !verify_structure(p, a, &p->pmap[a * SG_MAX_PARAMS])) {
+            p->direct = 0;
+            for (i = 0; i < n; ++i)
+                if ((p->mask[i] >> a) & 1u)
+                    p->vdirect[i] = 0;
         }
     }
     p->clock = 1;
@@ -371,6 +468,23 @@ static void solve(rf_problem *p, sg_refine_mode mode)
     else
         rf_search_ils(p);
     memcpy(p->x, p->xb, p->n_free * sizeof(sg_real));
+}
+
+/* For errors before the start point is known: the default values, or a warm start given in
+ * place (x0 == x) clamped into the free ranges. Never values outside the ranges. */
+static void start_values(const sg_chain *c, const sg_refine_options *o, sg_real *x, size_t n)
+{
+    size_t k;
+    if (!o->x0 || o->x0 != x) {
+        (void)sg_chain_default_x(c, x, n);
+        return;
+    }
+    for (k = 0; k < n; ++k) {
+        sg_real lo = 0.0, hi = 0.0;
+        int ang = 0;
+        (void)sg_chain_free_info(c, k, NULL, &lo, &hi, &ang);
+        x[k] = isfinite(x[k]) ? into_range(x[k], lo, hi, ang) : lo;
+    }
 }
 
 static int uses_any_unchosen(const sg_chain *c, size_t first, size_t count, size_t n_free,
@@ -453,26 +567,27 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
         r->status = (code);    \
         return r->status;      \
     } while (0)
-    if (o->budget == 0u)
-        FAIL(SG_E_BUDGET);
-    if (!options_ok(o) || o->first_action > n_act || n > SG_REFINE_MAX_FREE)
-        FAIL(SG_E_ARGUMENT);
+#define FAIL_START(code)                     \
+    do {                                     \
+        start_values(chain, o, r->x, n);     \
+        FAIL(code);                          \
+    } while (0)
     if (r->n_x < n || (r->per_action && r->n_per_action < n_act))
         FAIL(SG_E_CAPACITY);
-    /* from here on x always holds values within the chain's ranges */
-    st = sg_chain_default_x(chain, r->x, n);
-    if (st != SG_OK)
-        FAIL(st);
+    if (o->budget == 0u)
+        FAIL_START(SG_E_BUDGET);
+    if (!options_ok(o) || o->first_action > n_act || n > SG_REFINE_MAX_FREE)
+        FAIL_START(SG_E_ARGUMENT);
     make_layout(n, o, &L);
     if (!ws)
-        FAIL(SG_E_NULL);
+        FAIL_START(SG_E_NULL);
     if (((uintptr_t)ws % SG_ALIGN) != 0u)
-        FAIL(SG_E_ALIGNMENT);
+        FAIL_START(SG_E_ALIGNMENT);
     if (ws_bytes < L.total)
-        FAIL(SG_E_WORKSPACE);
+        FAIL_START(SG_E_WORKSPACE);
     st = sg_chain_validate(chain);
     if (st != SG_OK)
-        FAIL(st);
+        FAIL_START(st);
 
     memset(&p, 0, sizeof p);
     glo = (sg_real *)(void *)(b + L.glo);
@@ -488,6 +603,7 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
     p.lo = (sg_real *)(void *)(b + L.lo);
     p.hi = (sg_real *)(void *)(b + L.hi);
     p.periodic = b + L.periodic;
+    p.vdirect = b + L.vdirect;
     p.mask = (uint64_t *)(void *)(b + L.mask);
     p.perm = (uint32_t *)(void *)(b + L.perm);
     p.seen = (uint32_t *)(void *)(b + L.seen);
@@ -516,22 +632,22 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
 
     st = global_bounds(chain, o, n, glo, ghi, gper);
     if (st != SG_OK)
-        FAIL(st);
-    for (k = 0; k < n; ++k) {
-        sg_real v = r->x[k];
+        FAIL_START(st);
+    st = sg_chain_default_x(chain, xdef, n);
+    if (st != SG_OK)
+        FAIL_START(st);
+    for (k = 0; k < n; ++k) { /* the start point; x0 may be r->x itself */
+        sg_real v = xdef[k];
         if (o->x0) {
             if (!isfinite(o->x0[k]))
-                FAIL(SG_E_NONFINITE_INPUT);
+                FAIL_START(SG_E_NONFINITE_INPUT);
             v = o->x0[k];
         }
-        r->x[k] = xdef[k] = p.x[k] = into_range(v, glo[k], ghi[k], gper[k] != 0u);
+        xdef[k] = p.x[k] = into_range(v, glo[k], ghi[k], gper[k] != 0u);
         chosen[k] = 0;
     }
-    if (o->mode == SG_REFINE_EXACT)
-        for (k = o->first_action; k < n_act; ++k)
-            if (!sg_is_direct_type(sg_chain_action_type(chain, k)) ||
-                (o->flags & SG_REFINE_FLAG_BLACK_BOX))
-                FAIL(SG_E_STRUCTURE);
+    /* from here on x always holds the start point, within the bounds */
+    memcpy(r->x, xdef, n * sizeof(sg_real));
 
     /* count the objectives that have something to choose, to share the budget */
     for (w = 0; window(o, n_act, w, &first, &count, &fix); ++w) {
@@ -555,6 +671,10 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
             p.nodes = 0;
             p.err = SG_OK;
             if (share > 0u && setup_problem(&p, glo, ghi, gper, chosen, var_of) > 0u) {
+                if (o->mode == SG_REFINE_EXACT && !p.direct) {
+                    memcpy(r->x, xdef, n * sizeof(sg_real));
+                    FAIL(SG_E_STRUCTURE);
+                }
                 solve(&p, o->mode);
                 spent += p.evals;
                 r->nodes += p.nodes;
@@ -575,6 +695,7 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
         mark_chosen(chain, first, fix, n, chosen);
     }
 #undef FAIL
+#undef FAIL_START
     r->evaluations = spent;
     {
         sg_real total = 0.0;

@@ -18,6 +18,16 @@
 /* Relative improvement below which a move does not count (rounding noise). */
 #define RF_EPS 1e-13
 
+/* Tuning of the iterated local search, chosen by measurement on the benchmark (docs/refine.md):
+ * pattern steps stop at RF_MIN_STEP of the range while searching (the final polish goes to
+ * 1e-7); each round restarts from a random point with probability RF_RESTART, else redraws the
+ * variables of one random action with probability RF_ACTION_KICK (its tree couples them), else
+ * redraws 1..RF_KICK random variables of the best point. */
+#define RF_MIN_STEP 1e-3
+#define RF_RESTART 0.2
+#define RF_ACTION_KICK 0.8
+#define RF_KICK 3u
+
 typedef struct {
     rf_problem *p;
     size_t i;
@@ -46,21 +56,22 @@ static void try_value(line_state *ls, sg_real v)
 static sg_real feature_at(const rf_problem *p, size_t a, size_t j)
 {
     const rf_pmap *m = &p->pmap[a * SG_MAX_PARAMS + j];
-    return m->var >= 0 ? m->s * p->x[p->var[m->var]] + m->o : m->o;
+    return m->var >= 0 ? rf_feat(m, p->x[p->var[m->var]]) : m->o;
 }
 
-/* Candidates where feature j (= s * x_i + o) crosses value t: the last point on the
- * "<= t" side and the first one past it. */
+/* Candidates where a feature (affine in x_i) crosses value t: the last point on the "<= t"
+ * side and the first one past it. */
 static void try_crossing(line_state *ls, const rf_pmap *m, sg_real t)
 {
-    sg_real v = (t - m->o) / m->s;
+    sg_real v = rf_inverse(m, t);
     if (!isfinite(v))
         return;
     try_value(ls, v);
-    try_value(ls, nextafter(v, m->s > 0.0 ? INFINITY : -INFINITY));
+    try_value(ls, nextafter(v, rf_increasing(m) ? INFINITY : -INFINITY));
 }
 
-/* Exact line search along active variable i when every window action is a direct type: along
+/* Exact line search along active variable i when every window action reading it is
+ * structured (features affine in single variables; the others are constant along x_i): along
  * x_i each tree is piecewise linear with pieces ending at the thresholds of the splits met on
  * the way (splits on features that x_i moves explore both children; the others follow the
  * current point), and at clamp bounds; the sum is linear between these points, so its minimum
@@ -124,26 +135,35 @@ static int line_direct(rf_problem *p, size_t i)
     return 0;
 }
 
-/* Line search for other types: a few stratified samples over the range and a pattern step
- * around the current value that grows on success and halves on failure. */
+/* Line search for other types: after a (re)start of the variable, its range ends (linear
+ * pieces have their minimum there) and a few stratified samples; always a pattern step around
+ * the current value that grows on success and halves on failure. */
 static int line_sampled(rf_problem *p, size_t i)
 {
     line_state ls;
     size_t s;
     const size_t n_samples = 3u;
     sg_real x0 = p->x[p->var[i]], w = p->hi[i] - p->lo[i];
+    int fresh = p->step[i] >= 0.1 * w;
     ls.p = p;
     ls.i = i;
     ls.best_v = x0;
     ls.best_f = p->f;
-    try_value(&ls, rf_fix(p, i, x0 + p->step[i]));
-    try_value(&ls, rf_fix(p, i, x0 - p->step[i]));
-    if (ls.best_f < p->f - RF_EPS * fabs(p->f)) {
-        p->step[i] = p->step[i] * 1.5 < 0.5 * w ? p->step[i] * 1.5 : 0.5 * w;
-    } else {
-        p->step[i] *= 0.5;
+    if (fresh) {
+        try_value(&ls, p->lo[i]);
+        try_value(&ls, p->hi[i]);
         for (s = 0; s < n_samples; ++s)
             try_value(&ls, p->lo[i] + w * ((sg_real)s + rf_unit(&p->rng)) / (sg_real)n_samples);
+    }
+    if (ls.best_v == x0) {
+        try_value(&ls, rf_fix(p, i, x0 + p->step[i]));
+        try_value(&ls, rf_fix(p, i, x0 - p->step[i]));
+        if (ls.best_v != x0)
+            p->step[i] = p->step[i] * 1.5 < 0.5 * w ? p->step[i] * 1.5 : 0.5 * w;
+        else
+            p->step[i] *= 0.5;
+    } else {
+        p->step[i] = 0.099 * w; /* moved far: search locally from there */
     }
     if (ls.best_f < p->f - RF_EPS * fabs(p->f)) {
         rf_accept_var(p, i, ls.best_v, ls.best_f, ls.best_act);
@@ -157,7 +177,7 @@ static int line_sampled(rf_problem *p, size_t i)
 static int needs_search(const rf_problem *p, size_t i)
 {
     size_t a;
-    if (!p->direct && p->step[i] > 1e-7 * (p->hi[i] - p->lo[i]))
+    if (!p->vdirect[i] && p->step[i] > p->min_step * (p->hi[i] - p->lo[i]))
         return 1;
     for (a = 0; a < p->count; ++a)
         if (((p->mask[i] >> a) & 1u) && p->astamp[a] > p->seen[i])
@@ -183,7 +203,7 @@ void rf_local(rf_problem *p)
             if (!needs_search(p, v))
                 continue;
             searched = 1;
-            if (p->direct)
+            if (p->vdirect[v])
                 (void)line_direct(p, v);
             else
                 (void)line_sampled(p, v);
@@ -195,25 +215,36 @@ void rf_local(rf_problem *p)
 }
 
 /* Iterated local search: descend from the start, then repeatedly kick the best point (redraw
- * one to three variables, or all of them now and then) and descend again. */
+ * one action's variables, or one to three variables, or all of them now and then) and descend
+ * again; at the end, polish the best point with fine pattern steps. */
 void rf_search_ils(rf_problem *p)
 {
     uint32_t stall = 0;
     size_t i, n = p->n_var;
+    sg_real ft;
+    p->min_step = RF_MIN_STEP;
     rf_local(p);
     rf_update_best(p);
     while (rf_can_eval(p)) {
-        sg_real ft, before = p->fb;
+        sg_real before = p->fb;
         uint64_t kicked = 0;
         for (i = 0; i < n; ++i)
             p->xt[p->var[i]] = p->xb[p->var[i]];
-        if (rf_unit(&p->rng) < 0.2 || n == 1u) {
+        if (rf_unit(&p->rng) < RF_RESTART || n == 1u) {
             for (i = 0; i < n; ++i) {
                 p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
                 kicked |= p->mask[i];
             }
+        } else if (p->count > 1u && rf_unit(&p->rng) < RF_ACTION_KICK) {
+            /* redraw the variables of one action: its tree couples them */
+            size_t a = rf_below(&p->rng, (uint32_t)p->count);
+            for (i = 0; i < n; ++i)
+                if ((p->mask[i] >> a) & 1u) {
+                    p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
+                    kicked |= p->mask[i];
+                }
         } else {
-            uint32_t nk = 1u + rf_below(&p->rng, n < 3u ? (uint32_t)n : 3u), q;
+            uint32_t nk = 1u + rf_below(&p->rng, n < RF_KICK ? (uint32_t)n : RF_KICK), q;
             for (q = 0; q < nk; ++q) {
                 size_t v = rf_below(&p->rng, (uint32_t)n);
                 p->xt[p->var[v]] = p->lo[v] + (p->hi[v] - p->lo[v]) * rf_unit(&p->rng);
@@ -233,6 +264,27 @@ void rf_search_ils(rf_problem *p)
             stall = 0;
         else if (p->opt->stall > 0u && ++stall >= p->opt->stall)
             break;
+    }
+    /* polish the best point with fine pattern steps (sampled variables only) */
+    if (p->err == SG_OK && rf_can_eval(p)) {
+        int any = 0;
+        for (i = 0; i < n; ++i) {
+            p->xt[p->var[i]] = p->xb[p->var[i]];
+            if (!p->vdirect[i]) {
+                p->step[i] = 2e-3 * (p->hi[i] - p->lo[i]);
+                any = 1;
+            }
+        }
+        if (!any)
+            return;
+        ft = rf_eval_trial(p);
+        if (p->err != SG_OK)
+            return;
+        rf_accept_trial(p, ft);
+        p->min_step = 1e-7;
+        rf_local(p);
+        p->min_step = RF_MIN_STEP;
+        rf_update_best(p);
     }
 }
 

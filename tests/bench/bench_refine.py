@@ -160,6 +160,179 @@ def baseline(problems: list[Any], refs: np.ndarray, name: str,
             "budgets_seen": len(budgets)}
 
 
+def soccer_problem(rng: np.random.Generator) -> Any:
+    """A soccer-like chain of non-direct types (the paper's Figure 1): approachBall (goto_pose
+    from a random start to the ball) then dribbleBall to a pose before the goal; free: the
+    approach heading (full circle, periodic) and speed in [0, 0.3]; random trees of 16..32
+    leaves over the 5 goto_pose features."""
+    from subgoal.chain import ActionChain
+    from subgoal.model_format import random_tree
+    from subgoal.tables import ModelTable
+
+    chain = ActionChain(max_actions=2, max_ids=16)
+    start = rng.uniform([-4.0, -3.0, -math.pi], [4.0, 3.0, math.pi])
+    ball = rng.uniform([-3.0, -2.0], [3.0, 2.0])
+    for i, v in ((1, start[0]), (2, start[1]), (3, start[2]), (4, 0.0), (11, ball[0]),
+                 (12, ball[1]), (21, 4.5), (22, 0.0), (23, 0.0), (24, 0.0)):
+        chain.bind(i, float(v))
+    chain.set_free(13, -math.pi, math.pi, angular=True)
+    chain.set_free(14, 0.0, 0.3)
+    for k, (name, ids) in enumerate((("goto_pose", [1, 2, 3, 4, 11, 12, 13, 14]),
+                                     ("dribble_ball", [11, 12, 13, 14, 21, 22, 23, 24]))):
+        tree = random_tree(rng, 5, int(rng.integers(16, 33)), (0.0, 3.2), name=name,
+                           coef_scale=0.3, intercept=3.0)
+        chain.add(name, ids, ModelTable(tree.to_bytes(), f"{name} {k}"), name)
+    return chain
+
+
+def soccer_bench(n: int) -> dict[str, Any]:
+    rng = np.random.default_rng(SEED + 1)
+    problems = [soccer_problem(rng) for _ in range(n)]
+    refs = []
+    grid = np.array([(a, v) for a in np.linspace(-math.pi, math.pi, 721)
+                     for v in np.linspace(0.0, 0.3, 31)])
+    for ch in tqdm(problems, desc="soccer reference (grid + 100k search)", leave=False):
+        g = min(ch.cost(x)[0] for x in grid)
+        b = Refiner(ch, budget=100_000, stall=0, seed=99).run().total
+        refs.append(min(g, b))
+    refs_a = np.array(refs)
+    return {"default": run_mode(problems, refs_a, "soccer DEFAULT", mode="default"),
+            "ga": run_mode(problems, refs_a, "soccer GA", mode="ga")}
+
+
+def reach_problem(rng: np.random.Generator) -> Any:
+    """Manipulation (the paper's letters): five reach actions of the 2-joint arm through six
+    bound way-points; free: the joint velocities at the four inner way-points (in [-1, 1]) and
+    two cruise speeds (in [0.5, 2]), 10 in all; random trees of 16..32 leaves over the 10 reach
+    features. Structured (affine features), so DEFAULT uses the branch and bound."""
+    from subgoal.chain import ActionChain
+    from subgoal.model_format import random_tree
+    from subgoal.tables import ModelTable
+
+    chain = ActionChain(max_actions=5, max_ids=64)
+    q = rng.uniform(-1.5, 1.5, (6, 2))
+    for k in range(6):
+        chain.bind(10 * k + 1, float(q[k, 0]))
+        chain.bind(10 * k + 2, float(q[k, 1]))
+        for j in (3, 4):
+            if k in (0, 5):
+                chain.bind(10 * k + j, 0.0)
+            else:
+                chain.set_free(10 * k + j, -1.0, 1.0)
+    for k in range(5):
+        for j in (0, 1):
+            if (k, j) in ((1, 0), (3, 1)):
+                chain.set_free(100 + 2 * k + j, 0.5, 2.0)
+            else:
+                chain.bind(100 + 2 * k + j, 1.0)
+    chain.bind(200, 2.0)
+    chain.bind(201, 3.0)
+    for k in range(5):
+        tree = random_tree(rng, 10, int(rng.integers(16, 33)), (-1.0, 2.0), name="reach",
+                           intercept=3.0, coef_scale=0.5)
+        ids = [10 * k + 1, 10 * k + 2, 10 * k + 3, 10 * k + 4, 100 + 2 * k, 101 + 2 * k,
+               10 * (k + 1) + 1, 10 * (k + 1) + 2, 10 * (k + 1) + 3, 10 * (k + 1) + 4, 200, 201]
+        chain.add("reach", ids, ModelTable(tree.to_bytes(), f"reach {k}"), f"r{k + 1}")
+    return chain
+
+
+def reach_bench(n: int) -> dict[str, Any]:
+    rng = np.random.default_rng(SEED + 2)
+    problems = [reach_problem(rng) for _ in range(n)]
+    ref = [Refiner(ch, mode="exact", budget=5_000_000, max_depth=4096).run()
+           for ch in tqdm(problems, desc="reach reference (exact)", leave=False)]
+    refs = np.array([r.total for r in ref])
+    out = {"default": run_mode(problems, refs, "reach DEFAULT", mode="default"),
+           "blackbox": run_mode(problems, refs, "reach black box", mode="default",
+                                black_box=True),
+           "ga": run_mode(problems, refs, "reach GA", mode="ga"),
+           "certified": float(np.mean([r.certified for r in ref]))}
+    return out
+
+
+def real_soccer_bench(n: int) -> dict[str, Any] | None:
+    """The paper's soccer chain (approachBall, dribbleBall) with the learned models of
+    models/soccer-*.sgmt over random episodes (start pose, ball, target pose)."""
+    from subgoal.paths import models_dir
+    from subgoal.scenarios_paper import soccer_example_chain
+    from subgoal.tables import ModelTable
+    try:
+        ga_m = ModelTable.load(models_dir() / "soccer-goto_pose.sgmt")
+        db_m = ModelTable.load(models_dir() / "soccer-dribble_ball.sgmt")
+    except (FileNotFoundError, OSError):
+        return None
+    rng = np.random.default_rng(SEED + 3)
+    problems = []
+    while len(problems) < n:
+        start = rng.uniform([-3.0, -2.0, -math.pi], [3.0, 2.0, math.pi])
+        ball = rng.uniform([-3.0, -2.0], [3.0, 2.0])
+        goal = rng.uniform([-3.0, -2.0, -math.pi], [3.0, 2.0, math.pi])
+        if min(np.hypot(*(ball - start[:2])), np.hypot(*(goal[:2] - ball))) < 1.2:
+            continue
+        problems.append(soccer_example_chain(ga_m, db_m, (*start, 0.0), tuple(ball), tuple(goal)))
+    grid = np.array([(a, v) for a in np.linspace(-math.pi, math.pi, 721)
+                     for v in np.linspace(0.0, 0.3, 31)])
+    refs, gains = [], []
+    for ch in tqdm(problems, desc="real soccer reference", leave=False):
+        g = min(ch.cost(x)[0] for x in grid)
+        b = Refiner(ch, budget=100_000, stall=0, seed=99).run().total
+        refs.append(min(g, b))
+        greedy = Refiner(ch, strategy="greedy").run().total
+        refined = Refiner(ch).run().total
+        gains.append(100.0 * (greedy - refined) / greedy)
+    refs_a = np.array(refs)
+    return {"default": run_mode(problems, refs_a, "real soccer DEFAULT", mode="default"),
+            "ga": run_mode(problems, refs_a, "real soccer GA", mode="ga"),
+            "gain_vs_greedy_pct": float(np.mean(gains))}
+
+
+def real_arm_bench(n: int) -> dict[str, Any] | None:
+    """Chains of 5 reach actions of the 2-joint arm with the learned models/arm2-reach.sgmt
+    through 6 random way-points; free: the joint velocities at the 4 inner way-points (8, in
+    [-1.4, 1.4], inside the model's training ranges). Structured: branch and bound."""
+    from subgoal.chain import ActionChain
+    from subgoal.paths import models_dir
+    from subgoal.tables import ModelTable
+    try:
+        model = ModelTable.load(models_dir() / "arm2-reach.sgmt")
+    except (FileNotFoundError, OSError):
+        return None
+    rng = np.random.default_rng(SEED + 4)
+    problems = []
+    for _ in range(n):
+        chain = ActionChain(max_actions=5, max_ids=64)
+        q = np.zeros((6, 2))
+        q[0] = rng.uniform(-0.8, 0.8, 2)
+        for k in range(1, 6):
+            q[k] = np.clip(q[k - 1] + rng.uniform(-0.8, 0.8, 2), -1.2, 1.2)
+        for k in range(6):
+            chain.bind(10 * k + 1, float(q[k, 0]))
+            chain.bind(10 * k + 2, float(q[k, 1]))
+            for j in (3, 4):
+                if k in (0, 5):
+                    chain.bind(10 * k + j, 0.0)
+                else:
+                    chain.set_free(10 * k + j, -1.4, 1.4)
+        chain.bind(100, 1.0)
+        chain.bind(101, 1.0)
+        chain.bind(200, 2.0)
+        chain.bind(201, 2.0)
+        for k in range(5):
+            ids = [10 * k + 1, 10 * k + 2, 10 * k + 3, 10 * k + 4, 100, 101, 10 * (k + 1) + 1,
+                   10 * (k + 1) + 2, 10 * (k + 1) + 3, 10 * (k + 1) + 4, 200, 201]
+            chain.add("reach", ids, model, f"reach{k + 1}")
+        problems.append(chain)
+    ref = [Refiner(ch, mode="exact", budget=20_000_000, max_depth=4096).run()
+           for ch in tqdm(problems, desc="real arm reference (exact)", leave=False)]
+    refs = np.array([r.total for r in ref])
+    return {"default": run_mode(problems, refs, "real arm DEFAULT", mode="default"),
+            "blackbox": run_mode(problems, refs, "real arm black box", mode="default",
+                                 black_box=True),
+            "ga": run_mode(problems, refs, "real arm GA", mode="ga"),
+            "certified": float(np.mean([r.certified for r in ref])),
+            "certified_default": float(np.mean([Refiner(ch).run().certified for ch in problems]))}
+
+
 def figure(path: Path, curves: dict[str, tuple[list[int], list[float]]]) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -216,6 +389,12 @@ def main(argv: list[str]) -> int:
                              black_box=True, stall=0)
     curve_ga = success_curve(problems, refs, cx_ga, "curve GA", mode="ga")
 
+    # --- the soccer-like chain of non-direct types (2 free parameters, black box) -------------
+    soccer = soccer_bench(10 if quick else 50)
+    reach = reach_bench(10 if quick else 50)
+    real_soccer = real_soccer_bench(10 if quick else 50)
+    real_arm = real_arm_bench(10 if quick else 50)
+
     # --- scipy DE and pycma CMA-ES on the same cost function ----------------------------------
     de = baseline(problems, refs, "scipy DE", run_de)
     cm = baseline(problems, refs, "pycma CMA-ES (BIPOP restarts)", run_cma)
@@ -252,9 +431,36 @@ def main(argv: list[str]) -> int:
         "refine_cma_evals_median_10d": cm["evals_median"],
         "refine_cma_evals95_10d": cm["evals95"],
         "refine_cma_ms_to_gap_10d": cm["ms_median"],
+        "refine_soccer_success": soccer["default"]["success"],
+        "refine_soccer_gap_p95": soccer["default"]["gap_p95"],
+        "refine_soccer_us": soccer["default"]["us_median"],
+        "refine_soccer_evals": soccer["default"]["evals_median"],
+        "refine_soccer_ga_success": soccer["ga"]["success"],
+        "refine_reach_success": reach["default"]["success"],
+        "refine_reach_us": reach["default"]["us_median"],
+        "refine_reach_evals": reach["default"]["evals_median"],
+        "refine_reach_blackbox_success": reach["blackbox"]["success"],
+        "refine_reach_ga_success": reach["ga"]["success"],
+        "refine_reach_reference_certified": reach["certified"],
         "refine_reference_certified": certified / n_problems,
         "refine_reference_violations": int(violations + de["violations"] + cm["violations"]),
     }
+    if real_soccer:
+        metrics.update({
+            "refine_real_soccer_success": real_soccer["default"]["success"],
+            "refine_real_soccer_us": real_soccer["default"]["us_median"],
+            "refine_real_soccer_evals": real_soccer["default"]["evals_median"],
+            "refine_real_soccer_ga_success": real_soccer["ga"]["success"],
+            "refine_real_soccer_gain_vs_greedy_pct": real_soccer["gain_vs_greedy_pct"]})
+    if real_arm:
+        metrics.update({
+            "refine_real_arm_success": real_arm["default"]["success"],
+            "refine_real_arm_certified": real_arm["certified_default"],
+            "refine_real_arm_us": real_arm["default"]["us_median"],
+            "refine_real_arm_us_p95": real_arm["default"]["us_p95"],
+            "refine_real_arm_evals": real_arm["default"]["evals_median"],
+            "refine_real_arm_blackbox_success": real_arm["blackbox"]["success"],
+            "refine_real_arm_ga_success": real_arm["ga"]["success"]})
     metrics = {k: (v if not (isinstance(v, float) and math.isinf(v)) else 1e30)
                for k, v in metrics.items()}
     metrics["_notes"] = {
@@ -279,6 +485,24 @@ def main(argv: list[str]) -> int:
                                    "reached)",
         "refine_cma_ms_to_gap_10d": "median wall ms to reach the gap (Python-driven, where "
                                     "reached)",
+        "refine_soccer_success": "soccer-like chains of goto_pose + dribble_ball (non-direct, "
+                                 "2 free incl. a periodic angle, random trees): DEFAULT (iterated "
+                                 "local search) within 0.1 % of a 721x31 grid + 100k search",
+        "refine_soccer_us": "median us per soccer refinement (stops after 24 stalled rounds)",
+        "refine_reach_success": "manipulation chains of 5 reach actions, 10 free (way-point "
+                                "velocities, cruise speeds), random trees: DEFAULT (branch and "
+                                "bound: reach features are affine in them) vs certified optimum",
+        "refine_reach_us": "median us per reach-chain refinement",
+        "refine_reach_blackbox_success": "the same with SG_REFINE_FLAG_BLACK_BOX",
+        "refine_real_soccer_success": "the paper's soccer chain with the learned models "
+                                      "(models/soccer-*.sgmt), 50 random episodes: DEFAULT within "
+                                      "0.1 % of a 721x31 grid + 100k search",
+        "refine_real_soccer_gain_vs_greedy_pct": "mean predicted gain of refined over greedy "
+                                                 "(paper, measured: 6.6 %)",
+        "refine_real_arm_success": "5 reach actions with the learned models/arm2-reach.sgmt "
+                                   "(481 leaves), 8 free way-point velocities, 50 chains: "
+                                   "DEFAULT vs certified optimum",
+        "refine_real_arm_certified": "share certified at the default budget",
         "refine_reference_certified": "share of reference optima with a branch-and-bound "
                                       "certificate",
         "refine_reference_violations": "runs (200k search, DE, CMA-ES) that beat the reference "
@@ -286,7 +510,8 @@ def main(argv: list[str]) -> int:
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(metrics, indent=2) + "\n")
-    detail = {"modes": modes, "curves": {"default": [cx_default, curve_default],
+    detail = {"modes": modes, "soccer": soccer, "reach": reach, "real_soccer": real_soccer,
+              "real_arm": real_arm, "curves": {"default": [cx_default, curve_default],
                                          "blackbox": [cx_bb, curve_bb], "ga": [cx_ga, curve_ga],
                                          "de": [de["curve_x"], de["curve"]],
                                          "cma": [cm["curve_x"], cm["curve"]]},
@@ -301,6 +526,20 @@ def main(argv: list[str]) -> int:
     })
     for name, m in modes.items():
         print(f"{name:>9}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
+              f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
+    for name in ("default", "blackbox", "ga"):
+        m = reach[name]
+        print(f"reach {name:>8}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
+              f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
+    for label, res in (("real soccer", real_soccer), ("real arm", real_arm)):
+        for name in ("default", "blackbox", "ga"):
+            if res and name in res:
+                m = res[name]
+                print(f"{label} {name:>8}: success {m['success']:.0%}, gap p95 "
+                      f"{m['gap_p95']:.2e}, evals median {m['evals_median']:.0f}, "
+                      f"{m['us_median']:.0f} us median")
+    for name, m in soccer.items():
+        print(f"soccer {name:>7}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
               f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")
     for name, b in (("DE", de), ("CMA-ES", cm)):
         print(f"{name:>9}: reached the gap on {b['success_cap']:.0%} within {CAP}, evals median "

@@ -217,6 +217,23 @@ static void test_modes_on_direct_chain(void)
         CHECK_EQ_INT(sg_chain_cost_range(c, 1, 1, x, 3, &a2, NULL), SG_OK);
         CHECK_NEAR(r.total, a2, 1e-12);
     }
+    /* the warm start may be the result buffer itself (receding horizon): with a budget of one
+     * evaluation nothing can move, so the result is the warm start */
+    {
+        sg_real xs[3];
+        sg_refine_defaults(&o);
+        o.mode = SG_REFINE_EXACT;
+        CHECK_EQ_INT(run(c, &o, xs, 3, &r), SG_OK);
+        memcpy(x, xs, sizeof xs);
+        o.x0 = x;
+        o.budget = 1;
+        CHECK(run(c, &o, x, 3, &r) == SG_E_NOT_CONVERGED);
+        CHECK(memcmp(x, xs, sizeof xs) == 0);
+        x[0] = 50.0; /* out of range, in place: errors clamp it, never return it */
+        CHECK_EQ_INT(sg_refine(c, &o, g_ws, 8, &r), SG_E_WORKSPACE);
+        CHECK_NEAR(x[0], 10.0, 0.0);
+        CHECK(in_bounds(c, x));
+    }
     /* limits narrow the ranges; a warm start is clamped into them */
     {
         const sg_real lower[3] = {6.0, -1.0, 2.0}, upper[3] = {7.0, 2.0, 2.5}, x0[3] = {100, 1, 2};
@@ -320,6 +337,38 @@ static void test_soccer_and_receding_horizon(void)
     CHECK_EQ_INT(sg_refine_commit(NULL, 0, x, 0, &n_out), SG_E_NULL);
 }
 
+/* A mixed objective: goto_pose and dribble_ball (black box) plus a direct2 action on its own
+ * free ids 30, 31: those get the exact line search and reach the direct action's optimum 0 at
+ * (10, 0) exactly; the objective as a whole is not eligible for branch and bound. */
+static void test_mixed_chain(void)
+{
+    sg_model m1, m2, m3;
+    sg_chain *c = soccer_chain(&m1, &m2, NULL);
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[4], per[3];
+    const int32_t a3[2] = {30, 31};
+    size_t size = tb_small_table(g_t1);
+    CHECK_EQ_INT(sg_model_view(g_t1, size, &m3), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 30, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 31, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m3, a3, 2), SG_OK);
+    sg_refine_defaults(&o);
+    o.budget = 2000;
+    memset(&r, 0, sizeof r);
+    r.x = x;
+    r.n_x = 4;
+    r.per_action = per;
+    r.n_per_action = 3;
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_OK);
+    CHECK_NEAR(per[2], 0.0, 1e-12);
+    CHECK_NEAR(x[2], 10.0, 0.0);
+    CHECK(x[3] <= 3.0);
+    CHECK(r.certified == 0);
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_E_STRUCTURE);
+}
+
 static void test_commit_compacts(void)
 {
     sg_model m;
@@ -337,6 +386,39 @@ static void test_commit_compacts(void)
     x[1] = NAN;
     CHECK_EQ_INT(sg_refine_commit(c, 1, x, 1, &n), SG_OK);
     CHECK_EQ_INT(n, 0);
+}
+
+/* The firmware loop of docs/refine.md on the direct chain: refine, execute (here: nothing),
+ * commit, refine the rest with the compacted plan as warm start in the same buffer. With the
+ * plan's own values as the "measurements", the optimum of the rest is the rest of the plan. */
+static void test_firmware_loop(void)
+{
+    sg_model m;
+    sg_chain *c = direct_chain(&m);
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[3], per[2], plan_per[2];
+    size_t n_free = 3, step;
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_EXACT;
+    for (step = 0; step < 2; ++step) {
+        o.first_action = (uint32_t)step;
+        o.x0 = step > 0 ? x : NULL;
+        memset(&r, 0, sizeof r);
+        r.x = x;
+        r.n_x = n_free;
+        r.per_action = per;
+        r.n_per_action = 2;
+        CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_OK);
+        CHECK(r.certified == 1);
+        if (step == 0)
+            memcpy(plan_per, per, sizeof per);
+        else
+            CHECK_NEAR(r.total, plan_per[1], 1e-12);
+        CHECK_EQ_INT(sg_refine_commit(c, step, x, n_free, &n_free), SG_OK);
+    }
+    CHECK_EQ_INT(n_free, 0);
+    CHECK_EQ_INT(sg_chain_n_free(c), 0);
 }
 
 static void test_errors(void)
@@ -453,7 +535,9 @@ int main(void)
 {
     test_modes_on_direct_chain();
     test_soccer_and_receding_horizon();
+    test_mixed_chain();
     test_commit_compacts();
+    test_firmware_loop();
     test_errors();
     return check_summary("test_refine");
 }

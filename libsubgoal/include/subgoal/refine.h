@@ -8,25 +8,29 @@
  *   st = sg_refine(chain, &o, ws, ws_bytes, &r);
  *
  * Modes (how one objective is minimised):
- *   SG_REFINE_DEFAULT  seeded iterated local search: start from the warm start / default values,
- *                      coordinate descent with exact line searches, then kicks and restarts until
- *                      the budget is used or no restart improved for `stall` rounds. When every
- *                      action of the objective is a direct type (features are the parameters,
- *                      sg_direct_features), the cost is piecewise linear along each coordinate,
- *                      so a line search evaluates only the split thresholds met on the way
- *                      (both sides of each) and the range ends: the 1-D minimum is exact. Other
- *                      types get a sampled line search plus a shrinking pattern step. No
- *                      optimality guarantee; the result is never worse than the best seed.
+ *   SG_REFINE_DEFAULT  when every action of the objective is structured (its features are
+ *                      affine functions of single free parameters: direct types, i.e. feature
+ *                      map sg_direct_features, with any affine parameter references; and reach
+ *                      whose way-point positions are bound and whose cruise speed and
+ *                      acceleration keep their sign over their ranges): the
+ *                      branch and bound of SG_REFINE_EXACT within the budget, status SG_OK
+ *                      whether or not it finished (result.certified tells). Otherwise: iterated
+ *                      local search from the warm start / default values: coordinate descent,
+ *                      then kicks of the best point and restarts, until the budget is used or
+ *                      no round improved for `stall` rounds. A variable that only structured
+ *                      actions read gets an exact line search (the cost is piecewise linear along it:
+ *                      only the thresholds met on the way, both sides, and the range ends are
+ *                      evaluated); others a sampled line search with a shrinking pattern step.
  *   SG_REFINE_GA       the paper's baseline: real-coded elitist GA, one float per parameter,
  *                      tournament selection, BLX-0.5 crossover, Gaussian mutation; genes are
  *                      clamped into their range, or wrapped on periodic (full-circle) angles.
  *   SG_REFINE_EXACT    branch and bound over the cells of the model trees, for objectives whose
- *                      actions are all direct types (any affine parameter references): lower
- *                      bounds from the leaf linear models over boxes; a local search gives the
- *                      incumbent. Finishing within the budget proves optimality within
- *                      `tolerance` (result.certified = 1, result.lower_bound). Other objectives:
- *                      SG_E_STRUCTURE. Budget used first: SG_E_NOT_CONVERGED with the best point
- *                      found and a valid lower bound.
+ *                      actions are all structured: lower bounds from the leaf linear models
+ *                      over boxes; the start point is the first incumbent. Finishing within the
+ *                      budget proves optimality within `tolerance` (result.certified = 1,
+ *                      result.lower_bound). Other objectives: SG_E_STRUCTURE. Budget or depth
+ *                      used up first: SG_E_NOT_CONVERGED with the best point found and a valid
+ *                      lower bound.
  *
  * Strategies (which objectives), over the actions [first_action, n_actions):
  *   SG_STRATEGY_DEFAULT  the default values (sg_chain_default_x, or the warm start), no search.
@@ -40,7 +44,7 @@
  * Guarantees in every mode: results lie within the bounds (free ranges intersected with the
  * optional limits), evaluations never exceed the budget (plus one final evaluation of the whole
  * chain for the report), and the same inputs and seed give the same result. On an error, x holds
- * the default values (within bounds) and result.status the code.
+ * the default values, or the warm start, clamped into the bounds, and result.status the code.
  *
  * Receding horizon: after executing action c, call sg_refine_commit(chain, c, ...) to bind the
  * parameters it used (then sg_chain_bind the measured state over them), and refine again with
@@ -87,7 +91,8 @@ typedef struct sg_refine_options {
     uint32_t max_depth;    /* EXACT: branch-and-bound depth (workspace sizing) */
     uint32_t flags;        /* SG_REFINE_FLAG_* */
     sg_real tolerance;     /* EXACT: accepted relative gap (incumbent - bound) / |incumbent| */
-    const sg_real *x0;     /* optional warm start (n_free values, clamped into bounds) or NULL */
+    const sg_real *x0;     /* optional warm start (n_free values, clamped into bounds) or NULL;
+                              may be result->x itself, must not overlap it otherwise */
     const sg_real *lower;  /* optional extra limits per free parameter (n_free values) or NULL */
     const sg_real *upper;  /*   intersected with the free ranges; empty -> SG_E_INFEASIBLE */
 } sg_refine_options;
@@ -110,7 +115,7 @@ typedef struct sg_refine_result {
 
 /* Fills the defaults: DEFAULT mode, REFINED strategy over the whole rest of the chain,
  * budget 4000, seed 1, first_action 0, max_actions 16, population 32, stall 24,
- * max_depth 256, tolerance 1e-9, no warm start, no extra limits. */
+ * max_depth 128, tolerance 1e-9, no warm start, no extra limits. */
 void sg_refine_defaults(sg_refine_options *options);
 
 /* Bytes of workspace sg_refine needs for a chain with n_free free parameters (0 if the options
@@ -136,7 +141,8 @@ sg_status sg_refine_commit(sg_chain *chain, size_t action, sg_real *x, size_t n_
 
 /* Direct action types: feature i is parameter i. The refiner recognises types whose feature
  * map is sg_direct_features (and n_features == n_params) and exploits their structure (exact
- * line searches, branch and bound). Users may define their own types with this feature map. */
+ * line searches, branch and bound). Users may define their own types with this feature map.
+ * The refiner also knows the structure of the built-in reach type (refine.c). */
 sg_status sg_direct_features(const sg_action_type *type, const sg_real *params, sg_real *features);
 
 /* Built-in direct types "direct1" .. "direct16": n parameters p0..p{n-1}, unitless, default 0.
