@@ -15,7 +15,7 @@ from subgoal.planning.anchoring import anchor
 from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,
                                      SoccerBelief, Table)
 from subgoal.planning.examples import example_belief, random_belief
-from subgoal.planning.instantiate import (KITCHEN_CARRY, Bound, Free, InstantiationError,
+from subgoal.planning.instantiate import (KITCHEN_REST, arm_ik, Bound, Free, InstantiationError,
                                           intersect)
 from subgoal.scenarios_paper import soccer_example_chain
 from subgoal.tables import ModelTable
@@ -52,10 +52,10 @@ def test_kitchen_scenario1_free_parameters() -> None:
     q1, q2 = (-1.5, 1.5, False), (-2.6, 0.0, False)
     # tableA: access edge y = 3.2, cup1 at x = 1.2; tableB: edge x = 4.2, spot at y = 1.2
     assert free_table(c) == {
-        15: q1, 16: q2, 17: (0.4, 0.8, False), 18: (0.95, 1.45, False),    # goto tableA
-        33: (round(-PI, 9), round(PI, 9), True), 34: (0.0, 1.0, False),    # way-point hall
+        15: q1, 16: q2, 17: (0.43, 0.77, False), 18: (0.95, 1.45, False),    # goto tableA
+        33: (round(-PI, 9), round(PI, 9), True), 34: (0.0, 0.9, False),    # way-point hall
         35: q1, 36: q2,
-        45: q1, 46: q2, 47: (0.4, 0.8, False), 48: (0.95, 1.45, False)}    # goto tableB
+        45: q1, 46: q2, 47: (0.43, 0.77, False), 48: (0.95, 1.45, False)}    # goto tableB
     goto1, grip, goto2, goto3, put = c.actions
     assert goto1.refs[4:8] == [(18, 1.0, 0.0), (17, -1.0, 3.2), (13, 1.0, 0.0), (14, 1.0, 0.0)]
     assert grip.refs == [(17, 1.0, 0.0), (29, 1.0, 0.0), (18, 1.0, -1.2), (15, 1.0, 0.0),
@@ -67,7 +67,9 @@ def test_kitchen_scenario1_free_parameters() -> None:
     p = r.instantiation.params
     assert p[13].spec == Bound(PI / 2) and p[43].spec == Bound(0.0)   # facing the tables
     assert p[14].spec == Bound(0.0) and p[44].spec == Bound(0.0)      # grip/put need stopped
-    assert (p[25].spec, p[26].spec) == (Bound(KITCHEN_CARRY[0]), Bound(KITCHEN_CARRY[1]))
+    # grip leaves the arm over the cup (IK at the default placement: 0.6 m, straight ahead)
+    q_grip = arm_ik(0.6 + 0.15, 0.0)
+    assert (p[25].spec.value, p[26].spec.value) == pytest.approx(q_grip)  # type: ignore[union-attr]
     assert p[29].spec == Bound(pytest.approx(0.15)) and p[59].spec == Bound(pytest.approx(0.2))
     assert "(stopped) for step 2 grip" in p[14].reasons
     x = c.default_x()
@@ -216,9 +218,9 @@ def test_deep_cup_shrinks_the_distance_range(rng) -> None:
     r = plan_chain("kitchen", b)
     p = r.instantiation.params
     d_hi = math.sqrt(0.93 ** 2 - 0.25 ** 2) + 0.2 - 0.45
-    assert p[17].spec == Free(0.4, pytest.approx(d_hi))
+    assert p[17].spec == Free(pytest.approx(0.43), pytest.approx(d_hi))
     assert [a.label for a in r.chain.actions] == ["goToPose", "grip", "goToPose", "put"]
-    assert "arm reach" not in " ".join(p[37].reasons) and p[37].spec == Free(0.4, 0.8)
+    assert "arm reach" not in " ".join(p[37].reasons) and p[37].spec == Free(0.43, 0.77)
     lo, hi = r.chain.bounds().T
     for x in [lo, hi] + [rng.uniform(lo, hi) for _ in range(20)]:
         d, depth, lateral = r.chain.action_params(1, x)[:3]
@@ -281,12 +283,13 @@ def test_default_strategy_values() -> None:
     r = plan_chain("soccer", example_belief("soccer"))
     assert list(r.instantiation.default_x()) == [0.0, 0.0]    # heading 0, speed 0 (paper III-B)
     r = plan_chain("kitchen", example_belief("kitchen", 1))
+    q_grip = arm_ik(0.6 + 0.15, 0.0)
     x = dict(zip(r.chain.free_ids, r.instantiation.default_x()))
     assert x == pytest.approx({
-        15: 0.0, 16: -2.4,            # the arm keeps the posture of the belief while driving
+        15: KITCHEN_REST[0], 16: KITCHEN_REST[1],   # the arm keeps the belief's posture
         17: 0.6, 18: 1.2,             # 0.6 m from table A, aligned with cup1 (x = 1.2)
         33: 0.0, 34: 0.0,             # heading 0 and stopped at the way-point
-        35: KITCHEN_CARRY[0], 36: KITCHEN_CARRY[1], 45: KITCHEN_CARRY[0], 46: KITCHEN_CARRY[1],
+        35: q_grip[0], 36: q_grip[1], 45: q_grip[0], 46: q_grip[1],   # as grip left it
         47: 0.6, 48: 1.2})            # 0.6 m from table B, aligned with the spot (y = 1.2)
     xv = r.instantiation.default_x()
     assert r.chain.action_params(1, xv)[2] == pytest.approx(0.0)   # cup straight ahead

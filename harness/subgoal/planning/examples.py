@@ -19,7 +19,7 @@ from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, Robot
 
 SCENARIOS = {"soccer": (1,), "kitchen": (1, 2)}
 SOCCER_GOAL_CENTRE = (4.5, 0.0)     # the opponent goal of the random soccer episodes
-KITCHEN_CARRY_ARM = (0.0, -2.4)
+KITCHEN_REST_ARM = (1.2, -2.4)     # the simulator's rest posture (sim_default_state)
 
 
 def _check(world: str, scenario: int) -> None:
@@ -42,7 +42,7 @@ def example_belief(world: str, scenario: int = 1) -> SoccerBelief | KitchenBelie
         cups.append(Cup("cup2", (0.7, 3.4), "tableA"))
         deliveries.append(Delivery("cup2", "tableB", (4.4, 0.8)))
     return KitchenBelief(
-        robot=RobotState(0.5, 0.8, math.pi / 2, 0.0), arm=KITCHEN_CARRY_ARM, tables=tables,
+        robot=RobotState(0.5, 0.8, math.pi / 2, 0.0), arm=KITCHEN_REST_ARM, tables=tables,
         cups=tuple(cups), deliveries=tuple(deliveries),
         waypoints=(WayPoint("hall", (3.0, 2.5)),),
         connections=(("start", "tableA"), ("start", "hall"), ("tableA", "hall"),

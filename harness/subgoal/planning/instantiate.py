@@ -39,15 +39,26 @@ from subgoal.tables import ModelTable
 
 PI = math.pi
 
-# Physical ranges (assumptions shared with the simulator; see the report of the planning task).
-SOCCER_VMAX = 2.0               # m/s, Pioneer-like robot (paper IV-A)
+# Physical ranges, agreed with what the simulator implements (docs/sim.md; sim_ode/src/world.c).
+SOCCER_VMAX = 2.0               # m/s, Pioneer-like robot (paper IV-A; sim: v <= 2 m/s)
 DRIBBLE_VMAX = SLOW_MAX         # m/s, dribbling keeps the ball only when slow (paper III-B)
-KITCHEN_VMAX = 1.0              # m/s, B21-like base
+KITCHEN_VMAX = 0.9              # m/s, B21-like base (sim: base limit 0.9 m/s)
 NEAR_TABLE = (0.40, 0.80)       # m, base centre to table edge for grip and put (paper IV-C)
+# The base stops within 0.06 m of its goal (sim goal tolerance; measured up to ~0.065 m short)
+# and grip/put accept 0.35-0.85 m measured, so a goal d within NAV_MARGIN of the precondition's
+# ends could leave the base outside it: the free range of d is the precondition range shrunk
+# by NAV_MARGIN on each side.
+NAV_MARGIN = 0.03               # m
+NEAR_TABLE_GOAL = (round(NEAR_TABLE[0] + NAV_MARGIN, 9), round(NEAR_TABLE[1] - NAV_MARGIN, 9))
 LATERAL_REACH = 0.25            # m, |lateral offset| of a cup or spot from the base for grip/put
-KITCHEN_Q1 = (-1.5, 1.5)        # rad, shoulder range the planner lets the arm use
+KITCHEN_Q1 = (-1.5, 1.5)        # rad, shoulder range the planner lets the arm use (sim: |q| <= 2.7)
 KITCHEN_Q2 = (-2.6, 0.0)        # rad, elbow range (elbow-right solutions of sg_kitchen_arm_ik)
-KITCHEN_CARRY = (0.0, -2.4)     # rad, the posture grip and put leave the arm in (retracted)
+KITCHEN_REST = (1.2, -2.4)      # rad, the simulator's rest posture (sim_default_state: folded in)
+# grip and put end with the arm where it worked: the IK posture over the cup or spot (the sim
+# raises the wrist but does not retract the arm). That posture depends on the base placement
+# (free d, s); the chain binds it for the default placement (DEFAULT_TABLE_DISTANCE, target
+# straight ahead), the executive re-predicts it once the base stands at the table and binds the
+# measured posture after the action (subgoal.execute).
 DEFAULT_TABLE_DISTANCE = 0.60   # m, the default strategy's distance from a table edge
 PUT_INSET = 0.20                # m, default put spot behind the access edge (no delivery spot)
 # The kitchen arm's geometry, as in libsubgoal/include/subgoal/catalogue.h (SG_KITCHEN_*): the
@@ -56,6 +67,17 @@ KITCHEN_SHOULDER_X = 0.20
 KITCHEN_LINK1 = 0.50
 KITCHEN_LINK2 = 0.45
 REACH_MARGIN = 0.02             # m, stay this far inside the arm's full stretch
+
+
+
+def arm_ik(forward: float, left: float) -> tuple[float, float]:
+    """The kitchen arm's posture (q1, q2) for a target `forward` ahead of the base centre and
+    `left` of its heading: sg_kitchen_arm_ik of libsubgoal (the simulator uses the same)."""
+    from subgoal import _native
+    q1, q2 = _native.ffi.new("double *"), _native.ffi.new("double *")
+    _native.lib().sg_kitchen_arm_ik(float(forward), float(left), q1, q2)
+    return float(q1[0]), float(q2[0])
+
 
 SLOTS = {"x": 1, "y": 2, "phi": 3, "v": 4, "q1": 5, "q2": 6, "d": 7, "s": 8}
 LOCAL_SLOT = 9                  # step-local constants (grip's cx, put's px)
@@ -244,7 +266,7 @@ def _kitchen_at(u: Use, a: Anchoring) -> dict[str, Spec]:
         return {"x": Bound(v.x), "y": Bound(v.y)}
     assert isinstance(v, Table)
     acc = Access.of(v)
-    specs: dict[str, Spec] = {"d": Free(*NEAR_TABLE), "s": Free(acc.lat_lo, acc.lat_hi)}
+    specs: dict[str, Spec] = {"d": Free(*NEAR_TABLE_GOAL), "s": Free(acc.lat_lo, acc.lat_hi)}
     specs.update(acc.base())
     c = u.consumer
     if c is not None and c.action in ("grip", "put"):
@@ -256,12 +278,12 @@ def _kitchen_at(u: Use, a: Anchoring) -> dict[str, Spec]:
         # the arm must reach the target from every base position the ranges allow
         reach = KITCHEN_LINK1 + KITCHEN_LINK2 - REACH_MARGIN
         d_hi = math.sqrt(reach ** 2 - LATERAL_REACH ** 2) + KITCHEN_SHOULDER_X - acc.depth(target)
-        if d_hi < NEAR_TABLE[0]:
+        if d_hi < NEAR_TABLE_GOAL[0]:
             raise InstantiationError(
                 f"{c}: the target {target} lies {acc.depth(target):.2f} m behind the edge of "
-                f"{u.fact[1]}, beyond the arm's reach from {NEAR_TABLE[0]:.2f} m")
-        if d_hi < NEAR_TABLE[1]:
-            specs["d"] = intersect(specs["d"], Free(NEAR_TABLE[0], d_hi),
+                f"{u.fact[1]}, beyond the arm's reach from {NEAR_TABLE_GOAL[0]:.2f} m")
+        if d_hi < NEAR_TABLE_GOAL[1]:
+            specs["d"] = intersect(specs["d"], Free(NEAR_TABLE_GOAL[0], d_hi),
                                    f"distance to {u.fact[1]} for {c} (arm reach)")
     return specs
 
@@ -335,11 +357,9 @@ KITCHEN_SCHEMAS: dict[str, ExecutableSchema] = {
         ("at",), {**_POSE_FREE, "v": Free(0.0, KITCHEN_VMAX), "q1": Free(*KITCHEN_Q1),
                   "q2": Free(*KITCHEN_Q2)}, _pose_arm_params),
     "grip": ExecutableSchema(
-        "grip", "grip", "grip", ("q1", "q2"), (),
-        {"q1": Bound(KITCHEN_CARRY[0]), "q2": Bound(KITCHEN_CARRY[1])}, _arm_target_params),
+        "grip", "grip", "grip", ("q1", "q2"), (), {}, _arm_target_params),
     "put": ExecutableSchema(
-        "put", "put", "put", ("q1", "q2"), (),
-        {"q1": Bound(KITCHEN_CARRY[0]), "q2": Bound(KITCHEN_CARRY[1])}, _arm_target_params),
+        "put", "put", "put", ("q1", "q2"), (), {}, _arm_target_params),
 }
 
 
@@ -529,6 +549,16 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
             who = "goal" if consumer is None else f"step {l.consumer} {consumer.display}"
             apply(_meaning(ws, l.fact)(Use(l.fact, j, consumer), anchoring),
                   f"{fact_str(l.fact, anchoring.display)} for {who}")
+        if sch.operator in ("grip", "put"):
+            cup, table = step.args
+            target = anchoring.cup(cup).position if step.action == "grip" else \
+                put_spot(anchoring, cup, table)
+            depth = Access.of(anchoring.table(table)).depth(target)
+            posture = arm_ik(DEFAULT_TABLE_DISTANCE + depth, 0.0)
+            for var, value in zip(("q1", "q2"), posture):
+                specs[var] = Bound(value)
+                reasons[var] = [f"arm over the target at the default placement "
+                                f"({DEFAULT_TABLE_DISTANCE:g} m, straight ahead): predicted"]
         for var in sch.writes:
             if var in sch.defaults:
                 d = sch.defaults[var]
