@@ -9,18 +9,21 @@ import sys
 from pathlib import Path
 
 from subgoal.catalogue import action_type
-from subgoal.paths import models_dir
+from subgoal.scenarios import default_models_dir
 from subgoal.planning import plan_chain
-from subgoal.planning.examples import SCENARIOS, example_belief, random_belief
+from subgoal.planning.examples import SCENARIOS, example_belief
+from subgoal.planning.sim_belief import belief_from_episode
+from subgoal.sim.episodes import episode
 from subgoal.planning.instantiate import WORLDS
 from subgoal.planning.planner import PlannerError
 from subgoal.tables import ModelTable
 
 EPILOG = """\
-belief states: until the simulator's episode generators are merged, the belief comes from
-subgoal.planning.examples: without --episode, the built-in example of the scenario (soccer: the
-paper's running example); with --episode K, the example displaced at random by this module's own
-generator seeded with (--seed, K) -- not the simulator's episodes.
+belief states: episode K (--episode, default 0) of the simulator's episode generator
+(subgoal.sim.episodes, seeded with --seed) -- soccer: robot and ball anywhere on the field;
+kitchen: tables, robot and cups displaced as in the paper's figure 5 -- mapped onto the planning
+belief by subgoal.planning.sim_belief. --example plans the built-in example belief instead
+(soccer: the paper's running example of section III-B).
 
 models: if DIR/<world>-<action type>.sgmt exists (e.g. models/soccer-goto_pose.sgmt) it is
 attached to the chain and the predicted durations at the default free values are printed.
@@ -43,19 +46,24 @@ def _models(world: str, directory: Path) -> dict[str, ModelTable | None]:
 def _run(args: argparse.Namespace) -> int:
     try:
         return _plan(args)
-    except PlannerError as exc:
+    except (PlannerError, ValueError) as exc:
         print(f"subgoal plan: error: {exc}", file=sys.stderr)
         return 1
 
 
 def _plan(args: argparse.Namespace) -> int:
-    if args.episode is None:
+    if args.scenario not in SCENARIOS[args.world]:
+        raise ValueError(f"world {args.world} has scenarios "
+                         f"{', '.join(map(str, SCENARIOS[args.world]))}, not {args.scenario}")
+    if args.example:
         belief = example_belief(args.world, args.scenario)
         source = f"built-in example belief of {args.world} scenario {args.scenario}"
     else:
-        belief = random_belief(args.world, args.scenario, args.episode, args.seed)
-        source = (f"{args.world} scenario {args.scenario}, episode {args.episode} of the planning "
-                  f"module's own seeded displacement (seed {args.seed})")
+        if args.episode < 0:
+            raise ValueError(f"--episode must be >= 0, got {args.episode}")
+        name = "soccer" if args.world == "soccer" else f"kitchen{args.scenario}"
+        belief = belief_from_episode(episode(name, args.episode, args.seed))
+        source = (f"simulator episode {args.episode} of scenario {name} (seed {args.seed})")
     models = _models(args.world, Path(args.models))
     result = plan_chain(args.world, belief, models, time_limit=args.time_limit)
     if args.write_problem:
@@ -93,12 +101,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--world", required=True, choices=sorted(SCENARIOS))
     p.add_argument("--scenario", type=int, default=1,
                    help="scenario number (soccer: 1; kitchen: 1 one cup, 2 two cups)")
-    p.add_argument("--episode", type=int, default=None,
-                   help="episode K of the seeded random displacement (default: the fixed example)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the displacement (default 0)")
+    p.add_argument("--episode", type=int, default=0,
+                   help="episode K of the simulator's episode generator (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the episode generator (default 0)")
+    p.add_argument("--example", action="store_true",
+                   help="plan the built-in example belief instead of a simulator episode")
     p.add_argument("--time-limit", type=float, default=30.0,
                    help="planner time limit in seconds (default 30)")
-    p.add_argument("--models", default=str(models_dir()),
+    p.add_argument("--models", default=str(default_models_dir()),
                    help="directory with <world>-<action type>.sgmt tables (default: models/)")
     p.add_argument("--write-problem", metavar="FILE", help="also write the PDDL problem here")
     p.add_argument("--chain-out", metavar="FILE",
