@@ -48,6 +48,8 @@ test-py: build
 
 demo: setup
 	@$(MAKE) --no-print-directory build
+	@ls models/soccer-goto_pose.sgmt models/soccer-dribble_ball.sgmt >/dev/null 2>&1 || \
+		$(MAKE) --no-print-directory models
 	@$(PY) -m subgoal.cli demo
 
 bench: setup

@@ -52,6 +52,7 @@ class StepRecord:
     end_speed: float            # base speed (m/s) or joint speed norm (rad/s) at the end
     refine_evaluations: int
     refine_seconds: float
+    end: State | None = None    # the measured state after the action
 
 
 @dataclass
@@ -150,7 +151,8 @@ def execute_chain(sc: ScenarioChain, strategy: str, budget: int = 2000, seed: in
         t_offset += dur
         steps.append(StepRecord(c + 1, action.label, name, params, float(per[c]),
                                 float(per[c:].sum()), dur, ok, why if not ok else "none",
-                                detail if not ok else "", _speed(sc.world, end), evals, secs))
+                                detail if not ok else "", _speed(sc.world, end), evals, secs,
+                                end))
         if not ok:
             failure = f"step {c + 1} {action.label}: {why}"
             break

@@ -168,13 +168,15 @@ def test_contradicting_belief_is_an_error() -> None:
 
 
 def test_cli_prints_the_listing(capsys) -> None:
-    assert main(["plan", "--world", "kitchen", "--scenario", "2"]) == 0
+    assert main(["plan", "--world", "kitchen", "--scenario", "2", "--example"]) == 0
     out = capsys.readouterr().out
     assert "built-in example belief of kitchen scenario 2" in out
     assert "11: (put " in out and "11: put(" in out and "free parameters (28):" in out
     assert main(["plan", "--world", "soccer", "--episode", "4", "--seed", "2"]) == 0
     out = capsys.readouterr().out
-    assert "episode 4" in out and "14:vg=[0,0.3]" in out
+    assert "simulator episode 4 of scenario soccer (seed 2)" in out and "14:vg=[0,0.3]" in out
+    assert main(["plan", "--world", "kitchen", "--scenario", "2", "--episode", "1"]) == 0
+    assert "8: (put cup1 tableB)" in capsys.readouterr().out
     assert main(["plan", "--world", "kitchen", "--scenario", "3"]) == 1
     assert "has scenarios 1, 2, not 3" in capsys.readouterr().err
 

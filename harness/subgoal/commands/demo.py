@@ -1,60 +1,79 @@
-"""`subgoal demo`: the main job on the built-in default scenario (what `make demo` runs).
-
-Until learned models and the optimiser land, it runs what exists: it loads the soccer model
-tables from models/ (or, when there are none yet, clearly labelled synthetic tables), builds the
-paper's approachBall/dribbleBall chain and compares the default choice with a scan over the free
-approach angle, evaluated by libsubgoal."""
+"""`subgoal demo` (what `make demo` runs): the soccer scenario end to end. For a handful of the
+simulator's soccer episodes: plan (anchoring, pyperplan, causal links, instantiation), refine
+the free approach angle and speed (greedy vs refined, sg_refine), execute in the ODE simulator
+with receding horizon, and compare; then draw Figures 1 and 3 into build/reports/."""
 
 from __future__ import annotations
 
 import argparse
-import math
+import sys
+import time
 
 import numpy as np
 
-from subgoal.model_format import random_tree
-from subgoal.paths import models_dir
-from subgoal.scenarios_paper import soccer_example_chain
-from subgoal.tables import ModelTable
-
-
-def _tables() -> tuple[ModelTable, ModelTable, str]:
-    a, d = models_dir() / "soccer-goto_pose.sgmt", models_dir() / "soccer-dribble_ball.sgmt"
-    if a.exists() and d.exists():
-        return ModelTable.load(a), ModelTable.load(d), "learned models from models/"
-    rng = np.random.default_rng(2007)
-    box = (0.0, 3.2)
-    tables = [ModelTable(random_tree(rng, 5, 16, box, name=n, clamp=True, coef_scale=0.3,
-                                     intercept=4.0).to_bytes()) for n in ("goto_pose", "dribble_ball")]
-    return tables[0], tables[1], "SYNTHETIC random tables (no learned models in models/ yet)"
+from subgoal.execute import execute_chain
+from subgoal.paths import reports_dir
+from subgoal.scenarios import build, default_models_dir, load_models
 
 
 def _run(args: argparse.Namespace) -> int:
-    approach, dribble, source = _tables()
-    chain = soccer_example_chain(approach, dribble)
-    print(f"subgoal demo: the paper's soccer chain, {source}\n")
-    print(chain.listing())
-    x0 = chain.default_x()
-    t0, per0 = chain.cost(x0)
-    angles = np.linspace(-math.pi, math.pi, 721)
-    best_first, best_sum = None, None
-    for phi in angles:
-        x = np.array([phi, x0[1]])
-        total, per = chain.cost(x)
-        if best_first is None or per[0] < best_first[1][0]:
-            best_first = (x, per, total)
-        if best_sum is None or total < best_sum[2]:
-            best_sum = (x, per, total)
-    assert best_first is not None and best_sum is not None
-    print("\nstrategy   approach angle   action 1   action 2    total")
-    for name, (x, per, total) in (("default", (x0, per0, t0)), ("greedy", best_first),
-                                  ("refined", best_sum)):
-        print(f"{name:<9} {math.degrees(x[0]):10.1f} deg  {per[0]:8.3f} s {per[1]:8.3f} s "
-              f"{total:8.3f} s")
-    print("\n(angle scan at the default goal speed; the optimiser of the refinement issue replaces it)")
+    t0 = time.time()
+    try:
+        models = load_models("soccer", args.models)
+    except FileNotFoundError as exc:
+        print(f"subgoal demo: error: {exc}", file=sys.stderr)
+        return 1
+    src = args.models or default_models_dir()
+    print(f"subgoal demo: the soccer scenario (approachBall, dribbleBall), models from {src}\n")
+    first = build("soccer", 0, args.seed, models)
+    print("episode 0 planned (subgoal plan --world soccer --episode 0 prints the whole listing):")
+    print(first.plan.plan_text() if first.plan else "")
+    print(first.chain.listing())
+    print()
+    print(f"{'episode':>7}  {'greedy':>8} {'refined':>8} {'default':>8}   refined vs greedy")
+    times: dict[str, list[float]] = {"greedy": [], "refined": [], "default": []}
+    fails = {s: 0 for s in times}
+    for k in range(args.episodes):
+        row = {}
+        for s in ("greedy", "refined", "default"):
+            r = execute_chain(build("soccer", k, args.seed, models), s, seed=1 + k)
+            row[s] = r.total_time if r.success else float("nan")
+            if not r.success:
+                fails[s] += 1
+        ok = all(np.isfinite(v) for v in row.values())
+        if ok:
+            for s in times:
+                times[s].append(row[s])
+        gain = f"{100 * (1 - row['refined'] / row['greedy']):+.1f} %" if ok else "(failure)"
+        print(f"{k:>7}  {row['greedy']:7.2f}s {row['refined']:7.2f}s {row['default']:7.2f}s   "
+              f"{gain}")
+    g, r, d = (float(np.mean(times[s])) if times[s] else float("nan")
+               for s in ("greedy", "refined", "default"))
+    print(f"\nmean over {len(times['greedy'])} episodes: greedy {g:.2f} s, refined {r:.2f} s, "
+          f"default {d:.2f} s; refined is {100 * (1 - r / g):.1f} % faster than greedy "
+          f"(paper, simulated soccer: 9.8 s vs 9.1 s, 6.6 %)")
+    print(f"failures: greedy {fails['greedy']}, refined {fails['refined']}, "
+          f"default {fails['default']}")
+    if not args.no_figures:
+        from subgoal.reports.fig1 import figure1
+        from subgoal.reports.fig3 import figure3
+        p1 = figure1(tuple(range(min(4, args.episodes))), args.seed, args.models)
+        p3, _ = figure3(0, args.seed, args.models)
+        print(f"\nfigures: {p1} (paths, greedy vs refined), {p3} (predicted durations over the "
+              f"approach angle)")
+    print(f"more: `subgoal reproduce table2` (Table II, all scenarios), `subgoal reproduce fig6`, "
+          f"`subgoal run --help`; reports go to {reports_dir()}")
+    print(f"demo took {time.time() - t0:.1f} s")
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("demo", help="run the main job on the built-in default scenario")
+    p = sub.add_parser("demo", help="the soccer scenario end to end: plan, refine, execute "
+                                    "greedy vs refined, compare",
+                       description=__doc__)
+    p.add_argument("--episodes", type=int, default=8, help="soccer episodes (default 8)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    p.add_argument("--models", default=None,
+                   help="directory of the model tables (default: $SUBGOAL_MODELS or models/)")
+    p.add_argument("--no-figures", action="store_true", help="skip Figures 1 and 3")
     p.set_defaults(run=_run)

@@ -1,0 +1,158 @@
+"""Planning from the simulator's episodes, execution with receding horizon, Table II structure."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from subgoal.catalogue import action_type
+from subgoal.execute import execute_chain, squared_jerk
+from subgoal.learn import ModelTreeRegressor
+from subgoal.planning.sim_belief import belief_from_episode
+from subgoal.scenarios import ACTION_TYPES, build, load_models
+from subgoal.sim.babble import babble
+from subgoal.sim.episodes import episode
+
+
+@pytest.fixture(scope="module")
+def models_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Small models learned from a little babbling (real learner, real simulator)."""
+    d = tmp_path_factory.mktemp("models")
+    for world, types in ACTION_TYPES.items():
+        for t in types:
+            rows = [r for r in babble(world, t, 80, seed=3) if r.success]
+            X = np.array([action_type(t).features(np.array(r.params)) for r in rows])
+            y = np.array([r.duration for r in rows])
+            m = ModelTreeRegressor(min_samples_leaf=8).fit(X, y)
+            (d / f"{world}-{t}.sgmt").write_bytes(m.to_table(name=t, clamp=True))
+    return d
+
+
+SOCCER_0 = """\
+1: approachBall(
+  1:x=1.223, 2:y=3.348, 3:phi=-2.472, 4:v=0, 11:xg=2.49, 12:yg=-0.7247, 13:phig=[-3.142,3.142], 14:vg=[0,0.3]
+)
+2: dribbleBall(
+  11:x=2.49, 12:y=-0.7247, 13:phi=[-3.142,3.142], 14:v=[0,0.3], 21:xg=4.5, 22:yg=0, 23:phig=0, 24:vg=0
+)"""
+
+
+def test_soccer_episode_listing() -> None:
+    ep = episode("soccer", 0, 0)
+    b = belief_from_episode(ep)
+    assert (b.robot.x, b.robot.y, b.ball) == (ep.state.x, ep.state.y, ep.state.ball)
+    sc = build("soccer", 0, 0)
+    assert sc.chain.listing() == SOCCER_0
+    assert sc.plan is not None and sc.plan.plan_text() == \
+        "1: (approachBall startpose ballpos)\n2: (dribbleBall ballpos goalpose)"
+
+
+def test_kitchen_episode_chain_matches_the_episode() -> None:
+    ep = episode("kitchen1", 0, 0)
+    sc = build("kitchen1", 0, 0)
+    assert [a.label for a in sc.chain.actions] == ["goToPose", "grip", "goToPose", "put"]
+    table_a, table_b = ep.state.tables
+    inst = sc.instantiation
+    assert inst is not None
+    # goal x of the first drive = table A's -x edge minus the free distance d (id 17)
+    assert sc.chain.actions[0].refs[4] == (17, -1.0, pytest.approx(table_a.x - table_a.sx / 2))
+    # the cup is 0.15 m behind A's edge, the place 0.15 m behind B's -y edge (episodes module)
+    assert inst.params[29].spec.value == pytest.approx(0.15)  # type: ignore[union-attr]
+    assert inst.params[49].spec.value == pytest.approx(0.15)  # type: ignore[union-attr]
+    assert inst.params[5].spec.value == ep.state.q[0]          # type: ignore[union-attr]
+    lo, hi = inst.params[17].spec.lo, inst.params[17].spec.hi  # type: ignore[union-attr]
+    assert 0.40 < lo < hi < 0.80
+
+
+def test_two_cups_plan_has_eight_steps() -> None:
+    sc = build("kitchen2", 1, 0)
+    assert [a.label for a in sc.chain.actions] == ["goToPose", "grip", "goToPose", "put"] * 2
+
+
+def test_letter_chain_frees_the_inner_way_point_velocities() -> None:
+    ep = episode("arm_W", 2, 0)
+    sc = build("arm_W", 2, 0)
+    n = len(ep.goal["waypoints"])
+    assert len(sc.chain.actions) == n - 1
+    assert sc.chain.free_ids == [10 * i + j for i in range(1, n - 1) for j in (3, 4)]
+    assert np.all(sc.default_x() == 0.0)
+    p = sc.chain.action_params(0, sc.default_x())
+    assert list(p[:2]) == pytest.approx(ep.goal["waypoints"][0])
+    assert list(p[6:8]) == pytest.approx(ep.goal["waypoints"][1])
+
+
+def _bound(chain, pid: int) -> float:  # type: ignore[no-untyped-def]
+    for i, free, value, *_ in chain.id_table():
+        if i == pid:
+            assert not free
+            return value
+    raise KeyError(pid)
+
+
+def test_receding_horizon_binds_measured_states(models_dir: Path) -> None:
+    m = load_models("soccer", models_dir)
+    sc = build("soccer", 1, 0, m)
+    r = execute_chain(sc, "refined", budget=300)
+    assert r.success, r.failure
+    end = r.steps[0].end
+    assert end is not None
+    # approachBall's end state (ids 11-14) is now the measured one, not the plan's
+    assert _bound(sc.chain, 11) == end.x and _bound(sc.chain, 12) == end.y
+    assert _bound(sc.chain, 13) == end.phi and _bound(sc.chain, 14) == abs(end.v)
+    assert end.x != pytest.approx(sc.episode.goal["ball"][0], abs=1e-6)
+    assert sc.chain.n_free == 0
+    assert r.total_time == pytest.approx(sum(s.duration for s in r.steps))
+
+
+def test_receding_horizon_kitchen_binds_the_table_distance(models_dir: Path) -> None:
+    m = load_models("kitchen", models_dir)
+    sc = build("kitchen1", 0, 0, m)
+    r = execute_chain(sc, "greedy", budget=300)
+    assert len(r.steps) >= 2
+    end = r.steps[0].end
+    assert end is not None
+    table_a = sc.episode.state.tables[0]
+    edge = table_a.x - table_a.sx / 2
+    assert _bound(sc.chain, 17) == pytest.approx(edge - end.x)     # d = edge - measured x
+    assert _bound(sc.chain, 18) == pytest.approx(end.y)            # s = measured y
+    assert _bound(sc.chain, 15) == end.q[0] and _bound(sc.chain, 16) == end.q[1]
+
+
+def test_strategies_share_the_episode(models_dir: Path) -> None:
+    m = load_models("arm2", models_dir)
+    d = execute_chain(build("arm_F", 0, 0, m), "default", budget=300)
+    g = execute_chain(build("arm_F", 0, 0, m), "greedy", budget=300)
+    assert d.start == g.start
+    assert all(s.refine_evaluations == 0 for s in d.steps)
+    assert any(s.refine_evaluations > 0 for s in g.steps)
+    assert max(abs(v) for s in d.steps for v in s.params[8:10]) == 0.0   # zero at way-points
+
+
+def test_squared_jerk_of_a_known_profile() -> None:
+    t = np.arange(0.0, 4.0, 0.02)
+    v = 0.5 * t ** 2          # jerk 1 m/s^3 along x
+    j = squared_jerk({"t": t, "v": v, "phi": np.zeros_like(t)})
+    assert j == pytest.approx(t[-1] - t[0], rel=0.02)
+    assert math.isnan(squared_jerk({}))
+
+
+def test_table2_structure(models_dir: Path, tmp_path: Path) -> None:
+    from subgoal.reports.table2 import reproduce
+    rows, md, js = reproduce(episodes=2, per_letter=1, models=str(models_dir), budget=100,
+                             processes=2, out_dir=tmp_path, progress=False)
+    data = json.loads(js.read_text())
+    assert [r["scenario"] for r in data["rows"]] == ["soccer", "kitchen1", "kitchen2",
+                                                     "manipulation"]
+    for r in data["rows"]:
+        for key in ("scenario", "n", "t_greedy", "t_refined", "improvement", "p_value",
+                    "failures_greedy", "failures_refined", "failures_default", "t_default",
+                    "transition_speed_greedy", "jerk_refined", "paper"):
+            assert key in r, key
+        assert r["n"] == (4 if r["scenario"] == "manipulation" else 2)
+        assert 0 <= r["failures_refined"] <= r["n"]
+    text = md.read_text()
+    assert "| Kitchen (Sc. 2) |" in text and "Smoothness" in text and "9.8 s" in text
