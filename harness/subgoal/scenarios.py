@@ -41,8 +41,12 @@ ACTION_TYPES: dict[str, tuple[str, ...]] = {
 }
 
 #: the joint speed at an inner way-point of a letter may be up to this fraction of the cruise
-#: speed, either sign (the region the reach model is babbled in: subgoal.sim.babble)
+#: speed (the region the reach model is babbled in: subgoal.sim.babble) ...
 ARM_WAYPOINT_SPEED = 0.6
+#: ... along the stroke that arrives there, each joint in proportion to its share of the
+#: stroke: a synchronised profile can arrive at the way-point so. With any other velocity one
+#: joint arrives early and runs on at its goal velocity until the other has arrived (the
+#: simulator's reach ends when both joints have passed their targets), far past the way-point.
 
 
 def sim_world(scenario: str) -> str:
@@ -164,8 +168,9 @@ class ScenarioChain:
 def letter_chain(ep: Episode, reach: ModelTable | None) -> tuple[ActionChain, list[dict[str, int]]]:
     """The chain of reach actions that draws a letter: way-point i has ids 10 i + 1..4 (q1, q2,
     dq1, dq2); ids 5, 6 the cruise speeds and 7, 8 the accelerations (bound). The joint speeds
-    at the inner way-points are free in +-ARM_WAYPOINT_SPEED * cruise speed; the arm starts and
-    ends at rest."""
+    at the inner way-points are free between 0 and ARM_WAYPOINT_SPEED * cruise speed * the
+    joint's share of the arriving stroke, in the stroke's direction (a joint that does not move
+    in that stroke arrives at rest); the arm starts and ends at rest."""
     wps = ep.goal["waypoints"]
     vc, acc = ep.goal["vc"], ep.goal["acc"]
     n = len(wps) - 1
@@ -175,10 +180,18 @@ def letter_chain(ep: Episode, reach: ModelTable | None) -> tuple[ActionChain, li
         ids = {"q1": 10 * i + 1, "q2": 10 * i + 2, "dq1": 10 * i + 3, "dq2": 10 * i + 4}
         chain.bind(ids["q1"], q1)
         chain.bind(ids["q2"], q2)
+        if 0 < i < n:
+            delta = [wps[i][j] - wps[i - 1][j] for j in (0, 1)]
+            big = max(abs(d) for d in delta)
         for j, var in enumerate(("dq1", "dq2")):
             if 0 < i < n:
-                lim = ARM_WAYPOINT_SPEED * vc[j]
-                chain.set_free(ids[var], -lim, lim)
+                lim = ARM_WAYPOINT_SPEED * vc[j] * abs(delta[j]) / big if big > 0 else 0.0
+                if lim < 1e-6:
+                    chain.bind(ids[var], 0.0)
+                elif delta[j] > 0:
+                    chain.set_free(ids[var], 0.0, lim)
+                else:
+                    chain.set_free(ids[var], -lim, 0.0)
             else:
                 chain.bind(ids[var], 0.0 if i == n else float(ep.state.dq[j]))
         states.append(ids)

@@ -15,7 +15,7 @@ from subgoal.planning.anchoring import anchor
 from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,
                                      SoccerBelief, Table)
 from subgoal.planning.examples import example_belief, random_belief
-from subgoal.planning.instantiate import (KITCHEN_REST, arm_ik, Bound, Free, InstantiationError,
+from subgoal.planning.instantiate import (KITCHEN_Q2_HOLDING, KITCHEN_REST, arm_ik, Bound, Free, InstantiationError,
                                           intersect)
 from subgoal.scenarios_paper import soccer_example_chain
 from subgoal.tables import ModelTable
@@ -50,12 +50,13 @@ def test_kitchen_scenario1_free_parameters() -> None:
     r = plan_chain("kitchen", example_belief("kitchen", 1))
     c = r.chain
     q1, q2 = (-1.5, 1.5, False), (-2.6, 0.0, False)
+    q2_holding = (round(-KITCHEN_Q2_HOLDING, 9), 0.0, False)   # the cup must clear the base
     # tableA: access edge y = 3.2, cup1 at x = 1.2; tableB: edge x = 4.2, spot at y = 1.2
     assert free_table(c) == {
         15: q1, 16: q2, 17: (0.43, 0.77, False), 18: (0.95, 1.45, False),    # goto tableA
         33: (round(-PI, 9), round(PI, 9), True), 34: (0.0, 0.9, False),    # way-point hall
-        35: q1, 36: q2,
-        45: q1, 46: q2, 47: (0.43, 0.77, False), 48: (0.95, 1.45, False)}    # goto tableB
+        35: q1, 36: q2_holding,
+        45: q1, 46: q2_holding, 47: (0.43, 0.77, False), 48: (0.95, 1.45, False)}    # goto tableB
     goto1, grip, goto2, goto3, put = c.actions
     assert goto1.refs[4:8] == [(18, 1.0, 0.0), (17, -1.0, 3.2), (13, 1.0, 0.0), (14, 1.0, 0.0)]
     assert grip.refs == [(17, 1.0, 0.0), (29, 1.0, 0.0), (18, 1.0, -1.2), (15, 1.0, 0.0),

@@ -67,6 +67,15 @@ KITCHEN_SHOULDER_X = 0.20
 KITCHEN_LINK1 = 0.50
 KITCHEN_LINK2 = 0.45
 REACH_MARGIN = 0.02             # m, stay this far inside the arm's full stretch
+# While the gripper holds a cup, the cup hangs below the wrist at the height of the base's top:
+# the wrist must stay outside the base (radius 0.26 m, cup radius 0.04 m, 0.02 m margin) or the
+# arm jams against it (the simulator's arm then never reaches its posture: a timeout). For every
+# shoulder angle that holds when the wrist is at least HOLD_CLEARANCE + SHOULDER_X from the
+# shoulder, i.e. |q2| <= KITCHEN_Q2_HOLDING (law of cosines).
+KITCHEN_BASE_RADIUS = 0.26
+HOLD_CLEARANCE = KITCHEN_BASE_RADIUS + 0.04 + 0.02
+KITCHEN_Q2_HOLDING = math.acos(((HOLD_CLEARANCE + KITCHEN_SHOULDER_X) ** 2 - KITCHEN_LINK1 ** 2
+                                - KITCHEN_LINK2 ** 2) / (2 * KITCHEN_LINK1 * KITCHEN_LINK2))
 
 
 
@@ -524,6 +533,7 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
 
     planned: list[tuple[str, list[Ref], str]] = []
     history: list[dict[str, Ref]] = [dict(cur)]
+    holding = False
     for step in steps:
         j = step.index
         if step.action not in ws.schemas:
@@ -559,6 +569,12 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
                 specs[var] = Bound(value)
                 reasons[var] = [f"arm over the target at the default placement "
                                 f"({DEFAULT_TABLE_DISTANCE:g} m, straight ahead): predicted"]
+        if holding and "q2" in sch.writes and "q2" not in specs and isinstance(
+                sch.defaults.get("q2"), Free):
+            specs["q2"] = intersect(sch.defaults["q2"], Free(-KITCHEN_Q2_HOLDING, 0.0),
+                                    f"step {j} {step}: q2 while holding a cup")
+            reasons["q2"] = [f"free; holding a cup: |q2| <= {KITCHEN_Q2_HOLDING:.3g} keeps the "
+                             f"cup clear of the base"]
         for var in sch.writes:
             if var in sch.defaults:
                 d = sch.defaults[var]
@@ -601,6 +617,10 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
             return (pid, 1.0, 0.0)
 
         refs = sch.params(StepContext(step, anchoring, dict(cur), end, local))
+        if step.action == "grip":
+            holding = True
+        elif step.action == "put":
+            holding = False
         planned.append((sch.action_type, refs, sch.label))
         cur.update(end)
         history.append(dict(cur))
