@@ -49,6 +49,10 @@ NEAR_TABLE = (0.40, 0.80)       # m, base centre to table edge for grip and put 
 # ends could leave the base outside it: the free range of d is the precondition range shrunk
 # by NAV_MARGIN on each side.
 NAV_MARGIN = 0.03               # m
+# grip/put measure d along the base's heading to the table: a base standing at the very end of
+# the edge can miss the table with a small heading error, so its lateral position keeps this
+# far inside the edge's extent.
+EDGE_MARGIN = 0.10              # m
 NEAR_TABLE_GOAL = (round(NEAR_TABLE[0] + NAV_MARGIN, 9), round(NEAR_TABLE[1] - NAV_MARGIN, 9))
 LATERAL_REACH = 0.25            # m, |lateral offset| of a cup or spot from the base for grip/put
 KITCHEN_Q1 = (-1.5, 1.5)        # rad, shoulder range the planner lets the arm use (sim: |q| <= 2.7)
@@ -275,7 +279,8 @@ def _kitchen_at(u: Use, a: Anchoring) -> dict[str, Spec]:
         return {"x": Bound(v.x), "y": Bound(v.y)}
     assert isinstance(v, Table)
     acc = Access.of(v)
-    specs: dict[str, Spec] = {"d": Free(*NEAR_TABLE_GOAL), "s": Free(acc.lat_lo, acc.lat_hi)}
+    specs: dict[str, Spec] = {"d": Free(*NEAR_TABLE_GOAL), "s": Free(acc.lat_lo + EDGE_MARGIN,
+                                                                   acc.lat_hi - EDGE_MARGIN)}
     specs.update(acc.base())
     c = u.consumer
     if c is not None and c.action in ("grip", "put"):

@@ -235,8 +235,13 @@ def reproduce(episodes: int = 100, per_letter: int = 5, seed: int = 0,
 def _run(args: argparse.Namespace) -> int:
     from subgoal.planning.planner import PlannerError
     try:
+        groups = tuple(args.scenarios.split(",")) if args.scenarios else tuple(GROUPS)
+        unknown = [g for g in groups if g not in GROUPS]
+        if unknown:
+            raise ValueError(f"unknown scenario(s) {', '.join(unknown)}: expected "
+                             f"{', '.join(GROUPS)}")
         rows, md, js = reproduce(args.episodes, args.per_letter, args.seed, args.models,
-                                 args.budget, args.processes)
+                                 args.budget, args.processes, groups=groups)
     except (FileNotFoundError, ValueError, PlannerError) as exc:
         print(f"subgoal reproduce table2: error: {exc}")
         return 1
@@ -262,6 +267,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="directory of the model tables (default: $SUBGOAL_MODELS or models/)")
     p.add_argument("--budget", type=int, default=2000,
                    help="cost evaluations per sg_refine call (default 2000)")
+    p.add_argument("--scenarios", default="",
+                   help="comma-separated subset of soccer,kitchen1,kitchen2,manipulation "
+                        "(default: all)")
     p.add_argument("--processes", type=int, default=_Defaults().processes,
                    help="worker processes over episodes (default: 2 or the cores)")
     p.set_defaults(run=_run)
