@@ -6,3 +6,11 @@ BENCH_STEPS += bench-planning
 bench-planning: build
 	@mkdir -p $(BUILD)/bench
 	@$(PY) -m subgoal.planning.bench $(BUILD)/bench/planning.json
+
+# Execution: wall time of an episode (plan + refine at every action + simulate) and sg_refine per
+# action in the receding-horizon loop, greedy and refined side by side.
+.PHONY: bench-execute
+BENCH_STEPS += bench-execute
+bench-execute: build
+	@mkdir -p $(BUILD)/bench
+	@$(PY) -m subgoal.execute_bench $(BUILD)/bench/execute.json
