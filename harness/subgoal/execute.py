@@ -76,6 +76,17 @@ class RunResult:
         return [s.end_speed for s in self.steps[:-1]]
 
     @property
+    def waypoint_miss(self) -> float:
+        """Arm letters: mean over the inner way-points of the executed path's closest distance
+        to it in joint space (rad); NaN for other scenarios."""
+        if not self.scenario.startswith("arm_") or not self.trajectory:
+            return math.nan
+        from subgoal.sim.episodes import episode
+        wps = episode(self.scenario, self.episode, self.seed).goal["waypoints"][1:-1]
+        q = np.stack([self.trajectory["q1"], self.trajectory["q2"]], axis=1)
+        return float(np.mean([np.min(np.hypot(*(q - np.array(w)).T)) for w in wps]))
+
+    @property
     def jerk(self) -> float:
         return squared_jerk(self.trajectory, arm=self.scenario.startswith("arm_"))
 
@@ -96,13 +107,48 @@ def choose(sc: ScenarioChain, strategy: str, c: int, x0: np.ndarray | None, budg
     return r.x, r.evaluations
 
 
-def _sim_params(sc: ScenarioChain, c: int, x: np.ndarray) -> list[float]:
+def edge_distance(state: State) -> float:
+    """Distance along the base's heading from its centre to the first table (as the simulator's
+    grip and put measure it); -1 if the heading misses every table."""
+    dx, dy = math.cos(state.phi), math.sin(state.phi)
+    best = -1.0
+    for t in state.tables:
+        t_in, t_out = -math.inf, math.inf
+        for o, d, lo, hi in ((state.x, dx, t.x - t.sx / 2, t.x + t.sx / 2),
+                             (state.y, dy, t.y - t.sy / 2, t.y + t.sy / 2)):
+            if abs(d) < 1e-12:
+                if not lo <= o <= hi:
+                    t_in, t_out = 1.0, 0.0
+            else:
+                a, b = sorted(((lo - o) / d, (hi - o) / d))
+                t_in, t_out = max(t_in, a), min(t_out, b)
+        if t_in <= t_out and t_in >= 0.0 and (best < 0.0 or t_in < best):
+            best = t_in
+    return best
+
+
+def arm_target_in_base_frame(state: State, target: tuple[float, float]) -> tuple[float, float]:
+    """grip/put's (cx, cy) for a target in the world seen from the measured base: depth beyond
+    the measured edge distance along the heading, and offset to the left of the heading line.
+    (The chain's values assume the base faces the table exactly; the base stops within 0.15 rad
+    of its goal heading, which at a 1 m reach moves the target by up to 0.15 m.)"""
+    c, s = math.cos(state.phi), math.sin(state.phi)
+    ex, ey = target[0] - state.x, target[1] - state.y
+    forward, left = c * ex + s * ey, -s * ex + c * ey
+    return forward - edge_distance(state), left
+
+
+def _sim_params(sc: ScenarioChain, c: int, x: np.ndarray,
+                state: State | None = None) -> list[float]:
     p = [float(v) for v in sc.chain.action_params(c, x)]
     t = sc.chain.actions[c].type.name
     if t in ("goto_pose", "dribble_ball", "goto_pose_arm"):
         p[3] = min(max(p[3], 0.0), START_V_MAX.get(t, START_V_MAX[sc.world]))
     if t in ("grip", "put"):
         p[0] = min(max(p[0], GRIP_D[0]), GRIP_D[1])   # the simulator measures d itself
+        target = sc.arm_target(c)
+        if state is not None and target is not None and edge_distance(state) > 0.0:
+            p[1], p[2] = arm_target_in_base_frame(state, target)
     return p
 
 
@@ -134,7 +180,7 @@ def execute_chain(sc: ScenarioChain, strategy: str, budget: int = 2000, seed: in
         _, per = chain.cost(x)
         if c == 0:
             predicted_total = float(per.sum())
-        params = _sim_params(sc, c, x)
+        params = _sim_params(sc, c, x, world.state())
         name = _sim_action(action.type.name)
         try:
             res = world.execute(name, params, from_current=True, trajectory=trajectory,

@@ -41,7 +41,11 @@ ACTION_TYPES: dict[str, tuple[str, ...]] = {
 }
 
 #: the joint speed at an inner way-point of a letter may be up to this fraction of the cruise
-#: speed (the region the reach model is babbled in: subgoal.sim.babble) ...
+#: speed (the simulator accepts |dqg| <= vc and the reach model is babbled over that range, but
+#: the letter must pass through its way-points: the simulator's reach ends when each joint has
+#: passed its target, each on its own, and a joint that passes early runs on at its goal
+#: velocity; at up to the full cruise speed the refined letters missed inner way-points by up
+#: to ~0.3 rad, at 0.6 they stay recognisable -- the table2 report measures the miss) ...
 ARM_WAYPOINT_SPEED = 0.6
 #: ... along the stroke that arrives there, each joint in proportion to its share of the
 #: stroke: a synchronised profile can arrive at the way-point so. With any other velocity one
@@ -142,6 +146,19 @@ class ScenarioChain:
                if var in inst.state_after[step]
                and inst.params[inst.state_after[step][var][0]].step == step}
         return inst.bind_state(step, own)
+
+    def arm_target(self, c: int) -> tuple[float, float] | None:
+        """Where grip/put action c works in the world (the cup, or the put spot), from the
+        anchoring; None for other actions."""
+        if self.plan is None:
+            return None
+        step = self.plan.plan.steps[c]
+        if step.action not in ("grip", "put"):
+            return None
+        from subgoal.planning.instantiate import put_spot
+        a = self.plan.anchoring
+        cup, table = step.args
+        return a.cup(cup).position if step.action == "grip" else put_spot(a, cup, table)
 
     def predict_arm_postures(self, x: np.ndarray) -> None:
         """Kitchen: a grip or put whose base placement is now bound ends with the arm at the IK

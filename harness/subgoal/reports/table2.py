@@ -55,6 +55,7 @@ class Outcome:
     transition_speeds: list[float]
     jerk: float
     refine_ms: float
+    waypoint_miss: float = math.nan
 
 
 _MODELS: dict[str, Any] = {}
@@ -74,7 +75,7 @@ def _work(job: tuple[str, int, int, str, int, str]) -> list[Outcome]:
         r = execute_chain(sc, strategy, budget=budget, seed=1 + k)
         out.append(Outcome(scenario, k, strategy, r.success, r.failure, r.total_time,
                            r.predicted_total, r.transition_speeds, r.jerk,
-                           1e3 * sum(s.refine_seconds for s in r.steps)))
+                           1e3 * sum(s.refine_seconds for s in r.steps), r.waypoint_miss))
     return out
 
 
@@ -146,6 +147,8 @@ def summarise(group: str, outcomes: Sequence[Outcome]) -> dict[str, Any]:
             d = _mean([by[key]["default"].time for key in ks if by[key]["default"].success])
             row["per_letter"][sc[-1]] = {"n": len(ks), "t_greedy": g, "t_refined": r,
                                          "t_default": d}
+        for s in STRATS:
+            row[f"waypoint_miss_{s}"] = _mean([by[key][s].waypoint_miss for key in both])
     row["paper"] = PAPER[group]
     return row
 
@@ -206,6 +209,11 @@ def markdown(rows: Sequence[dict[str, Any]], meta: dict[str, Any]) -> str:
         for letter, v in man[0]["per_letter"].items():
             lines.append(f"| {letter} | {v['n']} | {v['t_greedy']:.2f} | {v['t_refined']:.2f} | "
                          f"{v['t_default']:.2f} |")
+        m = man[0]
+        lines += ["", "Mean distance by which the executed path misses the inner way-points "
+                      "(joint space, rad): greedy "
+                      f"{m['waypoint_miss_greedy']:.3f}, refined {m['waypoint_miss_refined']:.3f}, "
+                      f"default {m['waypoint_miss_default']:.3f}."]
     return "\n".join(lines) + "\n"
 
 
