@@ -148,9 +148,8 @@ def test_table2_structure(models_dir: Path, tmp_path: Path) -> None:
     rows, md, js = reproduce(episodes=2, per_letter=1, models=str(models_dir), budget=100,
                              processes=2, out_dir=tmp_path, progress=False)
     data = json.loads(js.read_text())
-    assert [r["scenario"] for r in data["rows"]] == ["soccer", "kitchen1", "kitchen2",
-                                                     "manipulation"]
-    for r in data["rows"]:
+    assert [r["scenario"] for r in data] == ["soccer", "kitchen1", "kitchen2", "manipulation"]
+    for r in data:
         for key in ("scenario", "n", "t_greedy", "t_refined", "improvement", "p_value",
                     "failures_greedy", "failures_refined", "failures_default", "t_default",
                     "transition_speed_greedy", "jerk_refined", "paper"):

@@ -54,6 +54,7 @@ def _run(args: argparse.Namespace) -> int:
           f"(paper, simulated soccer: 9.8 s vs 9.1 s, 6.6 %)")
     print(f"failures: greedy {fails['greedy']}, refined {fails['refined']}, "
           f"default {fails['default']}")
+    print("(a handful of episodes; over 100, `subgoal reproduce table2`, docs/execution.md)")
     if not args.no_figures:
         from subgoal.reports.fig1 import figure1
         from subgoal.reports.fig3 import figure3
@@ -71,7 +72,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="the soccer scenario end to end: plan, refine, execute "
                                     "greedy vs refined, compare",
                        description=__doc__)
-    p.add_argument("--episodes", type=int, default=8, help="soccer episodes (default 8)")
+    p.add_argument("--episodes", type=int, default=20, help="soccer episodes (default 20)")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
     p.add_argument("--models", default=None,
                    help="directory of the model tables (default: $SUBGOAL_MODELS or models/)")

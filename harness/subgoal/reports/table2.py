@@ -236,7 +236,7 @@ def reproduce(episodes: int = 100, per_letter: int = 5, seed: int = 0,
     out_dir.mkdir(parents=True, exist_ok=True)
     md, js = out_dir / "table2.md", out_dir / "table2.json"
     md.write_text(markdown(rows, meta))
-    js.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1, default=float) + "\n")
+    js.write_text(json.dumps([{**r, "run": meta} for r in rows], indent=1, default=float) + "\n")
     return rows, md, js
 
 
