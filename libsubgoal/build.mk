@@ -46,3 +46,6 @@ SG_VERSION := $(shell sed -n 's/^\#define SG_VERSION_\(MAJOR\|MINOR\|PATCH\) \([
 
 # The Eigen shim of the learner (C++; host side only, not part of the firmware library).
 include libsubgoal/shim/build.mk
+
+# sg_controller, the onboard LCM loop (a program on libsubgoal.a + liblcm).
+include libsubgoal/controller/build.mk

@@ -1,11 +1,20 @@
-"""LCM commands: `subgoal replay LOG` reads an LCM log (lcm-logger, or any lcm file:// writer) and
-prints the chains it carries: each chain request, the action requests and statuses seen, and per
-step the predicted and the executed duration (from the chain result, or from the requests and
-statuses when the log holds no result)."""
+"""LCM commands.
+
+`subgoal replay LOG` reads an LCM log (lcm-logger, or any lcm file:// writer) and prints the chains
+it carries: each chain request, the action requests and statuses seen, and per step the predicted
+and the executed duration (from the chain result, or from the requests and statuses when the log
+holds no result).
+
+`subgoal lcm-run --world W --scenario S --episode K --lcm-url URL` plans an episode of the
+simulator's scenarios into a chain, publishes the episode's world (for the sim_ode node) and the
+chain request, waits for the chain result of sg_controller and prints it as a table.
+
+`subgoal quick-models --world W --out DIR` babbles and fits small model tables for loop tests."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,6 +31,7 @@ class _Chain:
     final_status: dict[int, action_status_t] = field(default_factory=dict)
     result: chain_result_t | None = None
     n_states: int = 0
+    states: list[robot_state_t] = field(default_factory=list)
 
 
 def _fmt_event(t: float, channel: str, msg: object) -> str | None:
@@ -62,8 +72,10 @@ def _table_from_events(ch: _Chain) -> str:
     return "\n".join(rows)
 
 
-def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
-    """The report of a log and the number of events that failed to decode."""
+def replay(path: Path, show_events: bool = True,
+           plot: Path | None = None) -> tuple[str, int]:
+    """The report of a log and the number of events that failed to decode; with `plot`, also a
+    figure of the robot's path per chain (from the robot states)."""
     import lcm  # the PyPI lcm module (harness dependency)
 
     if not path.is_file():
@@ -105,6 +117,7 @@ def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
             ch.result = msg
         elif isinstance(msg, robot_state_t):
             ch.n_states += 1
+            ch.states.append(msg)
         if show_events:
             text = _fmt_event(t, event.channel, msg)
             if text:
@@ -129,11 +142,64 @@ def replay(path: Path, show_events: bool = True) -> tuple[str, int]:
         elif ch.action_requests:
             out.append("(no chain result in the log; from the action requests and statuses)")
             out.append(_table_from_events(ch))
+    if plot is not None:
+        out.append("")
+        out.append(f"figure: {plot_chains(chains, plot)}")
     return "\n".join(out), bad
 
 
+def plot_chains(chains: dict[int, _Chain], path: Path) -> Path:
+    """Top view of each chain's robot states (base x, y), coloured by step, with the objects of
+    its first state (ball, tables, cups) and the executed durations in the legend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shown = [(rid, ch) for rid, ch in chains.items() if ch.states][:6]
+    if not shown:
+        raise ValueError("no robot states of any chain in the log: nothing to plot")
+    fig, axes = plt.subplots(1, len(shown), figsize=(5.5 * len(shown), 4.8), squeeze=False)
+    for ax, (rid, ch) in zip(axes[0], shown):
+        steps = sorted({s.step for s in ch.states})
+        for step in steps:
+            pts = [(s.x, s.y) for s in ch.states if s.step == step]
+            ar = ch.action_requests.get(step)
+            st = ch.final_status.get(step)
+            label = (f"{step + 1}: {lcm_io.unpack_name(ar.action_type) if ar else '?'}"
+                     + (f" {st.duration:.2f} s" if st else ""))
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "-", lw=2, label=label)
+            ax.plot(pts[-1][0], pts[-1][1], "k.", ms=6)
+        first = ch.states[0]
+        ax.plot(first.x, first.y, "k^", ms=7)
+        ax.annotate("start", (first.x, first.y), textcoords="offset points", xytext=(4, -10),
+                    fontsize=8)
+        for k in range(first.n_objects):
+            name = lcm_io.unpack_name(first.object_name[k])
+            x, y, _ = first.object_pos[k]
+            ax.plot(x, y, "o" if name == "ball" else "s", color="tab:orange" if name == "ball"
+                    else "tab:gray", ms=8 if name == "ball" else 6)
+            ax.annotate(f"{name} (at start)", (x, y), textcoords="offset points", xytext=(4, 4),
+                        fontsize=8)
+        status = (lcm_io.CHAIN_STATUS_NAMES.get(ch.result.status, "?") if ch.result
+                  else "no result")
+        ax.set_title(f"request {rid}: {status}")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _replay(args: argparse.Namespace) -> int:
-    text, bad = replay(Path(args.log), show_events=not args.summary)
+    text, bad = replay(Path(args.log), show_events=not args.summary,
+                       plot=Path(args.plot) if args.plot else None)
     print(text)
     return 1 if bad and args.strict else 0
 
@@ -148,6 +214,88 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "other channels are counted and skipped; malformed events are reported.")
     p.add_argument("log", help="LCM log file (e.g. from `lcm-logger --lcm-url URL FILE`)")
     p.add_argument("--summary", action="store_true", help="only the per-chain tables, no timeline")
+    p.add_argument("--plot", metavar="PNG", default="",
+                   help="also draw each chain's path (from its robot states) into this figure")
     p.add_argument("--strict", action="store_true",
                    help="exit 1 if any event on a subgoal channel fails to decode")
     p.set_defaults(run=_replay)
+    register_lcm_run(sub)
+
+
+def _lcm_run(args: argparse.Namespace) -> int:
+    import lcm  # the PyPI lcm module (harness dependency)
+
+    from subgoal import lcm_run
+
+    run = lcm_run.prepare(args.scenario, args.episode, seed=args.seed)
+    if run.episode.world != args.world:
+        raise ValueError(f"scenario {args.scenario} is in the {run.episode.world} world, not "
+                         f"{args.world}")
+    request_id = args.request_id or (lcm_io.now_utime() & 0x7FFFFFFF) or 1
+    req = lcm_run.chain_request_of(run, request_id, args.strategy, args.horizon, args.budget,
+                                   args.opt_seed)
+    print(f"episode {args.episode} of {args.scenario} (seed {args.seed}): plan")
+    print(run.plan_text)
+    print(lcm_io.request_listing(req))
+    lc = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
+    try:
+        res = lcm_run.run_over_lcm(lc, run, request_id, args.strategy, args.horizon, args.budget,
+                                   args.opt_seed, timeout=args.timeout,
+                                   set_world=not args.no_set_world)
+    except TimeoutError as exc:
+        print(f"subgoal lcm-run: {exc}", file=sys.stderr)
+        return 1
+    print(lcm_io.result_table(res))
+    return 0 if res.status == res.STATUS_SUCCEEDED else 1
+
+
+def _quick_models(args: argparse.Namespace) -> int:
+    from subgoal.quick_models import write_quick_models
+
+    for path in write_quick_models(args.world, args.out, n=args.n, seed=args.seed,
+                                   processes=args.processes):
+        print(path)
+    return 0
+
+
+def register_lcm_run(sub: argparse._SubParsersAction) -> None:
+    from subgoal import lcm_run
+
+    p = sub.add_parser(
+        "lcm-run", help="run one episode over LCM: plan it, send the chain request, print the "
+                        "chain result",
+        description="Plan episode K of a scenario (subgoal.sim.episodes) into an executable chain "
+                    "(subgoal.planning), publish the episode's world on SUBGOAL_SIM_STATE (for "
+                    "the sim_ode node) and the chain request on SUBGOAL_CHAIN_REQUEST, wait for "
+                    "the chain result of sg_controller and print it. Start `build/bin/sim_ode "
+                    "--world W --lcm-url URL` and `build/bin/sg_controller --lcm-url URL "
+                    "--models DIR` first. Exit status 0 iff the chain succeeded.")
+    p.add_argument("--world", required=True, choices=("soccer", "kitchen"))
+    p.add_argument("--scenario", required=True, choices=lcm_run.SCENARIOS)
+    p.add_argument("--episode", type=int, default=0, help="episode index K (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    p.add_argument("--lcm-url", default="", help="LCM URL, e.g. udpm://239.255.76.67:7667?ttl=0 "
+                                                 "(default: LCM's default)")
+    p.add_argument("--strategy", choices=tuple(lcm_io.STRATEGIES), default="refined")
+    p.add_argument("--horizon", type=int, default=0,
+                   help="actions refined together (0 = all remaining; default 0)")
+    p.add_argument("--budget", type=int, default=1000, help="cost evaluations per refinement")
+    p.add_argument("--opt-seed", type=int, default=1, help="seed of the optimiser")
+    p.add_argument("--request-id", type=int, default=0, help="request id (default: from the clock)")
+    p.add_argument("--timeout", type=float, default=120.0,
+                   help="seconds to wait for the chain result (default 120)")
+    p.add_argument("--no-set-world", action="store_true",
+                   help="do not publish the episode's world on SUBGOAL_SIM_STATE")
+    p.set_defaults(run=_lcm_run)
+
+    q = sub.add_parser(
+        "quick-models", help="babble and fit small model tables <world>-<action>.sgmt (tests)",
+        description="Babble N episodes per action of a world and fit an M5' model tree to each "
+                    "with subgoal.learn (subgoal.quick_models): valid tables from few samples, "
+                    "to exercise the LCM loop. The models of record come from `make models`.")
+    q.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
+    q.add_argument("--out", required=True, help="output directory")
+    q.add_argument("-n", type=int, default=300, help="episodes per action (default 300)")
+    q.add_argument("--seed", type=int, default=0)
+    q.add_argument("--processes", type=int, default=1)
+    q.set_defaults(run=_quick_models)
