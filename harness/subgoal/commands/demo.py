@@ -45,8 +45,9 @@ def _run(args: argparse.Namespace) -> int:
             for s in times:
                 times[s].append(row[s])
         gain = f"{100 * (1 - row['refined'] / row['greedy']):+.1f} %" if ok else "(failure)"
-        print(f"{k:>7}  {row['greedy']:7.2f}s {row['refined']:7.2f}s {row['default']:7.2f}s   "
-              f"{gain}")
+        cells = " ".join(f"{row[s]:7.2f}s" if np.isfinite(row[s]) else f"{'failed':>8}"
+                         for s in ("greedy", "refined", "default"))
+        print(f"{k:>7}  {cells}   {gain}")
     g, r, d = (float(np.mean(times[s])) if times[s] else float("nan")
                for s in ("greedy", "refined", "default"))
     print(f"\nmean over {len(times['greedy'])} episodes: greedy {g:.2f} s, refined {r:.2f} s, "
