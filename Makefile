@@ -58,7 +58,9 @@ bench: setup
 	@$(MAKE) --no-print-directory $(BENCH_STEPS)
 	@$(PY) -m subgoal.bench_report $(BUILD)/bench $(BUILD)/bench.json
 
+# The seed corpora are written by the harness, which needs the built library.
 fuzz: setup
+	@$(MAKE) --no-print-directory build
 	@$(MAKE) --no-print-directory $(FUZZ_STEPS)
 
 clean:
