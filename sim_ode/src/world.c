@@ -1498,6 +1498,24 @@ static int lift_update(sim_world *w)
     return w->lift_prof.arrived && fabs(w->lift_prof.target - pos) < 0.005 && fabs(rate) < 0.03;
 }
 
+/* put: the held cup stands on the table below it and the lowering has stopped. The lift's
+ * target assumes the cup hangs at the wrist as grip meant to hold it, but grip attaches it where
+ * the fingers met it (the height measured with 3 mm noise, the lift within 5 mm of its target),
+ * so the cup may touch the table before the lift reaches its target; the lift then stalls (a
+ * real arm feels the contact as the lift's effort). Without this test put waited for the stalled
+ * lift until its time limit (Table II's put timeouts). */
+static int held_cup_stands(const sim_world *w)
+{
+    const dReal *cp;
+    int tb;
+    if (w->held_cup < 0 || !w->lift_prof.arrived ||
+        fabs(dJointGetSliderPositionRate(w->lift_j)) >= 0.03)
+        return 0;
+    cp = dBodyGetPosition(w->cup[w->held_cup]);
+    tb = over_table(w, cp[0], cp[1], 0.0);
+    return tb >= 0 && cp[2] - 0.5 * CUP_H - w->st.tables[tb].h < 0.004;
+}
+
 static void start_lift(sim_world *w, double target)
 {
     double pos = dJointGetSliderPosition(w->lift_j), rate = dJointGetSliderPositionRate(w->lift_j);
@@ -1629,8 +1647,8 @@ static int step_once(sim_world *w)
                     start_lift(w, w->lift_target);
                 }
                 break;
-            case 1: /* lower */
-                if (lifted)
+            case 1: /* lower (put: until the cup stands on the table) */
+                if (lifted || (w->act == ACT_PUT && held_cup_stands(w)))
                     w->phase = 2;
                 break;
             case 2:
