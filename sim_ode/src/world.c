@@ -82,6 +82,7 @@ struct sim_world {
     sim_world_kind kind;
     sim_options opt;
     sim_rng rng;
+    sim_rng vision_rng; /* grip's cup location: one draw per grip, not per physics step */
     unsigned long ode_seed;
     sim_state st; /* layout (tables) and the state the ODE world was last built from */
 
@@ -144,6 +145,12 @@ static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x >
 static double noise(sim_world *w, double sd)
 {
     return sd * w->opt.noise_scale * sim_rng_normal(&w->rng);
+}
+
+/* Perception noise (grip's cup location) from its own stream, see sim_world_seed. */
+static double vision_noise(sim_world *w, double sd)
+{
+    return sd * w->opt.noise_scale * sim_rng_normal(&w->vision_rng);
 }
 
 static int ode_ready;
@@ -832,6 +839,9 @@ sim_status sim_world_seed(sim_world *w, uint64_t seed)
     sim_rng_seed(&w->rng, seed);
     /* ODE's solver reorders constraints with its own generator: give each world its own seed */
     w->ode_seed = (unsigned long)(sim_rng_next(&w->rng) & 0xffffffffu);
+    /* the vision stream: the n-th grip after seeding sees the n-th location error whatever ran
+     * before it (the per-step sensor noise depends on how many steps that took) */
+    sim_rng_seed(&w->vision_rng, seed ^ 0x5649534e5247ull);
     return SIM_OK;
 }
 
@@ -1346,9 +1356,9 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
                 return SIM_OK;
             }
             /* the cup as the robot locates it (vision: 1 cm, 3 mm in height, 1 sigma) */
-            tx = st.cups[w->target_cup].x + noise(w, 0.01);
-            ty = st.cups[w->target_cup].y + noise(w, 0.01);
-            w->lift_target = (KIT_SHOULDER_Z - 0.05) - (st.cups[w->target_cup].z + noise(w, 0.003));
+            tx = st.cups[w->target_cup].x + vision_noise(w, 0.01);
+            ty = st.cups[w->target_cup].y + vision_noise(w, 0.01);
+            w->lift_target = (KIT_SHOULDER_Z - 0.05) - (st.cups[w->target_cup].z + vision_noise(w, 0.003));
         } else {
             int tb = over_table(w, tx, ty, CUP_R);
             if (tb < 0) {
