@@ -104,10 +104,18 @@ void sim_profile_step(sim_profile *pr, double dt)
     }
     d = pr->target - pr->p;
     s = sgn(d);
-    /* the speed from which braking at acc ends at |v_target| exactly at the target (a target
-     * velocity against the travel direction is reached by overshooting: same braking curve) */
-    v_des = s * sqrt(pr->v_target * pr->v_target + 2.0 * pr->acc * fabs(d));
-    v_des = clampd(v_des, -pr->vc, pr->vc);
+    if (pr->vc >= fabs(pr->v_target) || sgn(pr->v_target) != s) {
+        /* the speed from which braking at acc ends at |v_target| exactly at the target (a target
+         * velocity against the travel direction is reached by overshooting: same braking curve) */
+        v_des = s * sqrt(pr->v_target * pr->v_target + 2.0 * pr->acc * fabs(d));
+        v_des = clampd(v_des, -pr->vc, pr->vc);
+    } else {
+        /* cruising slower than the target velocity (a synchronised joint with a short travel
+         * that must arrive late but fast): cruise at vc, then accelerate at acc so as to reach
+         * v_target exactly at the target */
+        double up = pr->v_target * pr->v_target - 2.0 * pr->acc * fabs(d);
+        v_des = s * fmax(pr->vc, sqrt(fmax(0.0, up)));
+    }
     a = clampd((v_des - pr->v) / dt, -pr->acc, pr->acc);
     v_new = pr->v + a * dt;
     p_new = pr->p + 0.5 * (pr->v + v_new) * dt;
@@ -249,7 +257,7 @@ double sim_profile_duration(double p0, double v0, double target, double v_target
 double sim_profile_sync_vc(double p0, double v0, double target, double v_target, double vc,
                            double acc, double dt, double t_want)
 {
-    double lo = fmax(fabs(v_target), 1e-3), hi = vc, t;
+    double lo = 1e-3, hi = vc, t; /* the cruise speed may be below |v_target| (see step) */
     int i;
     t = sim_profile_duration(p0, v0, target, v_target, vc, acc, dt, 4.0 * t_want + 10.0);
     if (t < 0.0 || t >= t_want - dt)

@@ -20,6 +20,25 @@ static void test_reach(void)
     sim_world_destroy(w);
 }
 
+/* Synchronised joints with way-point velocities: joint 2 travels 0.1 rad, joint 1 0.8 rad, both
+ * asked to arrive at 0.6 rad/s. Joint 2 must cruise slower than its target velocity and speed up
+ * at the end, so that it arrives with joint 1 (it used to arrive after 0.3 s and run on to
+ * 0.56 rad while joint 1 was still on its way). */
+static void test_reach_synchronised(void)
+{
+    sim_world *w;
+    sim_result r;
+    const double p[12] = {0, 0, 0, 0, 1, 1, 0.8, 0.1, 0.6, 0.6, 2, 2};
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_ARM2, NULL, 3, &w), SIM_OK);
+    CHECK_EQ_INT(sim_execute(w, "reach", p, 12, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_NEAR(r.final_state.q[0], 0.8, 0.02);
+    CHECK_NEAR(r.final_state.q[1], 0.1, 0.02);
+    CHECK_NEAR(r.final_state.dq[0], 0.6, 0.1);
+    CHECK_NEAR(r.final_state.dq[1], 0.6, 0.1);
+    sim_world_destroy(w);
+}
+
 static void test_determinism_and_steps(void)
 {
     sim_world *a, *b;
@@ -108,6 +127,7 @@ int main(void)
 {
     test_state_traj_advance();
     test_reach();
+    test_reach_synchronised();
     test_determinism_and_steps();
     test_errors();
     return check_summary("test_sim");
