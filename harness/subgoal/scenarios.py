@@ -41,16 +41,17 @@ ACTION_TYPES: dict[str, tuple[str, ...]] = {
 }
 
 #: the joint speed at an inner way-point of a letter may be up to this fraction of the cruise
-#: speed (the simulator accepts |dqg| <= vc and the reach model is babbled over that range, but
-#: the letter must pass through its way-points: the simulator's reach ends when each joint has
-#: passed its target, each on its own, and a joint that passes early runs on at its goal
-#: velocity; at up to the full cruise speed the refined letters missed inner way-points by up
-#: to ~0.3 rad, at 0.6 they stay recognisable -- the table2 report measures the miss) ...
-ARM_WAYPOINT_SPEED = 0.6
+#: speed (the simulator accepts |dqg| <= vc and the reach model is babbled over that range) ...
+#: It was 0.6 while the simulator's synchronised profile could not make a joint with a short
+#: travel arrive late and fast (it arrived early and ran on at its goal velocity: refined letters
+#: missed inner way-points by up to ~0.3 rad at the full speed); with that fixed (docs/sim.md,
+#: arm2) the letters pass their way-points within a few mrad at the full range, so the range is
+#: the action's own. Table II at 0.6 and 1.0: docs/execution.md.
+ARM_WAYPOINT_SPEED = 1.0
 #: ... along the stroke that arrives there, each joint in proportion to its share of the
-#: stroke: a synchronised profile can arrive at the way-point so. With any other velocity one
-#: joint arrives early and runs on at its goal velocity until the other has arrived (the
-#: simulator's reach ends when both joints have passed their targets), far past the way-point.
+#: stroke (the path's direction at the way-point). A joint cannot reach a velocity beyond
+#: sqrt(v0^2 + 2 acc travel) within its travel; disproportionate velocities would ask that of
+#: the joint with the short travel.
 
 
 def sim_world(scenario: str) -> str:

@@ -13,7 +13,7 @@ from subgoal.catalogue import action_type
 from subgoal.execute import execute_chain, squared_jerk
 from subgoal.learn import ModelTreeRegressor
 from subgoal.planning.sim_belief import belief_from_episode
-from subgoal.scenarios import ACTION_TYPES, build, load_models
+from subgoal.scenarios import ACTION_TYPES, ARM_WAYPOINT_SPEED, build, load_models
 from subgoal.sim.babble import babble
 from subgoal.sim.episodes import episode
 
@@ -80,8 +80,9 @@ def test_letter_chain_frees_the_inner_way_point_velocities() -> None:
     assert len(sc.chain.actions) == n - 1
     assert sc.chain.free_ids == [10 * i + j for i in range(1, n - 1) for j in (3, 4)]
     # way-point 1 of W: q1 +0.3, q2 -1.2 rad: speeds along the stroke, in proportion
-    assert sc.chain.free_info(0)[1:3] == pytest.approx((0.0, 0.6 * 0.25))
-    assert sc.chain.free_info(1)[1:3] == pytest.approx((-0.6, 0.0))
+    w = ARM_WAYPOINT_SPEED
+    assert sc.chain.free_info(0)[1:3] == pytest.approx((0.0, w * 0.25))
+    assert sc.chain.free_info(1)[1:3] == pytest.approx((-w, 0.0))
     assert np.all(sc.default_x() == 0.0)
     p = sc.chain.action_params(0, sc.default_x())
     assert list(p[:2]) == pytest.approx(ep.goal["waypoints"][0])
