@@ -123,6 +123,38 @@ def test_kitchen_grip_goto_put_chain() -> None:
     assert abs(cup.y - 2.3) < 0.05 and abs(cup.z - 0.78) < 0.01  # on table B
 
 
+def test_put_ends_when_the_held_cup_stands_on_the_table() -> None:
+    # grip attaches the cup where the fingers meet it: with twice the noise it hangs up to ~2 cm
+    # off the nominal height, the lowering stalls on the table before the lift target, and put
+    # must still finish (it used to wait for the stalled lift until its time limit: 2 of these
+    # 14 puts timed out)
+    outcomes = []
+    for seed in range(16):
+        w = World("kitchen", seed=seed, noise_scale=2.0)
+        r = w.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4])
+        if not r.success:
+            continue
+        r = w.execute("put", [0.6, 0.3, -0.1, 0, 0], from_current=True)
+        outcomes.append((r.failure, r.final_state.held_cup))
+    assert len(outcomes) >= 12
+    assert all(o == ("none", -1) for o in outcomes), outcomes
+
+
+def test_grip_vision_noise_does_not_depend_on_the_steps_before() -> None:
+    # the cup's location error is the first draw of the vision stream whatever ran before the
+    # grip, so the arm ends at the same posture (up to its control noise); with the per-step
+    # noise stream idle time before the grip changed the posture by up to 0.045 rad
+    qs = []
+    for idle in (0.0, 0.37, 1.21):
+        w = World("kitchen", seed=11)
+        if idle:
+            w.advance(idle)
+        r = w.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4])
+        assert r.success
+        qs.append(np.array(r.final_state.q))
+    assert all(np.abs(q - qs[0]).max() < 0.003 for q in qs)
+
+
 def test_grip_failures() -> None:
     w = World("kitchen")
     with pytest.raises(SimParamError, match="0.40-0.80"):
