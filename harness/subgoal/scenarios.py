@@ -42,12 +42,13 @@ ACTION_TYPES: dict[str, tuple[str, ...]] = {
 
 #: the joint speed at an inner way-point of a letter may be up to this fraction of the cruise
 #: speed (the simulator accepts |dqg| <= vc and the reach model is babbled over that range) ...
-#: It was 0.6 while the simulator's synchronised profile could not make a joint with a short
-#: travel arrive late and fast (it arrived early and ran on at its goal velocity: refined letters
-#: missed inner way-points by up to ~0.3 rad at the full speed); with that fixed (docs/sim.md,
-#: arm2) the letters pass their way-points within a few mrad at the full range, so the range is
-#: the action's own. Table II at 0.6 and 1.0: docs/execution.md.
-ARM_WAYPOINT_SPEED = 1.0
+#: The cap was set while the simulator's synchronised profile could not make a joint with a
+#: short travel arrive late and fast (it arrived early and ran on: refined letters missed inner
+#: way-points by up to ~0.3 rad at the full speed). With that fixed (docs/sim.md, arm2) the
+#: letters pass their way-points within a few mrad even at 1.0, but between the way-points they
+#: bulge further from their strokes (letter F's top bar 0.25 rad instead of 0.1 rad), and
+#: refined is slower there (Table II 5.90 vs 5.76 s): kept at 0.6, docs/execution.md.
+ARM_WAYPOINT_SPEED = 0.6
 #: ... along the stroke that arrives there, each joint in proportion to its share of the
 #: stroke (the path's direction at the way-point). A joint cannot reach a velocity beyond
 #: sqrt(v0^2 + 2 acc travel) within its travel; disproportionate velocities would ask that of
