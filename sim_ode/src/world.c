@@ -82,6 +82,7 @@ struct sim_world {
     sim_world_kind kind;
     sim_options opt;
     sim_rng rng;
+    sim_rng vision_rng; /* grip's cup location: one draw per grip, not per physics step */
     unsigned long ode_seed;
     sim_state st; /* layout (tables) and the state the ODE world was last built from */
 
@@ -144,6 +145,12 @@ static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x >
 static double noise(sim_world *w, double sd)
 {
     return sd * w->opt.noise_scale * sim_rng_normal(&w->rng);
+}
+
+/* Perception noise (grip's cup location) from its own stream, see sim_world_seed. */
+static double vision_noise(sim_world *w, double sd)
+{
+    return sd * w->opt.noise_scale * sim_rng_normal(&w->vision_rng);
 }
 
 static int ode_ready;
@@ -832,6 +839,9 @@ sim_status sim_world_seed(sim_world *w, uint64_t seed)
     sim_rng_seed(&w->rng, seed);
     /* ODE's solver reorders constraints with its own generator: give each world its own seed */
     w->ode_seed = (unsigned long)(sim_rng_next(&w->rng) & 0xffffffffu);
+    /* the vision stream: the n-th grip after seeding sees the n-th location error whatever ran
+     * before it (the per-step sensor noise depends on how many steps that took) */
+    sim_rng_seed(&w->vision_rng, seed ^ 0x5649534e5247ull);
     return SIM_OK;
 }
 
@@ -1346,9 +1356,9 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
                 return SIM_OK;
             }
             /* the cup as the robot locates it (vision: 1 cm, 3 mm in height, 1 sigma) */
-            tx = st.cups[w->target_cup].x + noise(w, 0.01);
-            ty = st.cups[w->target_cup].y + noise(w, 0.01);
-            w->lift_target = (KIT_SHOULDER_Z - 0.05) - (st.cups[w->target_cup].z + noise(w, 0.003));
+            tx = st.cups[w->target_cup].x + vision_noise(w, 0.01);
+            ty = st.cups[w->target_cup].y + vision_noise(w, 0.01);
+            w->lift_target = (KIT_SHOULDER_Z - 0.05) - (st.cups[w->target_cup].z + vision_noise(w, 0.003));
         } else {
             int tb = over_table(w, tx, ty, CUP_R);
             if (tb < 0) {
@@ -1498,6 +1508,24 @@ static int lift_update(sim_world *w)
     return w->lift_prof.arrived && fabs(w->lift_prof.target - pos) < 0.005 && fabs(rate) < 0.03;
 }
 
+/* put: the held cup stands on the table below it and the lowering has stopped. The lift's
+ * target assumes the cup hangs at the wrist as grip meant to hold it, but grip attaches it where
+ * the fingers met it (the height measured with 3 mm noise, the lift within 5 mm of its target),
+ * so the cup may touch the table before the lift reaches its target; the lift then stalls (a
+ * real arm feels the contact as the lift's effort). Without this test put waited for the stalled
+ * lift until its time limit (Table II's put timeouts). */
+static int held_cup_stands(const sim_world *w)
+{
+    const dReal *cp;
+    int tb;
+    if (w->held_cup < 0 || !w->lift_prof.arrived ||
+        fabs(dJointGetSliderPositionRate(w->lift_j)) >= 0.03)
+        return 0;
+    cp = dBodyGetPosition(w->cup[w->held_cup]);
+    tb = over_table(w, cp[0], cp[1], 0.0);
+    return tb >= 0 && cp[2] - 0.5 * CUP_H - w->st.tables[tb].h < 0.004;
+}
+
 static void start_lift(sim_world *w, double target)
 {
     double pos = dJointGetSliderPosition(w->lift_j), rate = dJointGetSliderPositionRate(w->lift_j);
@@ -1629,8 +1657,8 @@ static int step_once(sim_world *w)
                     start_lift(w, w->lift_target);
                 }
                 break;
-            case 1: /* lower */
-                if (lifted)
+            case 1: /* lower (put: until the cup stands on the table) */
+                if (lifted || (w->act == ACT_PUT && held_cup_stands(w)))
                     w->phase = 2;
                 break;
             case 2:
