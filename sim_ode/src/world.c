@@ -42,6 +42,7 @@
 #define BALL_R 0.11
 #define BALL_M 0.43
 #define SOC_HOLD_FMAX 1.2   /* dribbler roller pull, N */
+#define SOC_NEAR_BALL 0.15  /* approachBall: ball this near the holding point: goal from the heading */
 #define BALL_ROLL_DECEL 0.4 /* m/s^2 */
 
 /* kitchen: B21-like round base, planar arm (catalogue geometry), wrist lift, gripper */
@@ -1553,8 +1554,14 @@ static int step_once(sim_world *w)
             double bx = b[0] + noise(w, 0.005), by = b[1] + noise(w, 0.005);
             ex = bx - mx;
             ey = by - my;
-            w->pose.xg = bx - SOC_HOLD_X * cos(w->pose.phig);
-            w->pose.yg = by - SOC_HOLD_X * sin(w->pose.phig);
+            /* the goal condition is on the ball-to-holding-point distance; the axle's goal
+             * is the ball seen from the goal heading, but at the ball from the measured
+             * heading: otherwise a heading error inside the tolerance shifts the axle's goal
+             * sideways by SOC_HOLD_X sin(error) (5 cm at 0.18 rad), the pose controller steers
+             * beside the ball, stops and backs up for a new run-up (+3-4 s) */
+            double hphi = hypot(ex, ey) < SOC_NEAR_BALL ? mphi : w->pose.phig;
+            w->pose.xg = bx - SOC_HOLD_X * cos(hphi);
+            w->pose.yg = by - SOC_HOLD_X * sin(hphi);
         }
         int base_done = sqrt(ex * ex + ey * ey) < (w->approach_ball ? 0.04 : pos_tol(w)) &&
                         fabs(sim_wrap(mphi - w->p[6])) < head_tol(w) &&

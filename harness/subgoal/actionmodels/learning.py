@@ -33,7 +33,7 @@ import numpy as np
 from subgoal.catalogue import action_type
 from subgoal.learn import ModelTreeRegressor
 from subgoal.learn.csvio import atomic_write_bytes, atomic_write_text
-from subgoal.sim.babble import SAMPLER_VERSION, BabbleData, babble_to_csv, read_babble_csv
+from subgoal.sim.babble import BabbleData, babble_to_csv, read_babble_csv, sampler_version
 from subgoal.tables import ModelTable
 
 #: learner settings tried on the validation set: M5 smoothing with k = 15 (M5's), 5 and 2.
@@ -229,7 +229,7 @@ def sidecar_json(res: LearnResult) -> str:
     d = asdict(res)
     d.pop("model_path")
     d.pop("plot_path")
-    d["sampler_version"] = SAMPLER_VERSION
+    d["sampler_version"] = sampler_version(res.world)
     d["target"] = "duration"
     d["test_seed"] = res.seed + 2
     d["val_seed"] = res.seed + 1

@@ -24,7 +24,7 @@ from subgoal.actionmodels.learning import (LearnConfig, data_files, ensure_data,
 from subgoal.actionmodels.specs import MODEL_SPECS, PAPER_TABLE1, ModelSpec
 from subgoal.catalogue import action_type
 from subgoal.paths import build_dir, models_dir, reports_dir
-from subgoal.sim.babble import SAMPLER_VERSION, BabbleData, BabbleFileError, read_babble_csv
+from subgoal.sim.babble import BabbleData, BabbleFileError, read_babble_csv, sampler_version
 
 
 @dataclass
@@ -64,9 +64,9 @@ def evaluate(spec: ModelSpec, mdir: Path, ddir: Path, cfg: LearnConfig, relearn:
     d = read_sidecar(side)
     if (d["world"], d["action"]) != (spec.world, spec.action):
         raise ValueError(f"{side}: is for {d['world']}/{d['action']}")
-    if d.get("sampler_version") != SAMPLER_VERSION:
+    if d.get("sampler_version") != sampler_version(spec.world):
         raise ValueError(f"{side}: learned from babbling sampler version "
-                         f"{d.get('sampler_version')}, this is version {SAMPLER_VERSION}: "
+                         f"{d.get('sampler_version')}, this is version {sampler_version(spec.world)}: "
                          f"run `make models` or use --relearn")
     n, seed = int(d["n_train"]), int(d["seed"])
     params = {k: v for k, v in d["learner"].items() if k != "class"}

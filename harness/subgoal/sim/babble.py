@@ -44,15 +44,24 @@ from typing import Iterator
 import numpy as np
 from tqdm import tqdm
 
-from subgoal.sim.world import World
+from subgoal.sim.world import Result, SimError, State, World
 
 #: the actions babbling knows, per world
 BABBLE_ACTIONS = {"soccer": ("goto_pose", "dribble_ball"), "arm2": ("reach",),
                   "kitchen": ("goto_pose", "goto_pose_arm", "grip", "put")}
 
 #: changes whenever random_params or the episode set-up changes (files of another version are
-#: not continued)
+#: not continued); a world listed in SAMPLER_VERSIONS has its own version
 SAMPLER_VERSION = 3
+#: soccer 4: half of the episodes situated as in the soccer scenario (see situated_soccer)
+SAMPLER_VERSIONS = {"soccer": 4}
+SITUATED_FRACTION = 0.5       # soccer: share of episodes drawn as in the soccer scenario
+SOCCER_GOAL_POSE = (4.5, 0.0, 0.0, 0.0)   # episodes.soccer_episode's goal_pose
+
+
+def sampler_version(world: str) -> int:
+    """The babbling sampler version of a world's files and models."""
+    return SAMPLER_VERSIONS.get(world, SAMPLER_VERSION)
 
 FIELD = (5.0, 3.5)            # soccer: robot region (|x|, |y|), as subgoal.sim.episodes
 BALL_REGION = (4.5, 3.0)      # soccer: ball region, as subgoal.sim.episodes
@@ -149,9 +158,55 @@ def episode_seed(seed: int, k: int) -> int:
     return (seed * 1_000_003 + k) & 0xFFFFFFFF
 
 
+def _situated_approach(rng: np.random.Generator) -> list[float]:
+    """approachBall as in the soccer scenario: robot at rest anywhere in the episodes' region,
+    any heading, the ball >= 1 m away in the ball region; the free goal heading over its full
+    range and the free goal speed in [0, SLOW] (SLOW itself with probability 1/4: the refined
+    and greedy choices lie mostly there)."""
+    u = rng.uniform
+    x, y, xg, yg = _pose_pair(rng, FIELD, BALL_REGION, 1.0)
+    edge, vg = rng.uniform() < 0.25, u(0.0, SLOW)
+    return [x, y, u(-math.pi, math.pi), 0.0, xg, yg, u(-math.pi, math.pi), SLOW if edge else vg]
+
+
+def situated_soccer(world: World, action: str, rng: np.random.Generator
+                    ) -> tuple[list[float], Result | None, str]:
+    """One soccer episode as the scenario runs it (no evaluation episode: the draws come from
+    the babbling seed). goto_pose: the approach of `_situated_approach`. dribble_ball: that
+    approach is executed first, then dribbleBall from the world's state after it (ball in the
+    dribbler as the approach left it, the measured pose and speed) to the scenario's goal pose;
+    the row's parameters are that measured start and the goal. Returns the parameters, the
+    result (None: the approach failed, so the dribble could not start) and a failure name."""
+    a = _situated_approach(rng)
+    world.set_state(_with_ball(world.state(), a[4], a[5]))
+    if action == "goto_pose":
+        return a, world.execute("goto_pose", a), ""
+    ra = world.execute("goto_pose", a)
+    end = world.state()
+    p = [end.x, end.y, end.phi, min(max(end.v, 0.0), SLOW), *SOCCER_GOAL_POSE]
+    if not ra.success:
+        return p, None, f"approach_{ra.failure}"
+    try:
+        return p, world.execute("dribble_ball", p, from_current=True), ""
+    except SimError:       # a start state dribble_ball refuses (ball not in the dribbler)
+        return p, None, "precondition"
+
+
+def _with_ball(s: State, bx: float, by: float) -> State:
+    s.ball_present = True
+    s.ball = (bx, by)
+    s.ball_v = (0.0, 0.0)
+    return s
+
+
 def babble_one(world: World, action: str, k: int, seed: int) -> BabbleRow:
     rng = np.random.default_rng([seed, k, 7])
     world.reset(seed=episode_seed(seed, k))
+    if world.name == "soccer" and rng.uniform() < SITUATED_FRACTION:
+        p, r, why = situated_soccer(world, action, rng)
+        if r is None:
+            return BabbleRow(k, p, 0.0, False, why)
+        return BabbleRow(k, p, r.duration, r.success, r.failure)
     p = random_params(world.name, action, rng)
     _setup(world, action, p)
     r = world.execute(action, p)
@@ -255,7 +310,7 @@ def meta_path(path: str | Path) -> Path:
 
 
 def _expected_meta(world: str, action: str, seed: int, options: dict[str, float]) -> dict:
-    return {"world": world, "action": action, "seed": int(seed), "sampler": SAMPLER_VERSION,
+    return {"world": world, "action": action, "seed": int(seed), "sampler": sampler_version(world),
             "options": {k: float(v) for k, v in sorted(options.items())},
             "columns": csv_columns(action)}
 
