@@ -158,6 +158,7 @@ void sim_pose_ctrl_init(sim_pose_ctrl *c, const sim_base_limits *lim, double xg,
     c->speed_tol = 0.2;
     c->runup = 0;
     c->runup_d = 0.0;
+    c->runup_room = 0;
     c->w_ref = w0;
 }
 
@@ -190,7 +191,9 @@ void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double
     /* at the goal too slow to pass it at the goal speed: back up along the goal heading far
      * enough for a run-up, then come again */
     if (!c->runup && c->vg > 0.0 && rho < 1.5 * c->pos_tol && c->v_ref < c->vg - 0.5 * c->speed_tol &&
-        fabs(sim_wrap(phi - c->phig)) < 0.6) {
+        fabs(sim_wrap(phi - c->phig)) < 0.6 &&
+        !(c->runup_room && c->v_ref * c->v_ref + 2.0 * L->acc * fmax(0.0, dx * cos(phi) + dy * sin(phi)) >=
+                               (c->vg - 0.5 * c->speed_tol) * (c->vg - 0.5 * c->speed_tol))) {
         c->runup = 1;
         c->runup_d = 0.75 * c->vg * c->vg / L->acc + 3.0 * c->pos_tol;
     }

@@ -76,6 +76,8 @@ typedef struct sim_pose_ctrl {
     double v_ref, w_ref; /* commanded speed and turn rate (internal state) */
     int runup;       /* backing up for a run-up to the goal speed */
     double runup_d;
+    int runup_room;  /* 1: no run-up while the distance left ahead suffices to accelerate to
+                      * the goal speed (0: the older rule, any slow arrival backs up) */
 } sim_pose_ctrl;
 
 void sim_pose_ctrl_init(sim_pose_ctrl *c, const sim_base_limits *lim, double xg, double yg,

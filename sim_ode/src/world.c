@@ -1299,6 +1299,9 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
         /* approachBall: a goto_pose to the ball's position ends with the ball in the dribbler */
         w->approach_ball = act == ACT_GOTO_POSE && w->kind == SIM_WORLD_SOCCER && st.ball_present &&
                            hypot(params[4] - st.ball[0], params[5] - st.ball[1]) < 0.10;
+        /* approachBall: slow at the ball with room ahead to speed up: speed up, do not back up
+         * for a new run-up (the ball is ahead, not behind) */
+        w->pose.runup_room = w->approach_ball;
         if (act == ACT_GOTO_POSE_ARM) {
             double qg[2] = {params[10], params[11]}, z[2] = {0, 0};
             double vc[2] = {KIT_ARM_VC, KIT_ARM_VC}, ac[2] = {KIT_ARM_ACC, KIT_ARM_ACC};
