@@ -21,6 +21,11 @@ The parameters cover the action's *operating range*: the ranges the planner
   way-point velocities in [-vc, vc], cruise speeds vc in [0.5, 1.5] rad/s, accelerations in
   [1, 3] rad/s^2 per joint.
 
+Soccer (sampler version 4): with probability SITUATED_FRACTION an episode is situated as the
+soccer scenario instead (`situated_soccer`: approachBall from rest with free goal heading and
+speed over their full ranges; dribbleBall from the state such an approach leaves, to the
+scenario's goal pose), drawn from the babbling seed, never from the evaluation episodes.
+
 The kitchen's navigation is babbled on the open floor (tables and cups removed): the controller
 does not avoid obstacles, a duration model is for collision-free paths, and the planner places
 the base in front of tables, not into them.
