@@ -224,3 +224,23 @@ def test_interleaved_worlds_do_not_disturb_each_other() -> None:
         running = a.step(0.05)
         b.step(0.05)
     assert a.result().final_state == alone.final_state
+
+
+@pytest.mark.parametrize("k, rel_heading", [(1, -1.0), (35, 0.1)])
+def test_approach_ball_does_not_back_up_at_the_ball(k: int, rel_heading: float) -> None:
+    """approachBall at 0.3 m/s with a curved approach (episode 1) or from facing away (35): the
+    robot ends with the ball without backing up for a new run-up (it did at these settings
+    before the axle goal followed the measured heading and the run-up rule checked the room left
+    to speed up; +1.5-4 s)."""
+    ep = episode("soccer", k, 0)
+    s = ep.state
+    bx, by = ep.goal["ball"]
+    phig = math.atan2(by - s.y, bx - s.x) + rel_heading
+    for seed in (1000, 1001, 1002):
+        w = World("soccer", seed=seed)
+        w.set_state(s)
+        r = w.execute("goto_pose", [s.x, s.y, s.phi, 0.0, bx, by, phig, 0.3], from_current=True,
+                      trajectory=True, sample_period=0.05)
+        assert r.success, r.detail
+        assert min(r.trajectory["v"]) > -0.05, (seed, min(r.trajectory["v"]))
+        assert r.duration < 4.0, (seed, r.duration)
