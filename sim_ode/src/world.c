@@ -42,6 +42,7 @@
 #define BALL_R 0.11
 #define BALL_M 0.43
 #define SOC_HOLD_FMAX 1.2   /* dribbler roller pull, N */
+#define SOC_NEAR_BALL 0.15  /* approachBall: ball this near the holding point: goal from the heading */
 #define BALL_ROLL_DECEL 0.4 /* m/s^2 */
 
 /* kitchen: B21-like round base, planar arm (catalogue geometry), wrist lift, gripper */
@@ -1308,6 +1309,9 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
         /* approachBall: a goto_pose to the ball's position ends with the ball in the dribbler */
         w->approach_ball = act == ACT_GOTO_POSE && w->kind == SIM_WORLD_SOCCER && st.ball_present &&
                            hypot(params[4] - st.ball[0], params[5] - st.ball[1]) < 0.10;
+        /* approachBall: slow at the ball with room ahead to speed up: speed up, do not back up
+         * for a new run-up (the ball is ahead, not behind) */
+        w->pose.runup_room = w->approach_ball;
         if (act == ACT_GOTO_POSE_ARM) {
             double qg[2] = {params[10], params[11]}, z[2] = {0, 0};
             double vc[2] = {KIT_ARM_VC, KIT_ARM_VC}, ac[2] = {KIT_ARM_ACC, KIT_ARM_ACC};
@@ -1581,8 +1585,14 @@ static int step_once(sim_world *w)
             double bx = b[0] + noise(w, 0.005), by = b[1] + noise(w, 0.005);
             ex = bx - mx;
             ey = by - my;
-            w->pose.xg = bx - SOC_HOLD_X * cos(w->pose.phig);
-            w->pose.yg = by - SOC_HOLD_X * sin(w->pose.phig);
+            /* the goal condition is on the ball-to-holding-point distance; the axle's goal
+             * is the ball seen from the goal heading, but at the ball from the measured
+             * heading: otherwise a heading error inside the tolerance shifts the axle's goal
+             * sideways by SOC_HOLD_X sin(error) (5 cm at 0.18 rad), the pose controller steers
+             * beside the ball, stops and backs up for a new run-up (+3-4 s) */
+            double hphi = hypot(ex, ey) < SOC_NEAR_BALL ? mphi : w->pose.phig;
+            w->pose.xg = bx - SOC_HOLD_X * cos(hphi);
+            w->pose.yg = by - SOC_HOLD_X * sin(hphi);
         }
         int base_done = sqrt(ex * ex + ey * ey) < (w->approach_ball ? 0.04 : pos_tol(w)) &&
                         fabs(sim_wrap(mphi - w->p[6])) < head_tol(w) &&
