@@ -1,7 +1,12 @@
 """`make bench` step of the learner: fit time of 3000 x 5 rows and test MAE, side by side with
 WEKA M5P (default options) on the same train/test splits (tests/fixtures/weka). WEKA runs live
 when java, mvn and weka-stable 3.8.7 in the local Maven repository are there; otherwise the
-figures recorded by make_fixtures.sh are used, and the output says which."""
+figures recorded by make_fixtures.sh are used, and the output says which.
+
+Also real babbling data (BABBLE_SETS: soccer goto_pose, kitchen grip), babbled in the simulator
+at bench time with fixed seeds (deterministic; not committed). `--record` after the output path
+stores WEKA's live figures on them, with the data's sha256, in weka_results.json ("babble"), the
+fallback when WEKA is not available and the regenerated data are the same."""
 
 from __future__ import annotations
 
@@ -23,6 +28,10 @@ from subgoal.paths import REPO
 
 FIX = REPO / "tests" / "fixtures" / "weka"
 DATASETS = ["synthetic", "goto_pose_like"]
+#: real babbling data from the simulator: (world, action, babbling seed); successful episodes
+#: only, the first BABBLE_TRAIN of them train, the next BABBLE_TEST test
+BABBLE_SETS = [("soccer", "goto_pose", 501), ("kitchen", "grip", 502)]
+BABBLE_TRAIN, BABBLE_TEST = 3000, 1000
 
 
 def fit_seconds(X: np.ndarray, y: np.ndarray, reps: int, **params: object) -> float:
@@ -37,6 +46,37 @@ def fit_seconds(X: np.ndarray, y: np.ndarray, reps: int, **params: object) -> fl
 
 def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def babble_split(data_dir: Path, world: str, action: str, seed: int) -> str:
+    """Babble (world, action, seed) in the simulator until BABBLE_TRAIN + BABBLE_TEST episodes
+    succeeded (the raw file is continued, not redone, on later runs), and write NAME_train.csv /
+    NAME_test.csv: the C features as the babble rows carry them, then the duration. Returns NAME.
+    Deterministic: episode k depends on (seed, k) only."""
+    from subgoal.sim.babble import BabbleFileError, babble_to_csv, read_babble_csv
+
+    name = f"babble_{world}_{action}"
+    raw = data_dir / f"{name}_raw.csv"
+    need = BABBLE_TRAIN + BABBLE_TEST
+    n = need + need // 10
+    while True:
+        try:
+            babble_to_csv(raw, world, action, n, seed=seed, processes=2)
+        except BabbleFileError:  # a raw file of another sampler version: babble afresh
+            babble_to_csv(raw, world, action, n, seed=seed, processes=2, fresh=True)
+        data = read_babble_csv(raw)
+        if int(data.success.sum()) >= need or n >= 4 * need:
+            break
+        n += need // 4
+    ok = np.flatnonzero(data.success)
+    if len(ok) < need:
+        raise RuntimeError(f"{raw}: only {len(ok)} of {n} episodes succeeded, need {need}")
+    header = ",".join(data.feature_names + ["duration"])
+    for part, rows in (("train", ok[:BABBLE_TRAIN]), ("test", ok[BABBLE_TRAIN:need])):
+        lines = [",".join(repr(float(v)) for v in (*data.features[r], data.duration[r]))
+                 for r in rows]
+        (data_dir / f"{name}_{part}.csv").write_text(header + "\n" + "\n".join(lines) + "\n")
+    return name
 
 
 def weka_live(workdir: Path, sets: dict[str, Path], reps: dict[str, int]) -> dict[str, dict] | None:
@@ -64,6 +104,8 @@ def weka_live(workdir: Path, sets: dict[str, Path], reps: dict[str, int]) -> dic
 
 
 def main(argv: list[str]) -> int:
+    record = "--record" in argv  # write WEKA's babble figures into weka_results.json
+    argv = [a for a in argv if a != "--record"]
     out_path = Path(argv[0])
     reps = int(argv[1]) if len(argv) > 1 else 15
     data_dir = out_path.parent / "learn-data"
@@ -72,14 +114,34 @@ def main(argv: list[str]) -> int:
     make_data = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
     spec.loader.exec_module(make_data)  # type: ignore[union-attr]
     extra = make_data.write_sets(data_dir, extra=True)
+    babbled = [babble_split(data_dir, *b) for b in tqdm(BABBLE_SETS, desc="babble data",
+                                                        unit="set", leave=False)]
     sets = {name: FIX for name in DATASETS} | {name: data_dir for name in extra}
     recorded = json.loads((FIX / "weka_results.json").read_text())
-    weka = weka_live(out_path.parent / "weka-classes", sets,
-                     {name: 30 for name in DATASETS})
+    weka = weka_live(out_path.parent / "weka-classes",
+                     sets | {name: data_dir for name in babbled},
+                     {name: 30 for name in DATASETS + babbled})
     source = "live"
+    babble_source = "live"
+    if weka is not None and record:
+        recorded["babble"] = {name: weka[name] | {
+            "sha256_train": sha256(data_dir / f"{name}_train.csv"),
+            "sha256_test": sha256(data_dir / f"{name}_test.csv")} for name in babbled}
+        (FIX / "weka_results.json").write_text(json.dumps(recorded, indent=2) + "\n")
+        print(f"learn bench: recorded WEKA's babble figures in {FIX / 'weka_results.json'}")
     if weka is None:
         source = "recorded by tests/fixtures/weka/make_fixtures.sh (java/WEKA not available now)"
+        babble_source = ("recorded by `python -m subgoal.learn.bench OUT --record` (java/WEKA "
+                         "not available now)")
         weka = dict(recorded["datasets"])
+        for name in babbled:
+            rec = recorded.get("babble", {}).get(name)
+            if rec and rec["sha256_train"] == sha256(data_dir / f"{name}_train.csv") and \
+                    rec["sha256_test"] == sha256(data_dir / f"{name}_test.csv"):
+                weka[name] = rec
+            else:
+                print(f"learn bench: {name}: babbled data differ from the recorded; no WEKA "
+                      "figure for it")
         for name in extra:
             rec = recorded.get("extra_splits", {}).get(name)
             if rec and rec["sha256_train"] == sha256(data_dir / f"{name}_train.csv") and \
@@ -139,6 +201,37 @@ def main(argv: list[str]) -> int:
         metrics[f"learn_fit_s_{name}_weka"] = float(weka[name]["fit_s_warm_median"])
         notes[f"learn_fit_s_{name}_weka"] = f"s, median of 20 warm JVM builds ({source})"
         print(f"fit {name}: ours {t:.4f} s, WEKA {weka[name]['fit_s_warm_median']:.4f} s (warm)")
+    print(f"{'babbled split':<26} {'ours MAE':>9} {'WEKA MAE':>9} {'ours -U':>9} {'WEKA -U':>9} "
+          f"{'ours fit s':>10} {'WEKA fit s':>10}")
+    for name in babbled:
+        tr = np.loadtxt(data_dir / f"{name}_train.csv", delimiter=",", skiprows=1)
+        te = np.loadtxt(data_dir / f"{name}_test.csv", delimiter=",", skiprows=1)
+        model = ModelTreeRegressor().fit(tr[:, :-1], tr[:, -1])
+        ours = float(np.mean(np.abs(model.predict(te[:, :-1]) - te[:, -1])))
+        plain = ModelTreeRegressor(smoothing=False).fit(tr[:, :-1], tr[:, -1])
+        ours_plain = float(np.mean(np.abs(plain.predict(te[:, :-1]) - te[:, -1])))
+        t = fit_seconds(tr[:, :-1], tr[:, -1], reps)
+        w = weka.get(name)
+        w_mae = float(w["test_mae"]) if w else float("nan")
+        w_t = float(w["fit_s_warm_median"]) if w else float("nan")
+        w_plain = float(w["test_mae_unsmoothed"]) if w else float("nan")
+        print(f"{name:<26} {ours:>9.4f} {w_mae:>9.4f} {ours_plain:>9.4f} {w_plain:>9.4f} "
+              f"{t:>10.4f} {w_t:>10.4f}")
+        world, action, seed = next(b for b in BABBLE_SETS if name == f"babble_{b[0]}_{b[1]}")
+        metrics[f"learn_mae_{name}"] = ours
+        metrics[f"learn_mae_{name}_weka"] = w_mae
+        metrics[f"learn_mae_{name}_unsmoothed"] = ours_plain
+        metrics[f"learn_mae_{name}_unsmoothed_weka"] = w_plain
+        metrics[f"learn_fit_s_{name}"] = t
+        metrics[f"learn_fit_s_{name}_weka"] = w_t
+        notes[f"learn_mae_{name}_unsmoothed"] = (f"goal <= learn_mae_{name}_unsmoothed_weka "
+                                                 "(smoothing=False vs M5P -U)")
+        notes[f"learn_mae_{name}"] = (
+            f"goal <= learn_mae_{name}_weka (M5P default options, {babble_source}); s, test MAE "
+            f"of the duration, default options; {world} {action} babbled in the simulator (seed "
+            f"{seed}), successful episodes only, {BABBLE_TRAIN}/{BABBLE_TEST} rows, C features")
+        notes[f"learn_fit_s_{name}"] = f"s, median of {reps} fits ({BABBLE_TRAIN} rows)"
+        notes[f"learn_fit_s_{name}_weka"] = f"s, median of 20 warm JVM builds ({babble_source})"
     metrics["learn_fit_s_3000x5"] = metrics["learn_fit_s_synthetic"]
     notes["learn_fit_s_3000x5"] = ("goal < learn_fit_s_synthetic_weka (WEKA M5P warm); s, median "
                                    f"of {reps} fits of 3000 rows x 5 features")
