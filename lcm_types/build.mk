@@ -28,7 +28,7 @@ fuzz-chain-request:
 	clang -std=c99 -g -O1 $(FUZZ_SAN) -I$(SG_INC) -Ilibsubgoal/src tests/fuzz/fuzz_chain_request.c \
 	  $(SG_SRC) -lm -o $(BUILD)/fuzz/fuzz_chain_request
 	$(PY) tests/fuzz/make_chain_request_seeds.py $(BUILD)/fuzz/corpus-chain-request
-	$(BUILD)/fuzz/fuzz_chain_request -max_total_time=$(FUZZ_SECONDS) -max_len=16384 \
+	$(BUILD)/fuzz/fuzz_chain_request -max_total_time=$(FUZZ_SECONDS) -timeout=10 -max_len=16384 \
 	  -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-chain-request
 
 # make bench: the message layer's share of the loop overhead (tests/bench/bench_messages.c).

@@ -46,7 +46,7 @@ fuzz-model:
 	clang -std=c99 -g -O1 $(FUZZ_SAN) -I$(SG_INC) -Ilibsubgoal/src tests/fuzz/fuzz_model.c $(SG_SRC) \
 	  -lm -o $(BUILD)/fuzz/fuzz_model
 	$(PY) tests/fuzz/make_seeds.py $(BUILD)/fuzz/corpus-model
-	$(BUILD)/fuzz/fuzz_model -max_total_time=$(FUZZ_SECONDS) -max_len=8192 \
+	$(BUILD)/fuzz/fuzz_model -max_total_time=$(FUZZ_SECONDS) -timeout=10 -max_len=8192 \
 	  -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-model
 
 # make bench: core timings (build/bench/core.json), built optimised.

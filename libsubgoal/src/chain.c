@@ -361,10 +361,17 @@ sg_status sg_chain_default_x(const sg_chain *c, sg_real *x, size_t n_x)
                 }
         }
         if (s->angular) {
-            while (v < s->lo && v + SG_TWO_PI <= s->hi)
-                v += SG_TWO_PI;
-            while (v > s->hi && v - SG_TWO_PI >= s->lo)
-                v -= SG_TWO_PI;
+            /* whole turns towards the range in one step: a loop would not end for huge
+             * bounds, where adding 2 pi no longer changes v */
+            if (v < s->lo) {
+                sg_real w = v + ceil((s->lo - v) / SG_TWO_PI) * SG_TWO_PI;
+                if (w <= s->hi)
+                    v = w;
+            } else if (v > s->hi) {
+                sg_real w = v - ceil((v - s->hi) / SG_TWO_PI) * SG_TWO_PI;
+                if (w >= s->lo)
+                    v = w;
+            }
         }
         v = v < s->lo ? s->lo : (v > s->hi ? s->hi : v);
         x[s->free_index] = v;

@@ -179,6 +179,13 @@ static void test_free_order_and_angles(void)
     CHECK_EQ_INT(sg_chain_set_free(c, 13, 5.0, 7.0, 1), SG_OK);
     CHECK_EQ_INT(sg_chain_default_x(c, d, 2), SG_OK);
     CHECK_NEAR(d[0], 2.0 * 3.14159265358979323846, 1e-12); /* 0 + 2 pi lies in [5, 7] */
+    /* huge angular bounds: whole turns in one step (a loop adding 2 pi never got there) */
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, 1e300, 2e300, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_default_x(c, d, 2), SG_OK);
+    CHECK(d[0] >= 1e300 && d[0] <= 2e300);
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, -2e300, -1e300, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_default_x(c, d, 2), SG_OK);
+    CHECK(d[0] >= -2e300 && d[0] <= -1e300);
 }
 
 /* Random binds and frees in random order: the decision vector always lists the free ids in
