@@ -170,6 +170,21 @@ def test_bad_parameters(rng):
         ModelTreeRegressor(max_depth=65).fit(X, y)
     with pytest.raises(ValueError, match="feature names"):
         ModelTreeRegressor().fit(X, y, feature_names=["a"])
+    with pytest.raises(ValueError, match="prune_multiplier"):
+        ModelTreeRegressor(prune_multiplier=-1.0).fit(X, y)
+
+
+def test_prune_multiplier_prunes_more(rng):
+    """A larger multiplier charges each parameter more: the pruned tree can only shrink, and
+    each tree is exactly what the estimate (n + m v) / (n - v) x mean |residual| decides."""
+    from subgoal.learn import estimated_error
+
+    X, y = piecewise(rng, 800, noise=0.8)
+    leaves = [ModelTreeRegressor(prune_multiplier=m, smoothing=False).fit(X, y).n_leaves_
+              for m in (0.0, 1.0, 1.5, 2.0, 4.0)]
+    assert leaves == sorted(leaves, reverse=True) and leaves[0] > leaves[-1]
+    assert estimated_error(100, 4, 50.0, 2.0) == pytest.approx((100 + 8) / 96 * 0.5)
+    assert estimated_error(3, 4, 6.0, 2.0) == pytest.approx(10.0 * 2.0)
 
 
 def test_depth_is_capped_for_tables(rng):

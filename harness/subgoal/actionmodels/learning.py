@@ -42,7 +42,9 @@ from subgoal.tables import ModelTable
 #: parameter does not matter, which subgoal refinement cannot optimise; smoothed leaves all
 #: inherit slopes from their ancestors' models.
 DEFAULT_CANDIDATES: tuple[dict[str, Any], ...] = (
-    {}, {"smoothing_constant": 5.0}, {"smoothing_constant": 2.0})
+    {"smoothing_constant": 15.0, "prune_multiplier": 1.0},
+    {"smoothing_constant": 5.0, "prune_multiplier": 1.0},
+    {"smoothing_constant": 2.0, "prune_multiplier": 1.0})
 
 
 @dataclass

@@ -30,7 +30,9 @@ FIX = REPO / "tests" / "fixtures" / "weka"
 DATASETS = ["synthetic", "goto_pose_like"]
 #: real babbling data from the simulator: (world, action, babbling seed); successful episodes
 #: only, the first BABBLE_TRAIN of them train, the next BABBLE_TEST test
-BABBLE_SETS = [("soccer", "goto_pose", 501), ("kitchen", "grip", 502)]
+BABBLE_SETS = [("soccer", "goto_pose", 501), ("kitchen", "grip", 502),
+               ("soccer", "dribble_ball", 503), ("kitchen", "goto_pose_arm", 504),
+               ("kitchen", "put", 505), ("arm2", "reach", 506)]
 BABBLE_TRAIN, BABBLE_TEST = 3000, 1000
 
 
@@ -156,6 +158,7 @@ def main(argv: list[str]) -> int:
     print(f"{'split':<18} {'ours MAE':>9} {'WEKA MAE':>9} {'ours -U':>9} {'WEKA -U':>9} "
           f"{'subtree':>11}")
     per_kind: dict[str, list[tuple[float, float, float, float]]] = {k: [] for k in DATASETS}
+    pairs: dict[str, tuple[float, float]] = {}  # split -> (ours, WEKA's) test MAE
     for name, folder in sets.items():
         tr = np.loadtxt(folder / f"{name}_train.csv", delimiter=",", skiprows=1)
         te = np.loadtxt(folder / f"{name}_test.csv", delimiter=",", skiprows=1)
@@ -172,6 +175,7 @@ def main(argv: list[str]) -> int:
         w_plain = float(w.get("test_mae_unsmoothed", float("nan"))) if w else float("nan")
         kind = next(k for k in DATASETS if name == k or name.startswith(k + "_s"))
         per_kind[kind].append((ours, w_mae, ours_plain, w_plain))
+        pairs[name] = (ours, w_mae)
         print(f"{name:<18} {ours:>9.4f} {w_mae:>9.4f} {ours_plain:>9.4f} {w_plain:>9.4f} "
               f"{ours_paper:>11.4f}")
         if name in DATASETS:
@@ -218,6 +222,7 @@ def main(argv: list[str]) -> int:
         print(f"{name:<26} {ours:>9.4f} {w_mae:>9.4f} {ours_plain:>9.4f} {w_plain:>9.4f} "
               f"{t:>10.4f} {w_t:>10.4f}")
         world, action, seed = next(b for b in BABBLE_SETS if name == f"babble_{b[0]}_{b[1]}")
+        pairs[name] = (ours, w_mae)
         metrics[f"learn_mae_{name}"] = ours
         metrics[f"learn_mae_{name}_weka"] = w_mae
         metrics[f"learn_mae_{name}_unsmoothed"] = ours_plain
@@ -232,6 +237,22 @@ def main(argv: list[str]) -> int:
             f"{seed}), successful episodes only, {BABBLE_TRAIN}/{BABBLE_TEST} rows, C features")
         notes[f"learn_fit_s_{name}"] = f"s, median of {reps} fits ({BABBLE_TRAIN} rows)"
         notes[f"learn_fit_s_{name}_weka"] = f"s, median of 20 warm JVM builds ({babble_source})"
+    # one figure for the accuracy goal over every split: ours / WEKA's test MAE
+    ratios = {name: ours_mae / w_mae for name, (ours_mae, w_mae) in pairs.items()
+              if np.isfinite(w_mae)}
+    if ratios:
+        r = np.array(list(ratios.values()))
+        metrics["learn_mae_ratio_gmean"] = float(np.exp(np.mean(np.log(r))))
+        metrics["learn_mae_ratio_max"] = float(r.max())
+        metrics["learn_splits_no_worse_than_weka"] = int((r <= 1.0).sum())
+        metrics["learn_splits_compared"] = int(r.size)
+        worst = max(ratios, key=ratios.__getitem__)
+        notes["learn_mae_ratio_gmean"] = ("geometric mean over the compared splits of ours / WEKA "
+                                          "M5P test MAE, default options both; < 1 is better")
+        notes["learn_mae_ratio_max"] = f"worst split: {worst}; goal <= 1"
+        print(f"accuracy vs WEKA M5P (default options): ours no worse on "
+              f"{metrics['learn_splits_no_worse_than_weka']}/{r.size} splits, MAE ratio geometric "
+              f"mean {metrics['learn_mae_ratio_gmean']:.3f}, worst {r.max():.3f} ({worst})")
     metrics["learn_fit_s_3000x5"] = metrics["learn_fit_s_synthetic"]
     notes["learn_fit_s_3000x5"] = ("goal < learn_fit_s_synthetic_weka (WEKA M5P warm); s, median "
                                    f"of {reps} fits of 3000 rows x 5 features")

@@ -15,11 +15,13 @@ grown tree predicts its mean. The models are fitted by least squares in the Eige
 greedy attribute elimination under the estimated error (n + v) / (n - v) * mean |residual|.
 
 Pruning: bottom-up, a subtree is replaced by its node's linear model when the model's estimated
-error is no larger than the subtree's, (n + v) / (n - v) * mean |residual of the subtree| with v
-the subtree's parameter count (leaf parameters plus one per split).
+error is no larger than the subtree's, (n + m v) / (n - v) * mean |residual of the subtree| with v
+the subtree's parameter count (leaf parameters plus one per split) and m = prune_multiplier
+(Quinlan's 1, WEKA's 2, 1.5 by default).
 
 Smoothing: a leaf's prediction p is smoothed on the way up with each ancestor's model q,
-p' = (n p + k q) / (n + k) (n = training rows below, k = smoothing_constant = 15). Each step is a
+p' = (n p + k q) / (n + k) (n = training rows below, k = smoothing_constant, 8 by default; M5 and
+WEKA use 15, which smooths too much on our data, see docs/learning.md). Each step is a
 linear combination of linear models, so it is folded into the leaf's coefficients: the exported
 table stays one linear model per leaf, and predict() is exactly what the table computes.
 """
@@ -45,10 +47,10 @@ from subgoal.model_format import LEAF, ModelTree, Node
 MAX_TABLE_DEPTH = 64  # SG_MODEL_MAX_DEPTH: longest root-to-leaf path, in nodes
 
 
-def estimated_error(n: int, v: int, abs_err_sum: float) -> float:
-    """Quinlan's pessimistic error estimate: (n + v) / (n - v) * mean absolute residual
-    (10 * mean when n <= v, as the shim)."""
-    factor = (n + v) / (n - v) if n > v else 10.0
+def estimated_error(n: int, v: int, abs_err_sum: float, multiplier: float = 1.0) -> float:
+    """Quinlan's pessimistic error estimate: (n + multiplier v) / (n - v) * mean absolute
+    residual (10 * mean when n <= v, as the shim). Quinlan's multiplier is 1, WEKA's 2."""
+    factor = (n + multiplier * v) / (n - v) if n > v else 10.0
     return factor * abs_err_sum / max(n, 1)
 
 
@@ -59,8 +61,11 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     ----------
     min_samples_leaf : rows at least in every leaf of the grown tree (WEKA M5P's -M, default 4).
     smoothing : fold M5 smoothing (Quinlan's k = smoothing_constant) into the leaf models.
-    smoothing_constant : k of the smoothing formula (15 as in M5 and WEKA).
+    smoothing_constant : k of the smoothing formula. Default 8, chosen on 20 data sets
+        and confirmed on held-out ones (docs/learning.md); M5 and WEKA use 15.
     prune : prune by estimated error (otherwise keep the grown tree, constant leaves).
+    prune_multiplier : m of the pruning estimate (n + m v) / (n - v) x mean |residual|: 1 is
+        Quinlan's, 2 WEKA's (there on the RMSE); 1.5 (default) measured best on our data.
     min_sd_fraction : do not split nodes whose target sd is below this fraction of the global sd.
     max_depth : longest root-to-leaf path in nodes; capped at 64, the limit of .sgmt tables.
     ridge : relative ridge of the least-squares fits (stabilises collinear features).
@@ -77,10 +82,10 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
     """
 
     def __init__(self, min_samples_leaf: int = 4, smoothing: bool = True,
-                 smoothing_constant: float = 15.0, prune: bool = True,
+                 smoothing_constant: float = 8.0, prune: bool = True,
                  min_sd_fraction: float = 0.05, max_depth: int | None = None,
                  ridge: float = 1e-8, impurity_order: float = 2.0,
-                 node_features: str = "all") -> None:
+                 node_features: str = "all", prune_multiplier: float = 1.5) -> None:
         self.min_samples_leaf = min_samples_leaf
         self.smoothing = smoothing
         self.smoothing_constant = smoothing_constant
@@ -90,6 +95,7 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
         self.ridge = ridge
         self.impurity_order = impurity_order
         self.node_features = node_features
+        self.prune_multiplier = prune_multiplier
 
     # --- fitting ---------------------------------------------------------------------------
     def fit(self, X: np.ndarray, y: np.ndarray,
@@ -102,6 +108,8 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
             raise ValueError(f"min_samples_leaf must be >= 1, got {self.min_samples_leaf}")
         if self.smoothing_constant < 0:
             raise ValueError(f"smoothing_constant must be >= 0, got {self.smoothing_constant}")
+        if not (np.isfinite(self.prune_multiplier) and self.prune_multiplier >= 0):
+            raise ValueError(f"prune_multiplier must be >= 0, got {self.prune_multiplier}")
         if not self.impurity_order >= 1.0:
             raise ValueError(f"impurity_order must be >= 1, got {self.impurity_order}")
         if self.node_features not in ("all", "subtree"):
@@ -157,6 +165,7 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
             nodes[i].coef = coef[q]
             nodes[i].n_params, nodes[i].abs_err = int(n_params[q]), float(abs_err[q])
         # Pruning, bottom-up.
+        pm = float(self.prune_multiplier)
         for nd in nodes:
             nd.sub_err, nd.sub_params = nd.abs_err, nd.n_params
         for i in reversed(inner):
@@ -164,8 +173,8 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
             left, right = nodes[nd.left], nodes[nd.right]
             sub_err = left.sub_err + right.sub_err
             sub_params = left.sub_params + right.sub_params + 1
-            if self.prune and (estimated_error(nd.n, nd.n_params, nd.abs_err)
-                               <= estimated_error(nd.n, sub_params, sub_err) + tie):
+            if self.prune and (estimated_error(nd.n, nd.n_params, nd.abs_err, pm)
+                               <= estimated_error(nd.n, sub_params, sub_err, pm) + tie):
                 nd.feature, nd.left, nd.right = LEAF, -1, -1  # the subtree goes
             else:
                 nd.sub_err, nd.sub_params = sub_err, sub_params
