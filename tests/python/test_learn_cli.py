@@ -60,6 +60,30 @@ def test_options(tmp_path, capsys):
     assert meta["smoothing"] is False and meta["min_leaf"] == 30
 
 
+def test_smoothing_and_pruning_options(tmp_path, capsys):
+    """--smoothing-constant and --prune-multiplier reach the learner: the table equals the
+    Python model fitted with the same parameters, and they are recorded in the sidecar."""
+    from subgoal.learn import ModelTreeRegressor
+
+    train = read_csv(FIX / "goto_pose_like_train.csv")
+    out = tmp_path / "m.sgmt"
+    assert main(["fit-tree", "--train", str(FIX / "goto_pose_like_train.csv"), "--target",
+                 "duration", "--out", str(out), "--smoothing-constant", "15",
+                 "--prune-multiplier", "2"]) == 0
+    model = ModelTreeRegressor(smoothing_constant=15.0, prune_multiplier=2.0).fit(
+        train.data[:, :5], train.data[:, 5])
+    assert out.read_bytes() == model.to_table()
+    default = ModelTreeRegressor().fit(train.data[:, :5], train.data[:, 5])
+    assert out.read_bytes() != default.to_table()
+    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
+    assert meta["smoothing_constant"] == 15.0 and meta["prune_multiplier"] == 2.0
+    bad = tmp_path / "bad.sgmt"
+    assert main(["fit-tree", "--train", str(FIX / "goto_pose_like_train.csv"), "--target",
+                 "duration", "--out", str(bad), "--prune-multiplier", "-1"]) != 0
+    assert "--prune-multiplier must be a number >= 0" in capsys.readouterr().err
+    assert not bad.exists()
+
+
 @pytest.mark.parametrize("content,target,message", [
     ("a,b,y\n1,2,3\n4,x,5\n", "y", r"bad.csv:3: column 2 'b': 'x' is not a number"),
     ("a,b,y\n1,2,3\n4,,5\n", "y", r"bad.csv:3: column 2 'b': empty cell"),

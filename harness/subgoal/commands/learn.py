@@ -40,7 +40,14 @@ def _fit_tree(args: argparse.Namespace) -> int:
     if np.ptp(y) == 0.0:
         raise DataError(f"{args.train}: column {args.target!r}: the target is constant "
                         f"({y[0]:g} in all {len(y)} rows); there is nothing to learn")
-    model = ModelTreeRegressor(min_samples_leaf=args.min_leaf, smoothing=not args.no_smoothing)
+    if not (args.smoothing_constant >= 0 and np.isfinite(args.smoothing_constant)):
+        raise DataError(f"--smoothing-constant must be a number >= 0, got "
+                        f"{args.smoothing_constant}")
+    if not (args.prune_multiplier >= 0 and np.isfinite(args.prune_multiplier)):
+        raise DataError(f"--prune-multiplier must be a number >= 0, got {args.prune_multiplier}")
+    model = ModelTreeRegressor(min_samples_leaf=args.min_leaf, smoothing=not args.no_smoothing,
+                               smoothing_constant=args.smoothing_constant,
+                               prune_multiplier=args.prune_multiplier)
     model.fit(X, y, feature_names=features)
     data = model.to_table(name=name, clamp=args.clamp)
     table_c = ModelTable(data, args.out)  # validate with the C loader before writing
@@ -56,6 +63,8 @@ def _fit_tree(args: argparse.Namespace) -> int:
         test_line = f"test MAE {test_mae:.6g} on {len(yt)} rows of {args.test}"
     meta = {"features": features, "target": args.target, "train": str(args.train),
             "rows": int(len(y)), "min_leaf": args.min_leaf, "smoothing": not args.no_smoothing,
+            "smoothing_constant": args.smoothing_constant,
+            "prune_multiplier": args.prune_multiplier,
             "clamp": bool(args.clamp), "learner": "subgoal M5'"}
     write_model(args.out, data, meta)
     train_mae = float(np.mean(np.abs(model.predict(X) - y)))
@@ -148,6 +157,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="minimum rows per leaf (default 4, as WEKA M5P)")
     p.add_argument("--no-smoothing", action="store_true",
                    help="do not smooth leaf models with their ancestors' models")
+    p.add_argument("--smoothing-constant", type=float, default=8.0, metavar="K",
+                   help="k of M5's smoothing p' = (n p + k q) / (n + k); larger smooths more "
+                        "(default 8; M5 and WEKA use 15)")
+    p.add_argument("--prune-multiplier", type=float, default=1.5, metavar="M",
+                   help="m of the pruning estimate (n + m v) / (n - v) x mean |error|; larger "
+                        "prunes more (default 1.5; Quinlan 1, WEKA 2)")
     p.add_argument("--clamp", action="store_true",
                    help="store the training box: features are clamped to it before prediction")
     p.add_argument("--name", default="", help="action type the model is for (stored in the table)")
