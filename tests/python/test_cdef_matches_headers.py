@@ -112,6 +112,16 @@ def _check_source(cdef: str, header: str) -> tuple[str, dict[str, int]]:
     return src, counts
 
 
+def _compile(path: Path, src: str, includes: list[str]) -> subprocess.CompletedProcess[str]:
+    """Write src to path and compile it (syntax and types only) against the include dirs."""
+    cc = shutil.which("cc") or shutil.which("gcc")
+    assert cc, "a C compiler is needed (mk/setup.sh installs gcc)"
+    path.write_text(src)
+    return subprocess.run([cc, "-std=c11", "-fsyntax-only", "-Wall", "-Wextra", "-Werror",
+                           *[f"-I{d}" for d in includes], str(path)],
+                          capture_output=True, text=True)
+
+
 def _rename(node: Any, name: str) -> None:
     """Set the declared name of a (pointer to) function declarator."""
     while not isinstance(node, c_ast.TypeDecl):
@@ -123,15 +133,9 @@ def _rename(node: Any, name: str) -> None:
                          if isinstance(v, str) and "/" not in v and "\n" not in v else "")
 def test_cdef_agrees_with_header(tmp_path: Path, label: str, cdef: str, header: str,
                                  includes: list[str]) -> None:
-    cc = shutil.which("cc") or shutil.which("gcc")
-    assert cc, "a C compiler is needed (mk/setup.sh installs gcc)"
     src, counts = _check_source(cdef, header)
     assert counts["functions"] >= 5 and counts["struct fields"] + counts["enumerators"] >= 5
-    path = tmp_path / f"check_{label}.c"
-    path.write_text(src)
-    run = subprocess.run([cc, "-std=c11", "-fsyntax-only", "-Wall", "-Wextra", "-Werror",
-                          *[f"-I{d}" for d in includes], str(path)],
-                         capture_output=True, text=True)
+    run = _compile(tmp_path / f"check_{label}.c", src, includes)
     assert run.returncode == 0, f"{label}: the cdef disagrees with <{header}>:\n{run.stderr}"
 
 
@@ -143,9 +147,5 @@ def test_check_catches_a_wrong_prototype(tmp_path: Path) -> None:
                                    "uint32_t sg_crc32(const void *bytes, uint32_t size);")
     assert wrong != cdef_core.CDEF
     src, _ = _check_source(wrong, "subgoal/subgoal.h")
-    path = tmp_path / "wrong.c"
-    path.write_text(src)
-    run = subprocess.run(["cc", "-std=c11", "-fsyntax-only", "-Werror",
-                          f"-I{REPO / 'libsubgoal' / 'include'}", str(path)],
-                         capture_output=True, text=True)
+    run = _compile(tmp_path / "wrong.c", src, [str(REPO / "libsubgoal" / "include")])
     assert run.returncode != 0 and "sg_crc32" in run.stderr

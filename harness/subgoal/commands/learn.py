@@ -157,12 +157,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="minimum rows per leaf (default 4, as WEKA M5P)")
     p.add_argument("--no-smoothing", action="store_true",
                    help="do not smooth leaf models with their ancestors' models")
-    p.add_argument("--smoothing-constant", type=float, default=8.0, metavar="K",
-                   help="k of M5's smoothing p' = (n p + k q) / (n + k); larger smooths more "
-                        "(default 8; M5 and WEKA use 15)")
-    p.add_argument("--prune-multiplier", type=float, default=1.5, metavar="M",
-                   help="m of the pruning estimate (n + m v) / (n - v) x mean |error|; larger "
-                        "prunes more (default 1.5; Quinlan 1, WEKA 2)")
+    defaults = ModelTreeRegressor().get_params()  # one source for the learner's defaults
+    p.add_argument("--smoothing-constant", type=float, default=defaults["smoothing_constant"],
+                   metavar="K", help="k of M5's smoothing p' = (n p + k q) / (n + k); larger "
+                   "smooths more (default %(default)g; M5 and WEKA use 15)")
+    p.add_argument("--prune-multiplier", type=float, default=defaults["prune_multiplier"],
+                   metavar="M", help="m of the pruning estimate (n + m v) / (n - v) x mean "
+                   "|error|; larger prunes more (default %(default)g; Quinlan 1, WEKA 2)")
     p.add_argument("--clamp", action="store_true",
                    help="store the training box: features are clamped to it before prediction")
     p.add_argument("--name", default="", help="action type the model is for (stored in the table)")
