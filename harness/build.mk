@@ -14,3 +14,11 @@ BENCH_STEPS += bench-execute
 bench-execute: build
 	@mkdir -p $(BUILD)/bench
 	@$(PY) -m subgoal.execute_bench $(BUILD)/bench/execute.json
+
+# The cffi declarations of libsubgoal, generated from its public headers (subgoal/_native/).
+.PHONY: cdef-gen cdef-check
+cdef-gen:
+	$(PY) -m subgoal._native.generate
+
+cdef-check:
+	$(PY) -m subgoal._native.generate --check

@@ -9,3 +9,10 @@ $(RELAY_BIN): lcm_relay/relay.c lcm_relay/build.mk
 	$(CC) $(WARN) $(OPT) $$(pkg-config --cflags lcm) $(DEPFLAGS) $(filter %.c,$^) \
 	  $$(pkg-config --libs lcm) -lm -o $@
 
+# make bench: the LCM loop through the relay with loss, duplication, delay and reordering
+# (tests/bench/bench_lcm_faults.py; lcm_chain_success_loss10/_dup30, lcm_wrong_answers).
+BENCH_STEPS += bench-lcm-faults
+.PHONY: bench-lcm-faults
+bench-lcm-faults: $(RELAY_BIN) $(BUILD)/bin/sg_controller $(BUILD)/bin/sim_ode $(SG_SO) $(BUILD)/lib/libsim_ode.so
+	@mkdir -p $(BUILD)/bench
+	$(PY) tests/bench/bench_lcm_faults.py $(BUILD)/bench/lcm_faults.json

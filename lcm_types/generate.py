@@ -17,7 +17,9 @@ chosen over Debian's 1.3.1 because 1.3.1's Python output is Python 2 era: byte a
 the str "" (which bytearray() refuses in Python 3, so a fresh message cannot even be encoded), and
 it lacks the __typenames__/__dimensions__ metadata that the tests use to fill every field. The
 wire format and the type fingerprints do not depend on the lcm-gen version; the byte-identity
-tests (tests/python/test_lcm_messages.py) prove it for these types.
+tests (tests/python/test_lcm_messages.py) prove it for these types. One line of the Python is
+rewritten: `import subgoal` (the LCM package, which a type needs for the types it nests) becomes
+an import of subgoal.lcm_msgs under that name, since the harness package owns `subgoal`.
 """
 
 from __future__ import annotations
@@ -79,6 +81,14 @@ def strip_heap_h(text: str, fn: str) -> str:
     return text.replace("#ifdef __cplusplus\nextern", NOTE.format(fn=fn) + "\n#ifdef __cplusplus\nextern", 1)
 
 
+def rename_py_package(text: str) -> str:
+    """A type that nests another refers to it as `subgoal.<type>` after `import subgoal`, the LCM
+    package; here that package is subgoal.lcm_msgs (the harness owns the name subgoal), so the
+    import line alone is rewritten to bind the name `subgoal` to it."""
+    return re.sub(r"^import subgoal$", "from subgoal import lcm_msgs as subgoal  # the LCM package",
+                  text, count=1, flags=re.M)
+
+
 def generate(out: Path) -> dict[Path, Path]:
     """Generate everything under out; returns {generated file: checked-in path}."""
     raw_c, raw_py = out / "raw-c", out / "raw-py"
@@ -100,7 +110,7 @@ def generate(out: Path) -> dict[Path, Path]:
     pkg = raw_py / "subgoal"
     for p in sorted(pkg.glob("*.py")):
         dest = final / f"py-{p.name}"
-        shutil.copyfile(p, dest)
+        dest.write_text(rename_py_package(p.read_text()))
         files[dest] = PY_DIR / p.name
     return files
 

@@ -49,6 +49,30 @@ fuzz-model:
 	$(BUILD)/fuzz/fuzz_model -max_total_time=$(FUZZ_SECONDS) -timeout=10 -max_len=8192 \
 	  -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-model
 
+# The same target with -DFUZZ_FIX_CRC: it writes the right CRC into every input first, so the
+# fuzzer gets past the checksum into the structural validation (issue 11). Its own corpus.
+.PHONY: fuzz-model-crc
+FUZZ_STEPS += fuzz-model-crc
+fuzz-model-crc:
+	@mkdir -p $(BUILD)/fuzz $(BUILD)/fuzz/corpus-model-crc
+	clang -std=c99 -g -O1 $(FUZZ_SAN) -DFUZZ_FIX_CRC -I$(SG_INC) -Ilibsubgoal/src \
+	  tests/fuzz/fuzz_model.c $(SG_SRC) -lm -o $(BUILD)/fuzz/fuzz_model_crc
+	$(PY) tests/fuzz/make_seeds.py $(BUILD)/fuzz/corpus-model-crc
+	$(BUILD)/fuzz/fuzz_model_crc -max_total_time=$(FUZZ_SECONDS) -timeout=10 -max_len=8192 \
+	  -artifact_prefix=$(BUILD)/fuzz/model-crc- $(BUILD)/fuzz/corpus-model-crc
+
+# libFuzzer on the executive's step function: fixed small chains of built-in types fed random
+# reports (steps, outcomes, durations, states) from the input; invariants in the target.
+.PHONY: fuzz-executive
+FUZZ_STEPS += fuzz-executive
+fuzz-executive:
+	@mkdir -p $(BUILD)/fuzz $(BUILD)/fuzz/corpus-executive
+	clang -std=c99 -g -O1 $(FUZZ_SAN) -I$(SG_INC) -Ilibsubgoal/src tests/fuzz/fuzz_executive.c \
+	  $(SG_SRC) -lm -o $(BUILD)/fuzz/fuzz_executive
+	$(PY) tests/fuzz/make_executive_seeds.py $(BUILD)/fuzz/corpus-executive
+	$(BUILD)/fuzz/fuzz_executive -max_total_time=$(FUZZ_SECONDS) -timeout=10 -max_len=2048 \
+	  -artifact_prefix=$(BUILD)/fuzz/executive- $(BUILD)/fuzz/corpus-executive
+
 # make bench: core timings (build/bench/core.json), built optimised.
 BENCH_STEPS += bench-core
 .PHONY: bench-core
@@ -58,3 +82,13 @@ bench-core: $(SG_SRC)
 	$(PY) tests/bench/make_core_tables.py $(BUILD)/bench-bin/t6.sgmt $(BUILD)/bench-bin/t5.sgmt
 	$(BUILD)/bench-bin/bench_core $(BUILD)/bench-bin/t6.sgmt $(BUILD)/bench-bin/t5.sgmt $(BUILD)/bench/core.json
 include tests/refine.mk
+
+# make bench: one executive step (bind the measured state + re-refine the rest) on the soccer
+# and kitchen chains with the committed models (build/bench/executive.json), built optimised.
+BENCH_STEPS += bench-executive
+.PHONY: bench-executive
+bench-executive: $(SG_SRC)
+	@mkdir -p $(BUILD)/bench-bin $(BUILD)/bench
+	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -O2 -I$(SG_INC) -Ilibsubgoal/src \
+	  tests/bench/bench_executive.c $(SG_SRC) -lm -o $(BUILD)/bench-bin/bench_executive
+	$(BUILD)/bench-bin/bench_executive models $(BUILD)/bench/executive.json

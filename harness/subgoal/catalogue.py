@@ -1,4 +1,5 @@
-"""The action catalogue of libsubgoal seen from Python: types, layouts and the C feature maps."""
+"""The action catalogue of libsubgoal seen from Python: types, parameter rows and the C feature
+maps. Everything here is read from the library (subgoal/catalogue.h); nothing is restated."""
 
 from __future__ import annotations
 
@@ -11,24 +12,55 @@ import numpy as np
 from subgoal import _native
 from subgoal._native import check, ffi
 
+ROLES = {0: "setting", 1: "start", 2: "goal"}
+DEFAULT_RULES = {0: "value", 1: "midpoint", 2: "hold"}
+
+
+@dataclass(frozen=True)
+class ParamInfo:
+    """One parameter row of an action type (sg_param_info)."""
+    name: str
+    unit: str
+    role: str          # "start", "goal" or "setting"
+    var: str           # state variable or setting ("x", "phi", "vc1", "tx"; "" for none)
+    angular: bool
+    default_rule: str  # "value", "midpoint" or "hold"
+    default_value: float
+    min: float
+    max: float
+
+    def describe(self) -> str:
+        default = {"value": f"default {self.default_value:g}", "midpoint": "default: midpoint",
+                   "hold": f"default: hold its start {self.var}"}[self.default_rule]
+        what = f"{self.role} {self.var}" if self.var else self.role
+        dom = "" if self.min <= -1e299 and self.max >= 1e299 else \
+            f"  domain [{self.min:g}, {'inf' if self.max >= 1e299 else f'{self.max:g}'}]"
+        return f"{self.name:<6} [{self.unit}] {what}{' (angle)' if self.angular else ''}, " \
+               f"{default}{dom}"
+
 
 @dataclass(frozen=True)
 class ActionType:
     name: str
-    param_names: tuple[str, ...]
-    param_units: tuple[str, ...]
-    param_defaults: tuple[float, ...]
-    param_angular: tuple[bool, ...]
+    params: tuple[ParamInfo, ...]
     feature_names: tuple[str, ...]
     c_type: Any  # const sg_action_type *
 
     @property
     def n_params(self) -> int:
-        return len(self.param_names)
+        return len(self.params)
 
     @property
     def n_features(self) -> int:
         return len(self.feature_names)
+
+    @property
+    def param_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.params)
+
+    @property
+    def param_angular(self) -> tuple[bool, ...]:
+        return tuple(p.angular for p in self.params)
 
     def param_index(self, name: str) -> int:
         try:
@@ -36,6 +68,13 @@ class ActionType:
         except ValueError:
             raise ValueError(f"action type {self.name!r} has no parameter {name!r} "
                              f"(it has {', '.join(self.param_names)})") from None
+
+    def find(self, role: str, var: str) -> int:
+        """Index of the parameter with this role and variable, or -1."""
+        for j, p in enumerate(self.params):
+            if p.role == role and p.var == var:
+                return j
+        return -1
 
     def features(self, params: np.ndarray) -> np.ndarray:
         """The C feature map on one row (1-D) or many rows (2-D) of parameters."""
@@ -55,19 +94,30 @@ class ActionType:
         return F[0] if single else F
 
 
-def _strings(arr: Any, n: int) -> tuple[str, ...]:
-    return tuple(ffi.string(arr[i]).decode() for i in range(n))
+def var_name(var: int) -> str:
+    return ffi.string(_native.lib().sg_var_name(var)).decode()
+
+
+@lru_cache(maxsize=None)
+def state_vars() -> tuple[str, ...]:
+    """The state variables a robot measures (sg_var 1 .. SG_STATE_VAR_END - 1), by index."""
+    return tuple(var_name(v) for v in range(1, _native.lib().SG_STATE_VAR_END))
+
+
+def _param(p: Any) -> ParamInfo:
+    return ParamInfo(
+        name=ffi.string(p.name).decode(), unit=ffi.string(p.unit).decode(),
+        role=ROLES[int(p.role)], var=var_name(int(p.var)), angular=bool(p.angular),
+        default_rule=DEFAULT_RULES[int(p.default_rule)], default_value=float(p.default_value),
+        min=float(p.min), max=float(p.max))
 
 
 def _from_c(t: Any) -> ActionType:
     n, nf = int(t.n_params), int(t.n_features)
     return ActionType(
         name=ffi.string(t.name).decode(),
-        param_names=_strings(t.param_names, n),
-        param_units=_strings(t.param_units, n),
-        param_defaults=tuple(float(t.param_defaults[i]) for i in range(n)),
-        param_angular=tuple(bool(t.param_angular[i]) for i in range(n)),
-        feature_names=_strings(t.feature_names, nf),
+        params=tuple(_param(t.params[i]) for i in range(n)),
+        feature_names=tuple(ffi.string(t.feature_names[i]).decode() for i in range(nf)),
         c_type=t,
     )
 

@@ -42,6 +42,9 @@ CHANNEL_TYPES: dict[str, type] = {
     CHANNEL_CHAIN_RESULT: chain_result_t,
 }
 
+#: chain_request_t.horizon of the paper's refinement: the current and the next action together
+PAPER_HORIZON = 2
+
 STRATEGIES = {"default": chain_request_t.STRATEGY_DEFAULT,
               "greedy": chain_request_t.STRATEGY_GREEDY,
               "refined": chain_request_t.STRATEGY_REFINED}
@@ -55,10 +58,14 @@ REASON_NAMES = {getattr(action_status_t, n): n[len("REASON_"):].lower()
 CHAIN_STATUS_NAMES = {chain_result_t.STATUS_SUCCEEDED: "succeeded",
                       chain_result_t.STATUS_FAILED: "failed",
                       chain_result_t.STATUS_REJECTED: "rejected",
-                      chain_result_t.STATUS_TIMEOUT: "timeout"}
+                      chain_result_t.STATUS_TIMEOUT: "timeout",
+                      chain_result_t.STATUS_RUNNING: "running"}
 STEP_STATUS_NAMES = {chain_result_t.STEP_NOT_RUN: "not run",
                      chain_result_t.STEP_SUCCEEDED: "succeeded",
                      chain_result_t.STEP_FAILED: "failed"}
+
+
+_NESTED: dict[str, type] = {"robot_state_t": robot_state_t, "subgoal.robot_state_t": robot_state_t}
 
 
 def _short(cls: type) -> str:
@@ -104,6 +111,9 @@ def new_message(cls: type) -> Any:
                 value = [value for _ in range(d)]
             setattr(msg, name, value)
     msg.format_version = cls.FORMAT_VERSION
+    for name, tname in zip(cls.__slots__, cls.__typenames__):
+        if tname in _NESTED:   # a nested message starts valid too
+            setattr(msg, name, new_message(_NESTED[tname]))
     if cls is robot_state_t:
         msg.step = -1
     if cls is chain_result_t:
@@ -180,8 +190,13 @@ def _c_type(cls: type) -> str:
 
 def to_c(msg: Message) -> Any:
     """A cffi struct (subgoal_<type>_t *) with the content of a Python message."""
+    c = ffi.new(f"{_c_type(type(msg))} *")
+    _fill(c, msg)
+    return c
+
+
+def _fill(c: Any, msg: Any) -> None:
     cls = type(msg)
-    c = ffi.new(f"{_c_type(cls)} *")
     for name, tname, dims in zip(cls.__slots__, cls.__typenames__, cls.__dimensions__):
         value = getattr(msg, name)
         if tname == "byte" and dims:
@@ -190,6 +205,8 @@ def to_c(msg: Message) -> Any:
             else:
                 for i, row in enumerate(value):
                     ffi.memmove(getattr(c, name)[i], bytes(row), dims[1])
+        elif hasattr(value, "__slots__") and not dims:   # a nested message type
+            _fill(ffi.addressof(c, name), value)
         elif dims and len(dims) == 2:
             for i, row in enumerate(value):
                 getattr(c, name)[i] = list(row)
@@ -197,7 +214,6 @@ def to_c(msg: Message) -> Any:
             setattr(c, name, list(value))
         else:
             setattr(c, name, value)
-    return c
 
 
 def c_encode(msg: Message) -> bytes:

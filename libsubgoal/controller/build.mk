@@ -25,8 +25,9 @@ bench-lcm-loop: $(SGC_BIN) $(BUILD)/bin/sim_ode $(SG_SO) $(BUILD)/lib/libsim_ode
 	@mkdir -p $(BUILD)/bench
 	$(PY) tests/bench/bench_lcm_loop.py $(BUILD)/bench/lcm_loop.json
 
-# The loop tests again with sg_controller and the sim_ode node built with ASan + UBSan over all
-# their sources (fault injection must not touch memory it should not); part of test-sanitizers.
+# The loop, fault and sim node tests again with sg_controller, the sim_ode node and the fault
+# relay built with ASan + UBSan over all their sources (fault injection must not touch memory it
+# should not); part of test-sanitizers.
 LOOP_SAN := $(BUILD)/loop-san
 LOOP_SAN_FLAGS := $(SAN_FLAGS) -g -O1 -Ilibsubgoal/src $$(pkg-config --cflags lcm)
 .PHONY: test-loop-sanitizers
@@ -37,6 +38,8 @@ test-loop-sanitizers: $(SG_SO) $(BUILD)/lib/libsim_ode.so
 	  $$(pkg-config --libs lcm) -lm -o $(LOOP_SAN)/bin/sg_controller
 	@$(CC) $(WARN) $(LOOP_SAN_FLAGS) -Isim_ode/include -I$(SG_INC) -Isim_ode/src sim_ode/node/*.c \
 	  sim_ode/src/*.c $(SG_SRC) $$(pkg-config --libs lcm) $(SIM_ODE_LIBS) -o $(LOOP_SAN)/bin/sim_ode
-	@echo "== LCM loop tests with ASan+UBSan builds of sg_controller and sim_ode"
+	@$(CC) $(WARN) $(LOOP_SAN_FLAGS) lcm_relay/relay.c $$(pkg-config --libs lcm) -lm \
+	  -o $(LOOP_SAN)/bin/sg_lcm_relay
+	@echo "== LCM loop, fault and sim node tests with ASan+UBSan builds of sg_controller, sim_ode and the relay"
 	@ASAN_OPTIONS=detect_leaks=0 SUBGOAL_BUILD=$(abspath $(LOOP_SAN)) \
-	  bash mk/run-pytest.sh $(PY) -k test_lcm_loop
+	  bash mk/run-pytest.sh $(PY) -k "test_lcm_loop or test_lcm_faults or test_sim_node"

@@ -1,41 +1,39 @@
-/* sg_controller: the onboard control loop of subgoal as a reference firmware program (issue 6).
+/* sg_controller: the onboard control loop of subgoal as a reference firmware program: LCM I/O and
+ * model loading around the receding-horizon executive (subgoal/executive.h) and the protocol's
+ * state machines (subgoal/link.h). docs/lcm-loop.md, "The protocol" and "sg_controller".
  *
- *   build/bin/sg_controller --lcm-url URL --models DIR [--world W] [--timeout S] [--stats FILE]
+ *   build/bin/sg_controller --models DIR [--lcm-url URL] [--world W] [--timeout S] [--max-age S]
+ *                           [--retry-ms MS] [--retry-max-ms MS] [--query-ms MS] [--max-budget N]
+ *                           [--stats FILE] [--verbose]
  *
- * On a chain request (SUBGOAL_CHAIN_REQUEST) it decodes and validates the request, builds the
- * chain with the model tables loaded at start, refines it with the requested strategy, horizon,
- * budget and seed, and publishes the first action request (SUBGOAL_ACTION_REQUEST). It then waits
- * for that action's final status (SUBGOAL_ACTION_STATUS). When the action succeeded it binds the
- * values it used (sg_refine_commit) and then the measured state (the last SUBGOAL_STATE of the
- * step) into the chain: the ids of the step's goal state and of the next step's start state
- * become bound to the measured values (receding horizon), re-refines the rest and publishes the
- * next action request, and so on. At the end, or at the first failure or timeout, it publishes
- * the chain result (SUBGOAL_CHAIN_RESULT): per step the predicted and executed durations, the
- * values sent and the refinement's evaluations.
+ * A chain request (SUBGOAL_CHAIN_REQUEST) is decoded and checked, rejected when stale (utime
+ * outside --max-age), built into a chain with the model tables loaded at start and started in
+ * the executive, which refines it. The executive's current step goes out as an action request
+ * (SUBGOAL_ACTION_REQUEST), retransmitted (attempt 1, 2, ...) with backoff until the executor
+ * acknowledges it and again as a query after a silence (sg_link_step). Every action status and
+ * state is classified (take, other, duplicate, stale, unsent, out of order, mismatch) and
+ * counted; a step's taken final status, with the state the action ended in, goes to the
+ * executive (sg_exec_report: binding by catalogue role, re-refinement) and the next step's
+ * request goes out at once. The chain result (SUBGOAL_CHAIN_RESULT) is published with
+ * STATUS_RUNNING when the chain is accepted and after every step, and finally when it ends.
  *
- * Models: every DIR/<name>.sgmt is loaded at start and known by its file stem (e.g.
- * "soccer-goto_pose"); it is also known by its action type (the table header's name, else the part
- * of the stem after the last '-') when no other loaded table claims that type. A chain request
- * names each action's model in model_name, or leaves it empty to use its type's table. --world W
- * loads only W-*.sgmt (so type names are unique).
- *
- * Faults: a request that does not decode or validate (malformed or truncated bytes, unknown action
- * type, counts beyond capacity, no model) gets a REJECTED chain result naming the field; a chain
- * request while a chain runs is REJECTED (SG_E_CAPACITY: one chain at a time); no sign of life
- * from the executor for --timeout s (no status or state of the step) ends the chain with TIMEOUT;
- * a FAILED action ends it with FAILED. Every fault is logged on stderr and the loop keeps serving.
+ * Chain requests are deduplicated by request id: a copy of the running chain's request gets its
+ * RUNNING result, a copy of one of the last 8 answered requests its final result again; another
+ * chain while one runs is REJECTED (SG_E_CAPACITY) under its own id.
  *
  * Memory: everything is static or on the stack, sized by the message capacities (16 actions,
- * 256 ids); the loop itself never allocates (liblcm does, for its buffers). Stats: the time from
- * receiving a final action status to having published the next action request (commit, bind,
- * refinement, encoding, publish) is measured with CLOCK_MONOTONIC; --stats FILE writes those
- * samples (microseconds) as JSON when the program stops (SIGINT/SIGTERM). */
+ * 256 ids) and checked at start; the controller never calls the allocator (liblcm does, for its
+ * buffers; stdio and opendir at start). Every loop iteration handles at most one message and is
+ * bounded (the refinement budget bounds a report; --max-budget bounds the budget). Logs of
+ * ignored messages are rate-limited per kind. --stats FILE: counters and the loop overhead
+ * samples (status in -> next request out, CLOCK_MONOTONIC) as JSON at exit. */
 #define _POSIX_C_SOURCE 200809L
 
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -44,17 +42,29 @@
 
 #include <lcm/lcm.h>
 
+#include "subgoal/executive.h"
+#include "subgoal/link.h"
 #include "subgoal/messages.h"
-#include "subgoal/refine.h"
 
 #define SGC_MAX_MODELS 64u
-#define SGC_MODEL_ARENA (8u * 1024u * 1024u)  /* bytes of all model tables together */
+#define SGC_MODEL_ARENA (8u * 1024u * 1024u) /* bytes of all model tables together */
 #define SGC_PATH 512u
-#define SGC_CHAIN_BYTES (64u * 1024u)        /* >= sg_chain_size(16, 256), checked at start */
-#define SGC_WORKSPACE_BYTES (512u * 1024u) /* >= sg_refine_workspace_size(256, ...) */
+#define SGC_CHAIN_BYTES (64u * 1024u)  /* >= sg_chain_size(16, 256), checked at start */
+#define SGC_EXEC_BYTES (256u * 1024u)  /* >= sg_exec_size(16, 256, ...), checked at start */
 #define SGC_MAX_SAMPLES 4096u
 #define SGC_REG_SLOTS 32u
-#define SGX_TEXT 256 /* room for a composed text; messages keep the first 63 characters */
+#define SGC_RING 8u                   /* final results kept for copies of their requests */
+#define SGC_TEXT 256                  /* room for a composed text; messages keep 63 characters */
+#define SGC_LOG_WINDOW_US 1000000     /* rate limit of ignored-message logs: per kind, */
+#define SGC_LOG_BURST 5u              /* at most this many lines per window */
+#define SGC_MAX_WAIT_US 200000        /* longest select(): signals reach the loop within this */
+#define SGC_DEFAULT_MAX_BUDGET 100000
+
+#ifdef __GNUC__
+#define SGC_PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define SGC_PRINTF(a, b)
+#endif
 
 typedef union {
     double d;
@@ -77,37 +87,80 @@ static const sg_action_type *g_slots[SGC_REG_SLOTS];
 static sg_registry g_reg;
 
 static sgc_align g_chain_mem[SGC_CHAIN_BYTES / sizeof(sgc_align)];
-static sgc_align g_ws[SGC_WORKSPACE_BYTES / sizeof(sgc_align)];
-static size_t g_ws_bytes;
+static sgc_align g_exec_mem[SGC_EXEC_BYTES / sizeof(sgc_align)];
+static size_t g_exec_bytes;
 static sg_chain *g_chain;
+static sg_executive *g_ex;
 
-static subgoal_chain_request_t g_req;
-static subgoal_chain_result_t g_res;
-static subgoal_action_request_t g_ar;
-static subgoal_robot_state_t g_state;
+static subgoal_chain_request_t g_in;  /* the request being handled */
+static subgoal_chain_result_t g_out;  /* the result being published */
+static subgoal_action_request_t g_ar; /* the action request being sent */
 static unsigned char g_buf[SG_MSG_MAX_BYTES];
 
-static sg_real g_x[SG_MSG_MAX_IDS];
-static sg_real g_xout[SG_MSG_MAX_IDS];
-static size_t g_nx;
+static subgoal_chain_result_t g_ring[SGC_RING]; /* the last answered requests' final results */
+static size_t g_ring_n, g_ring_next;
+
+static sg_link_step g_ls; /* the running step (after the chain: its last step, finished) */
+static int64_t g_step_t0; /* monotonic us: its first transmission */
 
 static double g_overhead_us[SGC_MAX_SAMPLES];
 static size_t g_n_overhead;
 static double g_chain_overhead[SG_MSG_MAX_ACTIONS];
 static size_t g_n_chain_overhead;
+static double g_t_out; /* monotonic s: when the last action request went out */
 
 static volatile sig_atomic_t g_stop;
 
-/* the running chain */
+/* Logs that are rate-limited, one limiter per kind. */
+enum {
+    LK_REJECTED,
+    LK_COPY,
+    LK_REPEAT,
+    LK_RETRANSMIT,
+    LK_QUERY,
+    LK_PUBLISH,
+    LK_MALFORMED_STATUS,
+    LK_MALFORMED_STATE,
+    LK_STATUS_V, /* + verdict - 1, verdicts other .. mismatch */
+    LK_STATE_V = LK_STATUS_V + (SG_LINK_VERDICT_END_ - 1),
+    LK_END = LK_STATE_V + (SG_LINK_VERDICT_END_ - 1)
+};
+static const char *const k_kind_names[LK_END] = {
+    "chain_rejected", "chain_copy", "chain_repeat", "retransmission", "query", "publish",
+    "malformed_status", "malformed_state",
+    "status_other", "status_duplicate", "status_stale", "status_unsent", "status_out_of_order",
+    "status_mismatch",
+    "state_other", "state_duplicate", "state_stale", "state_unsent", "state_out_of_order",
+    "state_mismatch"};
+/* JSON keys of the verdicts (sg_link_verdict order) */
+static const char *const k_verdict_keys[SG_LINK_VERDICT_END_] = {
+    "take", "other", "duplicate", "stale", "unsent", "out_of_order", "mismatch"};
+static sg_rate_limit g_rl[LK_END];
+/* Answers to bytes that name no request (id 0: not a subgoal message, or too short): a flood of
+ * garbage must not become a flood of results. */
+static sg_rate_limit g_rl_anon;
+
+enum { CH_STATUS = 0, CH_STATE = 1 };
+
 static struct {
     lcm_t *lc;
-    double timeout;
+    sg_link_config cfg;
     int verbose;
+    int32_t max_budget;
+    /* the running chain */
     int active;
-    int32_t step;    /* the step waiting for its final status */
-    int have_state;  /* g_state is a state of that step */
-    double deadline; /* monotonic s */
-    unsigned long chains, rejected, ignored;
+    int ever;         /* a chain was accepted: g_ls is (or was) its step */
+    int64_t id;
+    int8_t strategy;
+    uint32_t n_steps;
+    double t_start;   /* monotonic s */
+    /* counters */
+    unsigned long chains, succeeded, failed, timed_out, rejected;
+    unsigned long cr_received, cr_accepted, cr_malformed, cr_stale, cr_busy, cr_copies, cr_repeats;
+    unsigned long cr_unanswered;
+    unsigned long verdicts[2][SG_LINK_VERDICT_END_];
+    unsigned long malformed[2];
+    unsigned long sent, retransmissions, queries, publish_failed, unencodable;
 } g;
 
 static void on_signal(int sig)
@@ -123,11 +176,65 @@ static double mono_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static int64_t mono_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + (int64_t)(ts.tv_nsec / 1000);
+}
+
 static int64_t epoch_utime(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
     return (int64_t)ts.tv_sec * 1000000 + (int64_t)(ts.tv_nsec / 1000);
+}
+
+/* A rate-limited line "sg_controller: ...[ (N similar suppressed)]". */
+static void note(int kind, const char *fmt, ...) SGC_PRINTF(2, 3);
+static void note(int kind, const char *fmt, ...)
+{
+    uint32_t suppressed = 0;
+    va_list ap;
+    if (!sg_rate_limit_allow(&g_rl[kind], mono_us(), &suppressed))
+        return;
+    fputs("sg_controller: ", stderr);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    if (suppressed)
+        fprintf(stderr, " (%u similar suppressed)", (unsigned)suppressed);
+    fputc('\n', stderr);
+}
+
+static const char *result_word(int8_t status)
+{
+    switch (status) {
+    case SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED: return "succeeded";
+    case SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED: return "failed";
+    case SUBGOAL_CHAIN_RESULT_T_STATUS_REJECTED: return "rejected";
+    case SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT: return "timed out";
+    case SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING: return "running";
+    default: return "?";
+    }
+}
+
+static const char *status_word(int8_t status)
+{
+    switch (status) {
+    case SUBGOAL_ACTION_STATUS_T_STATUS_ACCEPTED: return "ACCEPTED";
+    case SUBGOAL_ACTION_STATUS_T_STATUS_RUNNING: return "RUNNING";
+    case SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED: return "SUCCEEDED";
+    case SUBGOAL_ACTION_STATUS_T_STATUS_FAILED: return "FAILED";
+    default: return "?";
+    }
+}
+
+static const char *strategy_word(int8_t s)
+{
+    return s == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT  ? "default"
+           : s == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_GREEDY ? "greedy"
+                                                          : "refined";
 }
 
 /* --- models ----------------------------------------------------------------------------------- */
@@ -192,8 +299,14 @@ static int load_one(const char *dir, const char *file)
     memcpy(g_stem[g_n_models], file, len - 5u);
     g_stem[g_n_models][len - 5u] = '\0';
     dash = strrchr(g_stem[g_n_models], '-');
-    snprintf(g_short[g_n_models], SG_MSG_NAME_BYTES, "%s",
-             m->name[0] ? m->name : dash ? dash + 1 : g_stem[g_n_models]);
+    {
+        const char *src = m->name[0] ? m->name : dash ? dash + 1 : g_stem[g_n_models];
+        size_t n = strlen(src);
+        if (n >= SG_MSG_NAME_BYTES)
+            n = SG_MSG_NAME_BYTES - 1u; /* a longer header name cannot name a request's model */
+        memcpy(g_short[g_n_models], src, n);
+        g_short[g_n_models][n] = '\0';
+    }
     ++g_n_models;
     return 0;
 }
@@ -256,35 +369,119 @@ static int load_models(const char *dir, const char *world)
     return 0;
 }
 
-/* --- publishing ------------------------------------------------------------------------------- */
+/* --- chain results ---------------------------------------------------------------------------- */
 
-static void publish_result(void)
+/* Replaces a result that cannot be encoded by one that can: the same id, status RUNNING (for
+ * progress) or FAILED (for a final result), no steps, the reason in error_text. */
+static void fallback_result(subgoal_chain_result_t *res, sg_status why, const sg_msg_error *err,
+                            const char *what)
 {
-    size_t len = 0;
-    sg_status st;
-    g_res.utime = epoch_utime();
-    st = sg_msg_encode_chain_result(&g_res, g_buf, sizeof g_buf, &len);
-    if (st != SG_OK) {
-        fprintf(stderr, "sg_controller: chain result %lld not encodable: %s\n",
-                (long long)g_res.request_id, sg_status_name(st));
-        return;
-    }
-    lcm_publish(g.lc, SG_CHANNEL_CHAIN_RESULT, g_buf, (unsigned)len);
+    char text[SGC_TEXT];
+    int64_t id = res->request_id;
+    int8_t strategy = res->strategy, status = res->status;
+    if (err && err->field && err->field[0] && err->index >= 0)
+        snprintf(text, sizeof text, "%s: %s %s[%d]", what, sg_status_name(why), err->field,
+                 (int)err->index);
+    else if (err && err->field && err->field[0])
+        snprintf(text, sizeof text, "%s: %s %s", what, sg_status_name(why), err->field);
+    else
+        snprintf(text, sizeof text, "%s: %s", what, sg_status_name(why));
+    sg_msg_init_chain_result(res);
+    res->utime = epoch_utime();
+    res->request_id = id;
+    res->strategy = strategy >= SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT &&
+                            strategy <= SUBGOAL_CHAIN_REQUEST_T_STRATEGY_REFINED
+                        ? strategy : SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT;
+    res->status = status == SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING
+                      ? SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING
+                      : SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED;
+    res->error_code = (int32_t)why;
+    sg_msg_set_text(res->error_text, SG_MSG_TEXT_BYTES, text);
+    ++g.unencodable;
+    fprintf(stderr, "sg_controller: chain %lld: %s; published as %s\n", (long long)id, text,
+            result_word(res->status));
 }
 
-static void reject(int64_t id, sg_status st, const sg_msg_error *err, const char *why)
+/* Stamps, encodes and publishes a result (a result that cannot be encoded is replaced by one
+ * that can, so there is always an answer). */
+static void publish_result(subgoal_chain_result_t *res)
 {
-    sg_msg_result_reject(id, epoch_utime(), st, err, &g_res);
-    fprintf(stderr, "sg_controller: chain request %lld rejected: %s (%s)%s%s\n", (long long)id,
-            (const char *)g_res.error_text, sg_strerror(st), why ? ": " : "", why ? why : "");
+    size_t len = 0;
+    sg_msg_error err;
+    sg_status st;
+    res->utime = epoch_utime();
+    st = sg_msg_check_chain_result(res, &err);
+    if (st == SG_OK)
+        st = sg_msg_encode_chain_result(res, g_buf, sizeof g_buf, &len);
+    if (st != SG_OK) {
+        fallback_result(res, st, &err, "result not encodable");
+        if ((st = sg_msg_encode_chain_result(res, g_buf, sizeof g_buf, &len)) != SG_OK) {
+            fprintf(stderr, "sg_controller: chain %lld: no result can be encoded: %s\n",
+                    (long long)res->request_id, sg_status_name(st));
+            return;
+        }
+    }
+    if (lcm_publish(g.lc, SG_CHANNEL_CHAIN_RESULT, g_buf, (unsigned)len) != 0) {
+        ++g.publish_failed;
+        note(LK_PUBLISH, "chain %lld: publishing the result failed", (long long)res->request_id);
+    }
+}
+
+static subgoal_chain_result_t *ring_find(int64_t id)
+{
+    size_t i;
+    for (i = 0; i < g_ring_n; ++i)
+        if (g_ring[i].request_id == id)
+            return &g_ring[i];
+    return NULL;
+}
+
+/* Remembers a final answer (id 0 is no request's: never). */
+static void ring_add(const subgoal_chain_result_t *res)
+{
+    subgoal_chain_result_t *slot;
+    if (res->request_id == 0)
+        return;
+    slot = ring_find(res->request_id);
+    if (!slot) {
+        slot = &g_ring[g_ring_next];
+        g_ring_next = (g_ring_next + 1u) % SGC_RING;
+        if (g_ring_n < SGC_RING)
+            ++g_ring_n;
+    }
+    *slot = *res;
+}
+
+static void reject(int64_t id, sg_status st, const sg_msg_error *err, const char *text,
+                   const char *why)
+{
+    sg_msg_result_reject(id, epoch_utime(), st, err, &g_out);
+    if (text)
+        sg_msg_set_text(g_out.error_text, SG_MSG_TEXT_BYTES, text);
     ++g.rejected;
-    publish_result();
+    note(LK_REJECTED, "chain request %lld rejected: %s (%s)%s%s", (long long)id,
+         (const char *)g_out.error_text, sg_strerror(st), why ? ": " : "", why ? why : "");
+    publish_result(&g_out);
+    ring_add(&g_out);
+}
+
+/* The running chain's result so far (STATUS_RUNNING). */
+static void publish_running(void)
+{
+    sg_status st = sg_msg_exec_result(g_ex, g.id, g.strategy, epoch_utime(), NULL, &g_out);
+    if (st != SG_OK) {
+        g_out.request_id = g.id;
+        g_out.strategy = g.strategy;
+        g_out.status = SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING;
+        fallback_result(&g_out, st, NULL, "progress not available");
+    }
+    publish_result(&g_out);
 }
 
 static double median(double *v, size_t n)
 {
     size_t i, j;
-    for (i = 1; i < n; ++i) { /* insertion sort: n <= 16 per chain, 4096 at exit */
+    for (i = 1; i < n; ++i) { /* insertion sort: n <= 16 per chain */
         double t = v[i];
         for (j = i; j > 0 && v[j - 1] > t; --j)
             v[j] = v[j - 1];
@@ -293,262 +490,339 @@ static double median(double *v, size_t n)
     return n == 0 ? 0.0 : (n % 2u) ? v[n / 2u] : 0.5 * (v[n / 2u - 1u] + v[n / 2u]);
 }
 
-static void finish(int8_t status, sg_status code, const char *text)
+/* The executive's chain has ended: publish, remember and log its final result. text: the
+ * result's error_text (NULL: sg_msg_exec_result composes it from the code). */
+static void end_chain(const char *text)
 {
-    sg_msg_result_end(&g_res, status, code, text);
-    publish_result();
+    sg_status st = sg_msg_exec_result(g_ex, g.id, g.strategy, epoch_utime(), text, &g_out);
+    if (st != SG_OK) {
+        g_out.request_id = g.id;
+        g_out.strategy = g.strategy;
+        g_out.status = SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED;
+        fallback_result(&g_out, st, NULL, "result not available");
+    }
+    if (g_out.status == SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING) { /* cannot happen: DONE */
+        g_out.status = SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED;
+        fallback_result(&g_out, SG_E_EXEC_PHASE, NULL, "chain not ended");
+    }
+    publish_result(&g_out);
+    ring_add(&g_out);
     g.active = 0;
+    g_ls.finished = 1; /* late messages of its last step are duplicates, never taken */
     ++g.chains;
+    if (g_out.status == SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED)
+        ++g.succeeded;
+    else if (g_out.status == SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT)
+        ++g.timed_out;
+    else
+        ++g.failed;
     fprintf(stderr, "sg_controller: chain %lld %s: %d steps, predicted %.3f s, executed %.3f s, "
                     "loop overhead median %.0f us over %u transitions%s%s\n",
-            (long long)g_res.request_id,
-            status == SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED ? "succeeded"
-            : status == SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED  ? "failed"
-            : status == SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT ? "timed out" : "rejected",
-            (int)g_res.n_steps, g_res.predicted_total, g_res.executed_total,
+            (long long)g.id, result_word(g_out.status), (int)g_out.n_steps,
+            g_out.predicted_total, g_out.executed_total,
             median(g_chain_overhead, g_n_chain_overhead), (unsigned)g_n_chain_overhead,
-            text ? ": " : "", text ? text : "");
+            g_out.error_text[0] ? ": " : "", (const char *)g_out.error_text);
 }
 
-/* Refines from `step` on and publishes the action request of `step`. */
-static sg_status send_step(int32_t step)
+/* Ends the running chain from outside (TIMEOUT, or ABORTED: published as FAILED). */
+static void abort_chain(sg_exec_end end, sg_status code, const char *text)
 {
-    sg_refine_options o;
-    sg_refine_result r;
-    sg_real per[SG_MSG_MAX_ACTIONS];
-    size_t n_free = sg_chain_n_free(g_chain), len = 0;
-    sg_status st;
-    char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
-    sg_refine_defaults(&o);
-    o.strategy = g_req.strategy == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_GREEDY    ? SG_STRATEGY_GREEDY
-                 : g_req.strategy == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT ? SG_STRATEGY_DEFAULT
-                                                                              : SG_STRATEGY_REFINED;
-    o.budget = g_req.eval_budget > 0 ? (uint32_t)g_req.eval_budget : 1u;
-    o.seed = (uint32_t)((uint64_t)g_req.seed ^ ((uint64_t)g_req.seed >> 32));
-    o.first_action = (uint32_t)step;
-    /* message: actions refined together (0 = all); refine.h: the current and `horizon` more */
-    o.horizon = g_req.horizon <= 0 ? SG_REFINE_HORIZON_ALL : (uint32_t)(g_req.horizon - 1);
-    o.max_actions = SG_MSG_MAX_ACTIONS;
-    o.x0 = step > 0 && g_nx == n_free ? g_x : NULL;
-    memset(&r, 0, sizeof r);
-    r.x = g_xout;
-    r.n_x = SG_MSG_MAX_IDS;
-    r.per_action = per;
-    r.n_per_action = SG_MSG_MAX_ACTIONS;
-    st = sg_refine(g_chain, &o, g_ws, g_ws_bytes, &r);
-    if (st != SG_OK && st != SG_E_NOT_CONVERGED) {
-        snprintf(text, sizeof text, "refinement before step %d: %s", (int)step + 1,
-                 sg_status_name(st));
-        finish(SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED, st, text);
-        return st;
-    }
-    memcpy(g_x, g_xout, n_free * sizeof g_x[0]);
-    g_nx = n_free;
-    if (step == 0)
-        g_res.predicted_total = r.total;
-    st = sg_msg_make_action_request(g_chain, (size_t)step, g_x, g_nx, g_req.request_id,
-                                    epoch_utime(), &g_ar);
-    if (st == SG_OK)
-        st = sg_msg_result_sent(&g_res, &g_ar, (int32_t)r.evaluations);
+    sg_status st = sg_exec_abort(g_ex, end, code);
+    if (st != SG_OK)
+        fprintf(stderr, "sg_controller: chain %lld: sg_exec_abort: %s\n", (long long)g.id,
+                sg_status_name(st));
+    end_chain(text);
+}
+
+/* --- action requests ------------------------------------------------------------------------ */
+
+/* Sends the current step's request as attempt g_ls.attempts. 0, or -1 if the chain ended. */
+static int transmit(int64_t now_us)
+{
+    size_t len = 0;
+    int32_t attempt = g_ls.attempts;
+    sg_status st = sg_msg_exec_action_request(g_ex, g.id, attempt, epoch_utime(), &g_ar);
     if (st == SG_OK)
         st = sg_msg_encode_action_request(&g_ar, g_buf, sizeof g_buf, &len);
     if (st != SG_OK) {
-        snprintf(text, sizeof text, "action request of step %d: %s", (int)step + 1,
+        char text[SGC_TEXT];
+        snprintf(text, sizeof text, "action request of step %d: %s", (int)g_ls.step + 1,
                  sg_status_name(st));
-        finish(SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED, st, text);
-        return st;
+        abort_chain(SG_EXEC_ABORTED, st, text);
+        return -1;
     }
-    lcm_publish(g.lc, SG_CHANNEL_ACTION_REQUEST, g_buf, (unsigned)len);
-    g.step = step;
-    g.have_state = 0;
-    g.deadline = mono_now() + g.timeout;
-    if (g.verbose)
-        fprintf(stderr, "sg_controller: chain %lld step %d sent, predicted %.3f s, %u evaluations\n",
-                (long long)g_req.request_id, (int)step + 1, g_ar.predicted_duration,
-                (unsigned)r.evaluations);
-    return SG_OK;
+    if (lcm_publish(g.lc, SG_CHANNEL_ACTION_REQUEST, g_buf, (unsigned)len) != 0) {
+        ++g.publish_failed; /* the link's retransmission covers it */
+        note(LK_PUBLISH, "chain %lld step %d: publishing attempt %d failed", (long long)g.id,
+             (int)g_ls.step + 1, (int)attempt);
+    }
+    g_t_out = mono_now();
+    sg_link_step_sent(&g_ls, &g.cfg, now_us);
+    ++g.sent;
+    if (attempt > 0 && g_ls.acked) {
+        ++g.queries;
+        note(LK_QUERY, "chain %lld step %d: attempt %d sent as a query (acknowledged, then "
+                       "silent for %.0f ms)", (long long)g.id, (int)g_ls.step + 1, (int)attempt,
+             (double)(now_us - g_ls.life_us) / 1000.0);
+    } else if (attempt > 0) {
+        ++g.retransmissions;
+        note(LK_RETRANSMIT, "chain %lld step %d: attempt %d sent (not acknowledged %.0f ms after "
+                            "the first)", (long long)g.id, (int)g_ls.step + 1, (int)attempt,
+             (double)(now_us - g_step_t0) / 1000.0);
+    }
+    return 0;
 }
 
-/* --- receding horizon: measured state into the chain ------------------------------------------ */
-
-enum { M_NONE, M_X, M_Y, M_PHI, M_V, M_Q1, M_Q2, M_DQ1, M_DQ2 };
-
-typedef struct state_map {
-    const char *type;
-    signed char start[SG_MAX_PARAMS]; /* measured quantity of each parameter at the start */
-    signed char goal[SG_MAX_PARAMS];  /* ... at the goal */
-} state_map;
-
-static const state_map k_maps[] = {
-    {"goto_pose", {M_X, M_Y, M_PHI, M_V}, {0, 0, 0, 0, M_X, M_Y, M_PHI, M_V}},
-    {"dribble_ball", {M_X, M_Y, M_PHI, M_V}, {0, 0, 0, 0, M_X, M_Y, M_PHI, M_V}},
-    {"goto_pose_arm", {M_X, M_Y, M_PHI, M_V, 0, 0, 0, 0, M_Q1, M_Q2},
-     {0, 0, 0, 0, M_X, M_Y, M_PHI, M_V, 0, 0, M_Q1, M_Q2}},
-    {"reach", {M_Q1, M_Q2, M_DQ1, M_DQ2}, {0, 0, 0, 0, 0, 0, M_Q1, M_Q2, M_DQ1, M_DQ2}},
-    {"grip", {0, 0, 0, M_Q1, M_Q2}, {0}},
-    {"put", {0, 0, 0, M_Q1, M_Q2}, {0}},
-};
-
-static const state_map *map_of(const sg_action_type *t)
+/* Starts the link of the executive's current step and sends its first request. */
+static int begin_step(void)
 {
-    size_t i;
-    for (i = 0; i < sizeof k_maps / sizeof k_maps[0]; ++i)
-        if (strcmp(k_maps[i].type, t->name) == 0)
-            return &k_maps[i];
-    return NULL;
+    uint32_t k = 0;
+    int64_t now = mono_us();
+    sg_exec_current(g_ex, NULL, &k);
+    sg_link_step_begin(&g_ls, &g.cfg, g.id, (int32_t)k, now);
+    g_step_t0 = now;
+    return transmit(now);
 }
 
-static double measured(const subgoal_robot_state_t *s, int q)
+static void log_step_sent(void)
 {
-    switch (q) {
-    case M_X: return s->x;
-    case M_Y: return s->y;
-    case M_PHI: return s->phi;
-    case M_V: return s->v > 0.0 ? s->v : 0.0; /* a speed parameter is >= 0; backing: 0 */
-    case M_Q1: return s->n_joints >= 1 ? s->q[0] : NAN;
-    case M_Q2: return s->n_joints >= 2 ? s->q[1] : NAN;
-    case M_DQ1: return s->n_joints >= 1 ? s->dq[0] : NAN;
-    case M_DQ2: return s->n_joints >= 2 ? s->dq[1] : NAN;
-    default: return NAN;
-    }
+    sg_exec_step s;
+    uint32_t k = 0;
+    if (sg_exec_current(g_ex, &s, &k) != SG_OK)
+        return;
+    fprintf(stderr, "sg_controller: chain %lld step %u/%u sent: %s, predicted %.3f s, "
+                    "%u evaluations\n", (long long)g.id, (unsigned)k + 1u, (unsigned)g.n_steps,
+            s.type->name, s.predicted, (unsigned)s.evaluations);
 }
 
-/* A measured value for an id that the request left free is clamped into the id's range: the
- * range is the next action's precondition (e.g. dribble_ball's start speed in [0, 0.3]), which
- * the executor's goal tolerance may exceed a little; angles are first moved by whole turns
- * towards the range. Ids the request bound take the measured value as it is. */
-static double request_range(int32_t id, double value)
+/* --- chain requests --------------------------------------------------------------------------- */
+
+static void start_chain(void)
 {
-    int32_t i;
-    for (i = 0; i < g_req.n_ids; ++i) {
-        double lo = g_req.id_lo[i], hi = g_req.id_hi[i];
-        if (g_req.id[i] != id || !g_req.id_free[i])
-            continue;
-        if (g_req.id_angular[i]) {
-            const double turn = 6.283185307179586;
-            if (hi - lo >= turn || !(fabs(value) < 1e6))
-                return value;
-            while (value < lo) /* the smallest representative >= lo */
-                value += turn;
-            while (value - turn >= lo)
-                value -= turn;
-            if (value <= hi)
-                return value;
-            /* outside: the nearer end, going either way round */
-            return value - hi <= lo - (value - turn) ? hi : lo;
-        }
-        return value < lo ? lo : value > hi ? hi : value;
+    sg_refine_options o;
+    sg_msg_error err;
+    int64_t id = g_in.request_id;
+    sg_status st = sg_msg_build_chain(&g_in, &g_reg, g_entries, g_n_entries, g_chain, &err);
+    if (st != SG_OK) {
+        reject(id, st, &err, NULL, st == SG_E_NO_MODEL ? "no model table of that name" : NULL);
+        return;
     }
-    return value;
+    sg_msg_refine_options(&g_in, &o);
+    /* from here on, messages of this chain's first step are classified against it */
+    sg_link_step_begin(&g_ls, &g.cfg, id, 0, mono_us());
+    st = sg_exec_start(g_ex, g_chain, &o);
+    if (st != SG_OK) {
+        reject(id, st, NULL, NULL, "the executive cannot start the chain");
+        return;
+    }
+    g.active = 1;
+    g.ever = 1;
+    g.id = id;
+    g.strategy = g_in.strategy;
+    g.n_steps = (uint32_t)g_in.n_actions;
+    g.t_start = mono_now();
+    g_n_chain_overhead = 0;
+    ++g.cr_accepted;
+    fprintf(stderr, "sg_controller: chain %lld accepted: %d actions, %u free, strategy %s, "
+                    "horizon %d, budget %d, seed %lld\n", (long long)id, (int)g_in.n_actions,
+            (unsigned)sg_chain_n_free(g_chain), strategy_word(g_in.strategy), (int)g_in.horizon,
+            (int)g_in.eval_budget, (long long)g_in.seed);
+    if (sg_exec_phase_of(g_ex) != SG_EXEC_READY) { /* the first refinement failed */
+        end_chain(NULL);
+        return;
+    }
+    if (begin_step() != 0)
+        return;
+    publish_running();
+    log_step_sent();
 }
-
-/* Binds parameter j of action a to the measured value: the id gets (value - offset) / scale; a
- * free id leaves the decision vector. done[] marks ids bound in this round (first wins). */
-static sg_status bind_param(size_t a, size_t j, double value, int32_t *done, size_t *n_done)
-{
-    sg_param_ref ref;
-    int k;
-    size_t i;
-    sg_status st = sg_chain_action_ref(g_chain, a, j, &ref, &k);
-    if (st != SG_OK || !isfinite(value))
-        return st;
-    for (i = 0; i < *n_done; ++i)
-        if (done[i] == ref.id)
-            return SG_OK;
-    if (k >= 0) {
-        memmove(&g_x[k], &g_x[k + 1], (g_nx - (size_t)k - 1u) * sizeof g_x[0]);
-        --g_nx;
-    }
-    {
-        double raw = (value - ref.offset) / ref.scale, v = request_range(ref.id, raw);
-        if (fabs(v - raw) > 1e-9 && fabs(fabs(v - raw) - 6.283185307179586) > 1e-9)
-            fprintf(stderr, "sg_controller: chain %lld: measured id %d = %.4f is outside its "
-                            "range; bound as %.4f\n", (long long)g_req.request_id, (int)ref.id,
-                    raw, v);
-        st = sg_chain_bind(g_chain, ref.id, v);
-    }
-    if (st == SG_OK && *n_done < SG_MSG_MAX_IDS)
-        done[(*n_done)++] = ref.id;
-    return st;
-}
-
-static sg_status bind_measured(int32_t step)
-{
-    int32_t done[SG_MSG_MAX_IDS];
-    size_t n_done = 0, j;
-    size_t n_x = g_nx;
-    const sg_action_type *t = sg_chain_action_type(g_chain, (size_t)step);
-    const sg_action_type *next = sg_chain_action_type(g_chain, (size_t)step + 1u);
-    const state_map *m = map_of(t), *mn = next ? map_of(next) : NULL;
-    sg_status st = sg_refine_commit(g_chain, (size_t)step, g_x, g_nx, &n_x);
-    if (st != SG_OK)
-        return st;
-    g_nx = n_x;
-    if (!g.have_state) {
-        fprintf(stderr, "sg_controller: chain %lld step %d: no state received; the next step "
-                        "starts from the planned values\n", (long long)g_req.request_id,
-                (int)step + 1);
-        return SG_OK;
-    }
-    for (j = 0; m && j < t->n_params; ++j)
-        if (m->goal[j] != M_NONE &&
-            (st = bind_param((size_t)step, j, measured(&g_state, m->goal[j]), done, &n_done)) != SG_OK)
-            return st;
-    for (j = 0; mn && j < next->n_params; ++j)
-        if (mn->start[j] != M_NONE &&
-            (st = bind_param((size_t)step + 1u, j, measured(&g_state, mn->start[j]), done,
-                             &n_done)) != SG_OK)
-            return st;
-    return SG_OK;
-}
-
-/* --- handlers --------------------------------------------------------------------------------- */
 
 static void on_chain_request(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     sg_msg_error err;
     sg_status st;
-    int64_t id = 0;
+    int64_t id = 0, now_utime = epoch_utime();
+    const subgoal_chain_result_t *old;
     (void)channel;
     (void)user;
+    ++g.cr_received;
     if (sg_msg_peek_request_id(rbuf->data, rbuf->data_size, &id) != SG_OK)
         id = 0;
-    if (g.active) {
-        char text[SGX_TEXT];
-        snprintf(text, sizeof text, "busy with chain %lld", (long long)g_req.request_id);
-        /* the running chain's result must not be overwritten: reject into a copy */
-        {
-            static subgoal_chain_result_t keep;
-            keep = g_res;
-            reject(id, SG_E_CAPACITY, NULL, text);
-            g_res = keep;
+    if (g.active && id == g.id) { /* a copy of the running chain's request */
+        ++g.cr_copies;
+        publish_running();
+        note(LK_COPY, "chain request %lld: a copy of the running chain (step %d); RUNNING result "
+                      "published", (long long)id, (int)g_ls.step + 1);
+        return;
+    }
+    if (id != 0 && (old = ring_find(id)) != NULL) { /* answered before */
+        ++g.cr_repeats;
+        g_out = *old;
+        publish_result(&g_out); /* re-stamped */
+        note(LK_REPEAT, "chain request %lld: answered before; its final result (%s) published "
+                        "again", (long long)id, result_word(old->status));
+        return;
+    }
+    st = sg_msg_decode_chain_request(rbuf->data, rbuf->data_size, &g_reg, &g_in, &err);
+    if (st != SG_OK) {
+        ++g.cr_malformed;
+        if (id == 0 && !sg_rate_limit_allow(&g_rl_anon, mono_us(), NULL)) {
+            ++g.cr_unanswered;
+            return;
         }
+        reject(id, st, &err, NULL, NULL);
         return;
     }
-    st = sg_msg_decode_chain_request(rbuf->data, rbuf->data_size, &g_reg, &g_req, &err);
+    if (!sg_link_fresh(&g.cfg, g_in.utime, now_utime)) {
+        char why[SGC_TEXT];
+        sg_msg_error e;
+        e.status = SG_E_MSG_STALE;
+        e.field = "utime";
+        e.index = -1;
+        e.sub = -1;
+        ++g.cr_stale;
+        snprintf(why, sizeof why, "utime %.3f s from the local clock (--max-age %.1f s)",
+                 ((double)g_in.utime - (double)now_utime) * 1e-6,
+                 (double)g.cfg.max_age_us * 1e-6);
+        reject(id, SG_E_MSG_STALE, &e, NULL, why);
+        return;
+    }
+    if (id == 0) { /* 0 means "no chain" in states and in the executor's bookkeeping */
+        sg_msg_error e;
+        e.status = SG_E_MSG_INVALID;
+        e.field = "request_id";
+        e.index = -1;
+        e.sub = -1;
+        reject(id, SG_E_MSG_INVALID, &e, NULL, "request id 0 is reserved");
+        return;
+    }
+    if (g.active) {
+        char text[SGC_TEXT];
+        ++g.cr_busy;
+        snprintf(text, sizeof text, "SG_E_CAPACITY busy with chain %lld", (long long)g.id);
+        reject(id, SG_E_CAPACITY, NULL, text, "one chain at a time; the running chain goes on");
+        return;
+    }
+    if (g_in.eval_budget > g.max_budget) {
+        char why[SGC_TEXT];
+        sg_msg_error e;
+        e.status = SG_E_MSG_INVALID;
+        e.field = "eval_budget";
+        e.index = -1;
+        e.sub = -1;
+        snprintf(why, sizeof why, "%d evaluations per refinement, above --max-budget %d",
+                 (int)g_in.eval_budget, (int)g.max_budget);
+        reject(id, SG_E_MSG_INVALID, &e, NULL, why);
+        return;
+    }
+    start_chain();
+}
+
+/* --- statuses and states ---------------------------------------------------------------------- */
+
+/* Before any chain there is no step: everything fresh is another's. */
+static sg_link_verdict no_step_verdict(int64_t utime, int64_t now_utime)
+{
+    return sg_link_fresh(&g.cfg, utime, now_utime) ? SG_LINK_OTHER : SG_LINK_STALE;
+}
+
+static void log_status_verdict(sg_link_verdict v, const subgoal_action_status_t *m,
+                               int64_t now_utime)
+{
+    char detail[SGC_TEXT];
+    if (v == SG_LINK_OTHER && !g.verbose)
+        return; /* the normal traffic of other steps and chains */
+    detail[0] = '\0';
+    if (v == SG_LINK_STALE)
+        snprintf(detail, sizeof detail, ", utime %.3f s from the local clock",
+                 ((double)m->utime - (double)now_utime) * 1e-6);
+    else if (v == SG_LINK_UNSENT)
+        snprintf(detail, sizeof detail, ", %d attempts sent", (int)g_ls.attempts);
+    else if (v == SG_LINK_MISMATCH)
+        snprintf(detail, sizeof detail, ", its state is of request %lld step %d",
+                 (long long)m->state.request_id, (int)m->state.step + 1);
+    else if (v == SG_LINK_OUT_OF_ORDER)
+        snprintf(detail, sizeof detail, ", state seq %lld older than %lld",
+                 (long long)m->state.seq, (long long)g_ls.last_seq);
+    note(LK_STATUS_V + (int)v - 1, "action status ignored (%s): request %lld step %d attempt %d "
+                                   "%s%s", sg_link_verdict_name(v), (long long)m->request_id,
+         (int)m->step + 1, (int)m->attempt, status_word(m->status), detail);
+}
+
+static void log_state_verdict(sg_link_verdict v, const subgoal_robot_state_t *m,
+                              int64_t now_utime)
+{
+    char detail[SGC_TEXT];
+    if (v == SG_LINK_OTHER && !g.verbose)
+        return; /* states between actions (request 0) and of other steps */
+    detail[0] = '\0';
+    if (v == SG_LINK_STALE)
+        snprintf(detail, sizeof detail, ", utime %.3f s from the local clock",
+                 ((double)m->utime - (double)now_utime) * 1e-6);
+    else if (v == SG_LINK_OUT_OF_ORDER)
+        snprintf(detail, sizeof detail, ", not above %lld", (long long)g_ls.last_seq);
+    note(LK_STATE_V + (int)v - 1, "state ignored (%s): request %lld step %d seq %lld%s",
+         sg_link_verdict_name(v), (long long)m->request_id, (int)m->step + 1, (long long)m->seq,
+         detail);
+}
+
+/* The taken final status of the running step: report it, then send the next step at once. */
+static void take_final(const subgoal_action_status_t *m, double t0)
+{
+    sg_state state;
+    sg_step_report rep;
+    sg_exec_step info;
+    sg_exec_summary sum;
+    char reason[SG_MSG_TEXT_BYTES], text[SGC_TEXT];
+    uint32_t k = (uint32_t)g_ls.step;
+    int32_t attempts = g_ls.attempts;
+    int failed = m->status == SUBGOAL_ACTION_STATUS_T_STATUS_FAILED;
+    sg_status st;
+    if (sg_msg_get_name(m->reason_text, SG_MSG_TEXT_BYTES, reason, sizeof reason) != SG_OK)
+        reason[0] = '\0';
+    sg_msg_state_of(&m->state, &state);
+    rep.step = k;
+    rep.succeeded = !failed;
+    rep.duration = m->duration;
+    rep.state = &state;
+    st = sg_exec_report(g_ex, &rep);
     if (st != SG_OK) {
-        reject(id, st, &err, NULL);
+        snprintf(text, sizeof text, "report of step %u: %s", (unsigned)k + 1u,
+                 sg_status_name(st));
+        abort_chain(SG_EXEC_ABORTED, st, text);
         return;
     }
-    st = sg_msg_build_chain(&g_req, &g_reg, g_entries, g_n_entries, g_chain, &err);
-    if (st == SG_OK)
-        st = sg_chain_validate(g_chain);
-    if (st != SG_OK) {
-        reject(id, st, &err, st == SG_E_NO_MODEL ? "no model table of that name" : NULL);
+    if (sg_exec_phase_of(g_ex) == SG_EXEC_READY) {
+        if (begin_step() != 0) /* the next request goes out first: the overhead ends here */
+            return;
+        {
+            double us = (g_t_out - t0) * 1e6;
+            if (g_n_overhead < SGC_MAX_SAMPLES)
+                g_overhead_us[g_n_overhead++] = us;
+            if (g_n_chain_overhead < SG_MSG_MAX_ACTIONS)
+                g_chain_overhead[g_n_chain_overhead++] = us;
+        }
+        publish_running();
+    }
+    if (sg_exec_step_info(g_ex, k, &info) == SG_OK)
+        fprintf(stderr, "sg_controller: chain %lld step %u/%u %s: executed %.3f s, predicted "
+                        "%.3f s, %u ids bound (%u clamped), attempts %d%s%s\n",
+                (long long)g.id, (unsigned)k + 1u, (unsigned)g.n_steps,
+                failed ? "failed" : "succeeded", m->duration, info.predicted,
+                (unsigned)info.n_bound, (unsigned)info.n_clamped, (int)attempts,
+                failed ? ": " : "", failed ? reason : "");
+    if (sg_exec_phase_of(g_ex) == SG_EXEC_READY) {
+        log_step_sent();
         return;
     }
-    if (sg_chain_n_free(g_chain) > SG_MSG_MAX_IDS) {
-        reject(id, SG_E_CAPACITY, NULL, "too many free ids");
+    if (sg_exec_get_summary(g_ex, &sum) == SG_OK && sum.end == SG_EXEC_FAILED &&
+        sum.code == SG_OK) { /* the executor said so */
+        snprintf(text, sizeof text, "step %d failed (reason %d): %s", (int)sum.failed_step + 1,
+                 (int)m->reason, reason);
+        end_chain(text);
         return;
     }
-    sg_msg_result_begin(&g_req, epoch_utime(), &g_res);
-    g.active = 1;
-    g_nx = 0;
-    g_n_chain_overhead = 0;
-    if (g.verbose)
-        fprintf(stderr, "sg_controller: chain %lld: %d actions, %u free\n", (long long)id,
-                (int)g_req.n_actions, (unsigned)sg_chain_n_free(g_chain));
-    send_step(0);
+    end_chain(NULL);
 }
 
 static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
@@ -556,96 +830,136 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *use
     double t0 = mono_now();
     subgoal_action_status_t m;
     sg_msg_error err;
-    sg_status st;
-    char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
+    sg_link_verdict v;
+    int64_t now_utime;
     (void)channel;
     (void)user;
-    st = sg_msg_decode_action_status(rbuf->data, rbuf->data_size, &m, &err);
-    if (st != SG_OK) {
-        fprintf(stderr, "sg_controller: malformed action status ignored: %s field %s\n",
-                sg_status_name(st), err.field);
-        ++g.ignored;
+    if (sg_msg_decode_action_status(rbuf->data, rbuf->data_size, &m, &err) != SG_OK) {
+        ++g.malformed[CH_STATUS];
+        note(LK_MALFORMED_STATUS, "malformed action status ignored: %s%s%s",
+             sg_status_name(err.status), err.field && err.field[0] ? " field " : "",
+             err.field ? err.field : "");
         return;
     }
-    if (!g.active || m.request_id != g_req.request_id || m.step != g.step) {
-        if (g.verbose)
-            fprintf(stderr, "sg_controller: status of request %lld step %d ignored (not waited "
-                            "for)\n", (long long)m.request_id, (int)m.step + 1);
-        ++g.ignored;
+    now_utime = epoch_utime();
+    v = g.ever ? sg_link_step_status(&g_ls, &g.cfg, &m, mono_us(), now_utime)
+               : no_step_verdict(m.utime, now_utime);
+    ++g.verdicts[CH_STATUS][v];
+    if (v != SG_LINK_TAKE) {
+        log_status_verdict(v, &m, now_utime);
         return;
     }
     if (m.status == SUBGOAL_ACTION_STATUS_T_STATUS_ACCEPTED ||
         m.status == SUBGOAL_ACTION_STATUS_T_STATUS_RUNNING) {
-        g.deadline = mono_now() + g.timeout;
+        if (g.verbose)
+            fprintf(stderr, "sg_controller: chain %lld step %d: %s (attempt %d), %.3f s\n",
+                    (long long)m.request_id, (int)m.step + 1, status_word(m.status),
+                    (int)m.attempt, m.duration);
         return;
     }
-    st = sg_msg_result_done(&g_res, &m);
-    if (st != SG_OK) {
-        fprintf(stderr, "sg_controller: status of step %d not recorded: %s\n", (int)m.step + 1,
-                sg_status_name(st));
-        return;
-    }
-    if (m.status == SUBGOAL_ACTION_STATUS_T_STATUS_FAILED) {
-        char reason[SG_MSG_TEXT_BYTES];
-        if (sg_msg_get_name(m.reason_text, SG_MSG_TEXT_BYTES, reason, sizeof reason) != SG_OK)
-            reason[0] = '\0';
-        snprintf(text, sizeof text, "step %d failed (reason %d): %s", (int)m.step + 1,
-                 (int)m.reason, reason);
-        finish(SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED, SG_OK, text);
-        return;
-    }
-    if (g.step + 1 >= g_req.n_actions) {
-        finish(SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED, SG_OK, NULL);
-        return;
-    }
-    st = bind_measured(g.step);
-    if (st != SG_OK) {
-        snprintf(text, sizeof text, "binding the state after step %d: %s", (int)g.step + 1,
-                 sg_status_name(st));
-        finish(SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED, st, text);
-        return;
-    }
-    if (send_step(g.step + 1) == SG_OK) {
-        double us = (mono_now() - t0) * 1e6;
-        if (g_n_overhead < SGC_MAX_SAMPLES)
-            g_overhead_us[g_n_overhead++] = us;
-        if (g_n_chain_overhead < SG_MSG_MAX_ACTIONS)
-            g_chain_overhead[g_n_chain_overhead++] = us;
-    }
+    take_final(&m, t0);
 }
 
 static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     subgoal_robot_state_t m;
     sg_msg_error err;
+    sg_link_verdict v;
+    int64_t now_utime;
     (void)channel;
     (void)user;
-    if (!g.active)
-        return;
     if (sg_msg_decode_robot_state(rbuf->data, rbuf->data_size, &m, &err) != SG_OK) {
-        fprintf(stderr, "sg_controller: malformed robot state ignored: %s\n", err.field);
-        ++g.ignored;
+        ++g.malformed[CH_STATE];
+        note(LK_MALFORMED_STATE, "malformed robot state ignored: %s%s%s",
+             sg_status_name(err.status), err.field && err.field[0] ? " field " : "",
+             err.field ? err.field : "");
         return;
     }
-    if (m.request_id != g_req.request_id || m.step != g.step)
-        return;
-    g_state = m;
-    g.have_state = 1;
-    g.deadline = mono_now() + g.timeout;
+    now_utime = epoch_utime();
+    v = g.ever ? sg_link_step_state(&g_ls, &g.cfg, &m, mono_us(), now_utime)
+               : no_step_verdict(m.utime, now_utime);
+    ++g.verdicts[CH_STATE][v];
+    if (v != SG_LINK_TAKE)
+        log_state_verdict(v, &m, now_utime);
 }
 
 /* --- main --------------------------------------------------------------------------------------- */
+
+/* Statuses and states not acted on: malformed ones and every verdict but take, except states
+ * of other steps (the stream between actions and of other chains is normal traffic). */
+static unsigned long ignored_count(void)
+{
+    unsigned long n = g.malformed[CH_STATUS] + g.malformed[CH_STATE];
+    int v;
+    for (v = 1; v < SG_LINK_VERDICT_END_; ++v) {
+        n += g.verdicts[CH_STATUS][v];
+        if (v != SG_LINK_OTHER)
+            n += g.verdicts[CH_STATE][v];
+    }
+    return n;
+}
+
+static unsigned long suppressed_count(void)
+{
+    unsigned long n = 0;
+    int k;
+    for (k = 0; k < LK_END; ++k)
+        n += (unsigned long)g_rl[k].total_suppressed;
+    return n;
+}
+
+static void write_verdicts(FILE *f, int ch)
+{
+    int v;
+    fputc('{', f);
+    for (v = 0; v < SG_LINK_VERDICT_END_; ++v)
+        fprintf(f, "\"%s\": %lu, ", k_verdict_keys[v], g.verdicts[ch][v]);
+    fprintf(f, "\"malformed\": %lu}", g.malformed[ch]);
+}
 
 static void write_stats(const char *path)
 {
     FILE *f = fopen(path, "w");
     size_t i;
+    int v, k, first = 1;
     if (!f) {
         fprintf(stderr, "sg_controller: --stats %s: %s\n", path, strerror(errno));
         return;
     }
-    fprintf(f, "{\"chains\": %lu, \"rejected\": %lu, \"ignored\": %lu, \"overhead_us\": [",
-            g.chains, g.rejected, g.ignored);
+    fprintf(f, "{\"chains\": %lu, \"rejected\": %lu, \"ignored\": %lu,\n", g.chains, g.rejected,
+            ignored_count());
+    fprintf(f, " \"succeeded\": %lu, \"failed\": %lu, \"timed_out\": %lu,\n", g.succeeded,
+            g.failed, g.timed_out);
+    fprintf(f, " \"chain_requests\": {\"received\": %lu, \"accepted\": %lu, \"malformed\": %lu, "
+               "\"stale\": %lu, \"busy\": %lu, \"copies\": %lu, \"repeats\": %lu, "
+               "\"unanswered\": %lu},\n",
+            g.cr_received, g.cr_accepted, g.cr_malformed, g.cr_stale, g.cr_busy, g.cr_copies,
+            g.cr_repeats, g.cr_unanswered);
+    fputc(' ', f);
+    for (v = 1; v < SG_LINK_VERDICT_END_; ++v)
+        fprintf(f, "\"%s\": %lu, ", k_verdict_keys[v],
+                g.verdicts[CH_STATUS][v] + g.verdicts[CH_STATE][v]);
+    fprintf(f, "\"malformed\": %lu,\n \"status\": ", g.malformed[CH_STATUS] + g.malformed[CH_STATE]);
+    write_verdicts(f, CH_STATUS);
+    fputs(",\n \"state\": ", f);
+    write_verdicts(f, CH_STATE);
+    fprintf(f, ",\n \"requests_sent\": %lu, \"retransmissions\": %lu, \"queries\": %lu, "
+               "\"publish_failed\": %lu, \"unencodable\": %lu,\n",
+            g.sent, g.retransmissions, g.queries, g.publish_failed, g.unencodable);
+    fprintf(f, " \"suppressed\": %lu, \"suppressed_by_kind\": {", suppressed_count());
+    for (k = 0; k < LK_END; ++k) {
+        if (g_rl[k].total_suppressed == 0)
+            continue;
+        fprintf(f, "%s\"%s\": %lu", first ? "" : ", ", k_kind_names[k],
+                (unsigned long)g_rl[k].total_suppressed);
+        first = 0;
+    }
+    fprintf(f, "},\n \"config\": {\"retry_ms\": %.3f, \"retry_max_ms\": %.3f, \"query_ms\": %.3f, "
+               "\"timeout_s\": %.3f, \"max_age_s\": %.3f, \"max_budget\": %d},\n",
+            (double)g.cfg.retry_us * 1e-3, (double)g.cfg.retry_max_us * 1e-3,
+            (double)g.cfg.query_us * 1e-3, (double)g.cfg.timeout_us * 1e-6,
+            (double)g.cfg.max_age_us * 1e-6, (int)g.max_budget);
+    fputs(" \"overhead_us\": [", f);
     for (i = 0; i < g_n_overhead; ++i)
         fprintf(f, "%s%.3f", i ? ", " : "", g_overhead_us[i]);
     fprintf(f, "]}\n");
@@ -656,27 +970,53 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: sg_controller --models DIR [--lcm-url URL] [--world W] [--timeout S]\n"
-            "                     [--stats FILE] [--verbose]\n"
-            "The onboard loop of subgoal: refines chain requests (SUBGOAL_CHAIN_REQUEST), sends\n"
-            "their actions one by one (SUBGOAL_ACTION_REQUEST), binds the measured state\n"
-            "(SUBGOAL_STATE) at every action boundary, re-refines the rest and publishes the\n"
-            "chain result (SUBGOAL_CHAIN_RESULT). Models: DIR/*.sgmt (with --world W only\n"
-            "W-*.sgmt). --timeout: seconds without a status or state of the running step before\n"
-            "the chain ends with TIMEOUT (default 30). --stats FILE: loop overhead samples (us)\n"
-            "as JSON at exit. Stops on SIGINT/SIGTERM.\n");
+            "                     [--max-age S] [--retry-ms MS] [--retry-max-ms MS]\n"
+            "                     [--query-ms MS] [--max-budget N] [--stats FILE] [--verbose]\n"
+            "The onboard loop of subgoal: runs chain requests (SUBGOAL_CHAIN_REQUEST) through the\n"
+            "receding-horizon executive: sends their actions one by one (SUBGOAL_ACTION_REQUEST,\n"
+            "retransmitted until acknowledged), binds the state each action ended in (its final\n"
+            "SUBGOAL_ACTION_STATUS) by catalogue role, re-refines the rest and publishes the chain\n"
+            "result (SUBGOAL_CHAIN_RESULT: RUNNING while it runs, then the final one).\n"
+            "  --models DIR      model tables DIR/*.sgmt (with --world W only W-*.sgmt)\n"
+            "  --timeout S       no sign of life of the running step for S s: TIMEOUT (default 30)\n"
+            "  --max-age S       messages whose utime is more than S s off the clock are stale\n"
+            "                    (default 10)\n"
+            "  --retry-ms MS     first retransmission of an unacknowledged request (default 100),\n"
+            "                    doubling up to --retry-max-ms (default 1000)\n"
+            "  --query-ms MS     acknowledged, then silent this long: send it again (default 300)\n"
+            "  --max-budget N    reject chain requests with a larger eval_budget (default %d)\n"
+            "  --stats FILE      counters and loop overhead samples (us) as JSON at exit\n"
+            "  --verbose         also log statuses and states of other steps and chains\n"
+            "Stops on SIGINT/SIGTERM (a running chain ends FAILED, \"controller stopped\").\n",
+            SGC_DEFAULT_MAX_BUDGET);
+}
+
+/* A number in [lo, hi], the whole argument. */
+static int parse_num(const char *s, double lo, double hi, double *out)
+{
+    char *end = NULL;
+    double v;
+    errno = 0;
+    v = strtod(s, &end);
+    if (end == s || *end != '\0' || errno != 0 || !(v >= lo && v <= hi))
+        return -1;
+    *out = v;
+    return 0;
 }
 
 int main(int argc, char **argv)
 {
     const char *url = NULL, *dir = NULL, *world = NULL, *stats = NULL;
+    double timeout = 30.0, max_age = 10.0, retry_ms = 100.0, retry_max_ms = -1.0, query_ms = 300.0;
+    double budget = SGC_DEFAULT_MAX_BUDGET;
     sg_refine_options o;
     size_t need;
     sg_status st;
     struct sigaction sa;
-    int i, rc = 0;
-    g.timeout = 30.0;
+    int i, k, rc = 0;
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i];
+        int bad = 0;
         if (strcmp(a, "--lcm-url") == 0 && i + 1 < argc)
             url = argv[++i];
         else if (strcmp(a, "--models") == 0 && i + 1 < argc)
@@ -684,7 +1024,17 @@ int main(int argc, char **argv)
         else if (strcmp(a, "--world") == 0 && i + 1 < argc)
             world = argv[++i];
         else if (strcmp(a, "--timeout") == 0 && i + 1 < argc)
-            g.timeout = strtod(argv[++i], NULL);
+            bad = parse_num(argv[++i], 1e-3, 1e6, &timeout);
+        else if (strcmp(a, "--max-age") == 0 && i + 1 < argc)
+            bad = parse_num(argv[++i], 1e-3, 1e9, &max_age);
+        else if (strcmp(a, "--retry-ms") == 0 && i + 1 < argc)
+            bad = parse_num(argv[++i], 1.0, 1e6, &retry_ms);
+        else if (strcmp(a, "--retry-max-ms") == 0 && i + 1 < argc)
+            bad = parse_num(argv[++i], 1.0, 1e6, &retry_max_ms);
+        else if (strcmp(a, "--query-ms") == 0 && i + 1 < argc)
+            bad = parse_num(argv[++i], 1.0, 1e6, &query_ms);
+        else if (strcmp(a, "--max-budget") == 0 && i + 1 < argc)
+            bad = parse_num(argv[++i], 1.0, 2147483647.0, &budget);
         else if (strcmp(a, "--stats") == 0 && i + 1 < argc)
             stats = argv[++i];
         else if (strcmp(a, "--verbose") == 0)
@@ -697,17 +1047,38 @@ int main(int argc, char **argv)
             usage(stderr);
             return 2;
         }
+        if (bad) {
+            if (strcmp(a, "--timeout") == 0)
+                fprintf(stderr, "sg_controller: --timeout must be a positive number of seconds\n");
+            else
+                fprintf(stderr, "sg_controller: %s %s: not a number in the allowed range\n", a,
+                        argv[i]);
+            return 2;
+        }
     }
     if (!dir) {
         fprintf(stderr, "sg_controller: --models DIR is required\n");
         usage(stderr);
         return 2;
     }
-    if (!(g.timeout > 0.0 && g.timeout < 1e6)) {
-        fprintf(stderr, "sg_controller: --timeout must be a positive number of seconds\n");
+    if (retry_max_ms < 0.0)
+        retry_max_ms = retry_ms > 1000.0 ? retry_ms : 1000.0;
+    if (retry_max_ms < retry_ms) {
+        fprintf(stderr, "sg_controller: --retry-max-ms must be at least --retry-ms\n");
         return 2;
     }
-    /* static storage must hold the largest chain a message can carry */
+    sg_link_defaults(&g.cfg);
+    g.cfg.retry_us = (int64_t)(retry_ms * 1e3);
+    g.cfg.retry_max_us = (int64_t)(retry_max_ms * 1e3);
+    g.cfg.query_us = (int64_t)(query_ms * 1e3);
+    g.cfg.timeout_us = (int64_t)(timeout * 1e6);
+    g.cfg.max_age_us = (int64_t)(max_age * 1e6);
+    g.max_budget = (int32_t)budget;
+    for (k = 0; k < LK_END; ++k)
+        sg_rate_limit_init(&g_rl[k], SGC_LOG_WINDOW_US, SGC_LOG_BURST);
+    sg_rate_limit_init(&g_rl_anon, SGC_LOG_WINDOW_US, SGC_LOG_BURST);
+
+    /* static storage must hold the largest chain a message can carry, and its executive */
     need = sg_chain_size(SG_MSG_MAX_ACTIONS, SG_MSG_MAX_IDS);
     st = sg_chain_init(g_chain_mem, sizeof g_chain_mem, SG_MSG_MAX_ACTIONS, SG_MSG_MAX_IDS,
                        &g_chain);
@@ -715,12 +1086,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "sg_controller: chain of %u bytes: %s\n", (unsigned)need, sg_strerror(st));
         return 1;
     }
-    sg_refine_defaults(&o);
-    o.max_actions = SG_MSG_MAX_ACTIONS;
-    g_ws_bytes = sg_refine_workspace_size(SG_MSG_MAX_IDS, &o);
-    if (g_ws_bytes == 0 || g_ws_bytes > sizeof g_ws) {
-        fprintf(stderr, "sg_controller: refinement workspace of %u bytes exceeds %u\n",
-                (unsigned)g_ws_bytes, (unsigned)sizeof g_ws);
+    sg_msg_refine_options(NULL, &o); /* what a request may change does not size the workspace */
+    g_exec_bytes = sg_exec_size(SG_MSG_MAX_ACTIONS, SG_MSG_MAX_IDS, &o);
+    if (g_exec_bytes == 0 || g_exec_bytes > sizeof g_exec_mem ||
+        (st = sg_exec_init(g_exec_mem, sizeof g_exec_mem, SG_MSG_MAX_ACTIONS, SG_MSG_MAX_IDS, &o,
+                           &g_ex)) != SG_OK) {
+        fprintf(stderr, "sg_controller: the executive needs %u bytes; %u are reserved\n",
+                (unsigned)g_exec_bytes, (unsigned)sizeof g_exec_mem);
         return 1;
     }
     if (sg_registry_init(&g_reg, g_slots, SGC_REG_SLOTS) != SG_OK ||
@@ -739,39 +1111,54 @@ int main(int argc, char **argv)
         return 1;
     }
     lcm_subscribe(g.lc, SG_CHANNEL_CHAIN_REQUEST, on_chain_request, NULL);
-    lcm_subscribe(g.lc, SG_CHANNEL_ACTION_STATUS, on_status, NULL);
+    lcm_subscription_set_queue_capacity(
+        lcm_subscribe(g.lc, SG_CHANNEL_ACTION_STATUS, on_status, NULL), 256);
     lcm_subscribe(g.lc, SG_CHANNEL_STATE, on_state, NULL);
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
-    fprintf(stderr, "sg_controller: %u models, chain %u bytes, workspace %u bytes, timeout %.1f s, "
-                    "on %s\n", (unsigned)g_n_models, (unsigned)need, (unsigned)g_ws_bytes,
-            g.timeout, url ? url : "default");
+    fprintf(stderr, "sg_controller: %u models, chain %u bytes, executive %u bytes, timeout %.1f s, "
+                    "retry %.0f-%.0f ms, query %.0f ms, max age %.1f s, on %s\n",
+            (unsigned)g_n_models, (unsigned)need, (unsigned)g_exec_bytes, timeout, retry_ms,
+            retry_max_ms, query_ms, max_age, url ? url : "default");
     while (!g_stop) {
         int fd = lcm_get_fileno(g.lc), r;
         fd_set fds;
         struct timeval tv;
-        double wait = 0.2;
+        int64_t now = mono_us(), wait = SGC_MAX_WAIT_US;
         if (g.active) {
-            double left = g.deadline - mono_now();
-            if (left <= 0.0) {
-                char text[SGX_TEXT]; /* composed, then cut to the 64-byte field */
-                snprintf(text, sizeof text, "no answer for step %d within %.1f s",
-                         (int)g.step + 1, g.timeout);
-                finish(SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT, SG_OK, text);
+            if (sg_link_step_expired(&g_ls, &g.cfg, now)) {
+                char text[SGC_TEXT];
+                if (g_ls.acked)
+                    snprintf(text, sizeof text, "no sign of life of step %d for %.1f s",
+                             (int)g_ls.step + 1, timeout);
+                else
+                    snprintf(text, sizeof text, "no answer for step %d within %.1f s",
+                             (int)g_ls.step + 1, timeout);
+                abort_chain(SG_EXEC_TIMEOUT, SG_OK, text);
                 continue;
             }
-            if (left < wait)
-                wait = left;
+            if (sg_link_step_due(&g_ls, now) && transmit(now) != 0)
+                continue;
+            if (g.active) {
+                int64_t due = g_ls.next_us - now;
+                int64_t expiry = g_ls.life_us + g.cfg.timeout_us - now;
+                if (due < wait)
+                    wait = due;
+                if (expiry < wait)
+                    wait = expiry;
+                if (wait < 0)
+                    wait = 0;
+            }
         }
         FD_ZERO(&fds);
         FD_SET(fd, &fds);
-        tv.tv_sec = 0;
-        tv.tv_usec = (suseconds_t)(wait * 1e6);
+        tv.tv_sec = (time_t)(wait / 1000000);
+        tv.tv_usec = (suseconds_t)(wait % 1000000);
         r = select(fd + 1, &fds, NULL, NULL, &tv);
-        if (r > 0 && FD_ISSET(fd, &fds) && lcm_handle(g.lc) != 0) {
+        if (r > 0 && FD_ISSET(fd, &fds) && lcm_handle(g.lc) != 0) { /* one message */
             fprintf(stderr, "sg_controller: LCM receive failed\n");
             rc = 1;
             break;
@@ -782,10 +1169,17 @@ int main(int argc, char **argv)
             break;
         }
     }
+    if (g.active)
+        abort_chain(SG_EXEC_ABORTED, SG_OK, "controller stopped");
+    for (k = 0; k < LK_END; ++k)
+        if (g_rl[k].suppressed)
+            fprintf(stderr, "sg_controller: %u similar %s lines suppressed\n",
+                    (unsigned)g_rl[k].suppressed, k_kind_names[k]);
     if (stats)
         write_stats(stats);
     lcm_destroy(g.lc);
     fprintf(stderr, "sg_controller: stopped after %lu chains (%lu rejected, %lu messages "
-                    "ignored)\n", g.chains, g.rejected, g.ignored);
+                    "ignored, %lu log lines suppressed)\n", g.chains, g.rejected, ignored_count(),
+            suppressed_count());
     return rc;
 }

@@ -1,10 +1,12 @@
-/* Built-in action types, their feature maps, and the registry. Layouts: docs/actions.md. */
+/* Built-in action types (one row per parameter: its role, variable, default and domain), their
+ * feature maps, and the registry. Layouts: docs/actions.md. */
 #include "subgoal/catalogue.h"
 
 #include <math.h>
 #include <string.h>
 
 #define SG_PI 3.14159265358979323846
+#define SG_TWO_PI 6.28318530717958647692
 
 sg_real sg_wrap_angle(sg_real a)
 {
@@ -18,12 +20,63 @@ sg_real sg_wrap_angle(sg_real a)
     return a >= SG_PI ? a - 2.0 * SG_PI : a;
 }
 
+sg_real sg_angle_into_range(sg_real a, sg_real lo, sg_real hi)
+{
+    sg_real w;
+    if (a >= lo && a <= hi)
+        return a; /* already there: not a bit changed */
+    w = fmod(a - lo, SG_TWO_PI);
+    if (w < 0.0)
+        w += SG_TWO_PI;
+    w += lo; /* the representative in [lo, lo + 2 pi) */
+    if (w <= hi)
+        return w;
+    /* outside: the nearer end, going either way round */
+    return w - hi <= lo + SG_TWO_PI - w ? hi : lo;
+}
+
+static const char *const k_var_names[SG_VAR_END_] = {
+    "", "x", "y", "phi", "v", "q1", "q2", "dq1", "dq2",
+    "vc1", "vc2", "acc1", "acc2", "tx", "ty"};
+
+const char *sg_var_name(sg_var var)
+{
+    return (unsigned)var < (unsigned)SG_VAR_END_ ? k_var_names[var] : "?";
+}
+
+int sg_action_type_find_param(const sg_action_type *t, sg_param_role role, sg_var var)
+{
+    uint32_t j;
+    if (!t || !t->params || var == SG_VAR_NONE || t->n_params > SG_MAX_PARAMS)
+        return -1;
+    for (j = 0; j < t->n_params; ++j)
+        if (t->params[j].role == role && t->params[j].var == var)
+            return (int)j;
+    return -1;
+}
+
+/* Rows of sg_param_info: name, unit, role, variable, angular, default rule and value, domain. */
+#define LIM SG_UNLIMITED
+#define START(n, u, v, ang, rule, d) {n, u, SG_ROLE_START, v, ang, rule, d, -LIM, LIM}
+#define GOAL(n, u, v, ang, rule, d) {n, u, SG_ROLE_GOAL, v, ang, rule, d, -LIM, LIM}
+#define SETTING(n, u, v, rule, d, lo) {n, u, SG_ROLE_SETTING, v, 0, rule, d, lo, LIM}
+/* a forward speed parameter is >= 0: a robot backing up binds as standing still */
+#define SPEED(n, role, d) {n, "m/s", role, SG_VAR_V, 0, SG_DEFAULT_VALUE, d, 0.0, LIM}
+
 /* --- goto_pose and dribble_ball: the same layout, different robots' behaviour ------------- */
 
-static const char *const k_pose_params[] = {"x", "y", "phi", "v", "xg", "yg", "phig", "vg"};
-static const char *const k_pose_units[] = {"m", "m", "rad", "m/s", "m", "m", "rad", "m/s"};
-static const sg_real k_pose_defaults[] = {0, 0, 0, 0, 0, 0, 0, 0};
-static const unsigned char k_pose_angular[] = {0, 0, 1, 0, 0, 0, 1, 0};
+/* Positions have no better default than the middle of their range; speed 0 and heading 0 at a
+ * way-point are the hand-coded executive's choice (the paper's example). */
+#define POSE_PARAMS                                                                        \
+    START("x", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0),                                  \
+    START("y", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0),                                  \
+    START("phi", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0),                               \
+    SPEED("v", SG_ROLE_START, 0),                                                          \
+    GOAL("xg", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0),                                  \
+    GOAL("yg", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0),                                  \
+    GOAL("phig", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0),                               \
+    SPEED("vg", SG_ROLE_GOAL, 0)
+static const sg_param_info k_pose_params[] = {POSE_PARAMS};
 static const char *const k_pose_features[] = {"dist", "angle_to_goal", "goal_heading_rel", "v",
                                               "vg"};
 
@@ -57,21 +110,26 @@ static sg_status goto_pose_features(const sg_action_type *t, const sg_real *p, s
 }
 
 const sg_action_type sg_type_goto_pose = {
-    "goto_pose", 8, k_pose_params, k_pose_units, k_pose_defaults, k_pose_angular,
-    5, k_pose_features, goto_pose_features, NULL};
+    "goto_pose", 8, k_pose_params, 5, k_pose_features, goto_pose_features, NULL};
 
 const sg_action_type sg_type_dribble_ball = {
-    "dribble_ball", 8, k_pose_params, k_pose_units, k_pose_defaults, k_pose_angular,
-    5, k_pose_features, goto_pose_features, NULL};
+    "dribble_ball", 8, k_pose_params, 5, k_pose_features, goto_pose_features, NULL};
 
 /* --- reach: two joints, each with a ramp (trapezoidal) velocity profile ---------------------- */
 
-static const char *const k_reach_params[] = {"q1", "q2", "dq1", "dq2", "vc1", "vc2",
-                                             "q1g", "q2g", "dq1g", "dq2g", "acc1", "acc2"};
-static const char *const k_reach_units[] = {"rad", "rad", "rad/s", "rad/s", "rad/s", "rad/s",
-                                            "rad", "rad", "rad/s", "rad/s", "rad/s^2", "rad/s^2"};
-static const sg_real k_reach_defaults[] = {0, 0, 0, 0, 1.0, 1.0, 0, 0, 0, 0, 2.0, 2.0};
-static const unsigned char k_reach_angular[] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+static const sg_param_info k_reach_params[] = {
+    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0),
+    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0),
+    START("dq1", "rad/s", SG_VAR_DQ1, 0, SG_DEFAULT_VALUE, 0),
+    START("dq2", "rad/s", SG_VAR_DQ2, 0, SG_DEFAULT_VALUE, 0),
+    SETTING("vc1", "rad/s", SG_VAR_VC1, SG_DEFAULT_VALUE, 1.0, -LIM),
+    SETTING("vc2", "rad/s", SG_VAR_VC2, SG_DEFAULT_VALUE, 1.0, -LIM),
+    GOAL("q1g", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0),
+    GOAL("q2g", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0),
+    GOAL("dq1g", "rad/s", SG_VAR_DQ1, 0, SG_DEFAULT_VALUE, 0), /* at rest at a way-point */
+    GOAL("dq2g", "rad/s", SG_VAR_DQ2, 0, SG_DEFAULT_VALUE, 0),
+    SETTING("acc1", "rad/s^2", SG_VAR_ACC1, SG_DEFAULT_VALUE, 2.0, -LIM),
+    SETTING("acc2", "rad/s^2", SG_VAR_ACC2, SG_DEFAULT_VALUE, 2.0, -LIM)};
 static const char *const k_reach_features[] = {"dist1", "v0_along1", "vg_along1", "vc1", "acc1",
                                                "dist2", "v0_along2", "vg_along2", "vc2", "acc2"};
 
@@ -94,17 +152,17 @@ static sg_status reach_features(const sg_action_type *t, const sg_real *p, sg_re
 }
 
 const sg_action_type sg_type_reach = {
-    "reach", 12, k_reach_params, k_reach_units, k_reach_defaults, k_reach_angular,
-    10, k_reach_features, reach_features, NULL};
+    "reach", 12, k_reach_params, 10, k_reach_features, reach_features, NULL};
 
 /* --- goto_pose_arm: the kitchen base drives while the arm moves to its next posture ---------- */
 
-static const char *const k_gpa_params[] = {"x", "y", "phi", "v", "xg", "yg", "phig", "vg",
-                                           "q1", "q2", "q1g", "q2g"};
-static const char *const k_gpa_units[] = {"m", "m", "rad", "m/s", "m", "m", "rad", "m/s",
-                                          "rad", "rad", "rad", "rad"};
-static const sg_real k_gpa_defaults[] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-static const unsigned char k_gpa_angular[] = {0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0};
+/* The arm keeps its posture while the base drives unless refinement moves it (HOLD). */
+static const sg_param_info k_gpa_params[] = {
+    POSE_PARAMS,
+    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0),
+    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0),
+    GOAL("q1g", "rad", SG_VAR_Q1, 0, SG_DEFAULT_HOLD, 0),
+    GOAL("q2g", "rad", SG_VAR_Q2, 0, SG_DEFAULT_HOLD, 0)};
 static const char *const k_gpa_features[] = {"dist", "angle_to_goal", "goal_heading_rel", "v",
                                              "vg", "arm_dq1", "arm_dq2"};
 
@@ -118,10 +176,9 @@ static sg_status goto_pose_arm_features(const sg_action_type *t, const sg_real *
 }
 
 const sg_action_type sg_type_goto_pose_arm = {
-    "goto_pose_arm", 12, k_gpa_params, k_gpa_units, k_gpa_defaults, k_gpa_angular,
-    7, k_gpa_features, goto_pose_arm_features, NULL};
+    "goto_pose_arm", 12, k_gpa_params, 7, k_gpa_features, goto_pose_arm_features, NULL};
 
-/* --- grip and put: the base stands at distance d from the table edge, facing it -------------- */
+/* --- grip and put: the base stands at a table; the arm works at a target point ------------- */
 
 int sg_kitchen_arm_ik(sg_real x, sg_real y, sg_real *q1, sg_real *q2)
 {
@@ -151,35 +208,46 @@ int sg_kitchen_arm_ik(sg_real x, sg_real y, sg_real *q1, sg_real *q2)
     return reachable;
 }
 
-static const char *const k_grip_params[] = {"d", "cx", "cy", "q1", "q2"};
-static const char *const k_put_params[] = {"d", "px", "py", "q1", "q2"};
-static const char *const k_grip_units[] = {"m", "m", "m", "rad", "rad"};
-static const sg_real k_grip_defaults[] = {0.6, 0.15, 0.0, 0.0, 0.0};
-static const unsigned char k_grip_angular[] = {0, 0, 0, 0, 0};
-static const char *const k_grip_features[] = {"arm_dq1", "arm_dq2", "reach"};
+/* The base pose is a START (bound to the measured pose at the table), the target is in the
+ * world frame, so a base that stops a little off its goal still reaches the right point. */
+static const sg_param_info k_arm_target_params[] = {
+    START("x", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0),
+    START("y", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0),
+    START("phi", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0),
+    SETTING("tx", "m", SG_VAR_TX, SG_DEFAULT_MIDPOINT, 0, -LIM),
+    SETTING("ty", "m", SG_VAR_TY, SG_DEFAULT_MIDPOINT, 0, -LIM),
+    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0),
+    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0)};
+static const char *const k_arm_target_features[] = {"arm_dq1", "arm_dq2", "reach"};
 
-/* How far each arm joint must travel from its start posture to the target, and the target's
- * distance from the shoulder (reaching far is slow and needs care). */
+/* How far each arm joint must travel from its start posture to the IK posture over the target
+ * (seen from the base), and the target's distance from the shoulder (reaching far is slow). */
 static sg_status arm_target_features(const sg_action_type *t, const sg_real *p, sg_real *f)
 {
-    sg_real q1, q2, tx, ty;
+    sg_real q1, q2, c = cos(p[2]), s = sin(p[2]);
+    sg_real ex = p[3] - p[0], ey = p[4] - p[1];
+    sg_real fwd = c * ex + s * ey, left = -s * ex + c * ey;
+    sg_real tx = fwd - SG_KITCHEN_SHOULDER_X;
     (void)t;
-    (void)sg_kitchen_arm_ik(p[0] + p[1], p[2], &q1, &q2);
-    tx = p[0] + p[1] - SG_KITCHEN_SHOULDER_X;
-    ty = p[2];
-    f[0] = fabs(q1 - p[3]);
-    f[1] = fabs(q2 - p[4]);
-    f[2] = sqrt(tx * tx + ty * ty);
+    (void)sg_kitchen_arm_ik(fwd, left, &q1, &q2);
+    f[0] = fabs(q1 - p[5]);
+    f[1] = fabs(q2 - p[6]);
+    f[2] = sqrt(tx * tx + left * left);
     return SG_OK;
 }
 
 const sg_action_type sg_type_grip = {
-    "grip", 5, k_grip_params, k_grip_units, k_grip_defaults, k_grip_angular,
-    3, k_grip_features, arm_target_features, NULL};
+    "grip", 7, k_arm_target_params, 3, k_arm_target_features, arm_target_features, NULL};
 
 const sg_action_type sg_type_put = {
-    "put", 5, k_put_params, k_grip_units, k_grip_defaults, k_grip_angular,
-    3, k_grip_features, arm_target_features, NULL};
+    "put", 7, k_arm_target_params, 3, k_arm_target_features, arm_target_features, NULL};
+
+#undef POSE_PARAMS
+#undef START
+#undef GOAL
+#undef SETTING
+#undef SPEED
+#undef LIM
 
 /* --- the list of built-ins and the registry ------------------------------------------------ */
 
@@ -202,14 +270,60 @@ static size_t bounded_strlen(const char *s, size_t max)
     return n;
 }
 
+static int is_state_var(sg_var v)
+{
+    return (int)v >= 1 && (int)v < SG_STATE_VAR_END;
+}
+
+static sg_status check_param(const sg_action_type *t, uint32_t j)
+{
+    const sg_param_info *p = &t->params[j];
+    uint32_t k;
+    if (!p->name || !p->unit || !isfinite(p->default_value) || !isfinite(p->min) ||
+        !isfinite(p->max) || p->min > p->max || (unsigned)p->var >= (unsigned)SG_VAR_END_ ||
+        p->angular > 1u)
+        return SG_E_BAD_TYPE;
+    switch (p->role) {
+    case SG_ROLE_START:
+    case SG_ROLE_GOAL:
+        if (!is_state_var(p->var) || (p->angular != 0) != (p->var == SG_VAR_PHI))
+            return SG_E_BAD_TYPE;
+        break;
+    case SG_ROLE_SETTING:
+        if (is_state_var(p->var) || (p->var != SG_VAR_NONE && p->angular))
+            return SG_E_BAD_TYPE;
+        break;
+    default:
+        return SG_E_BAD_TYPE;
+    }
+    switch (p->default_rule) {
+    case SG_DEFAULT_VALUE:
+    case SG_DEFAULT_MIDPOINT:
+        break;
+    case SG_DEFAULT_HOLD:
+        if (p->role != SG_ROLE_GOAL || sg_action_type_find_param(t, SG_ROLE_START, p->var) < 0)
+            return SG_E_BAD_TYPE;
+        break;
+    default:
+        return SG_E_BAD_TYPE;
+    }
+    for (k = 0; k < j; ++k) {
+        const sg_param_info *q = &t->params[k];
+        if (!q->name || strcmp(q->name, p->name) == 0)
+            return SG_E_BAD_TYPE;
+        if (p->var != SG_VAR_NONE && q->role == p->role && q->var == p->var)
+            return SG_E_BAD_TYPE;
+    }
+    return SG_OK;
+}
+
 sg_status sg_action_type_check(const sg_action_type *t)
 {
     uint32_t i;
     size_t len;
     if (!t)
         return SG_E_NULL;
-    if (!t->name || !t->param_names || !t->param_units || !t->param_defaults ||
-        !t->param_angular || !t->feature_names || !t->features)
+    if (!t->name || !t->params || !t->feature_names || !t->features)
         return SG_E_BAD_TYPE;
     len = bounded_strlen(t->name, SG_TYPE_NAME_MAX);
     if (len == 0u || len > SG_TYPE_NAME_MAX)
@@ -218,7 +332,7 @@ sg_status sg_action_type_check(const sg_action_type *t)
         t->n_features > SG_MAX_FEATURES)
         return SG_E_BAD_TYPE;
     for (i = 0; i < t->n_params; ++i)
-        if (!t->param_names[i] || !t->param_units[i] || !isfinite(t->param_defaults[i]))
+        if (check_param(t, i) != SG_OK)
             return SG_E_BAD_TYPE;
     for (i = 0; i < t->n_features; ++i)
         if (!t->feature_names[i])
@@ -232,7 +346,7 @@ int sg_action_type_param_index(const sg_action_type *t, const char *param_name)
     if (!t || !param_name)
         return -1;
     for (i = 0; i < t->n_params; ++i)
-        if (strcmp(t->param_names[i], param_name) == 0)
+        if (strcmp(t->params[i].name, param_name) == 0)
             return (int)i;
     return -1;
 }

@@ -4,7 +4,6 @@
 #include <math.h>
 #include <string.h>
 
-#define SG_TWO_PI 6.28318530717958647692
 
 typedef struct {
     int32_t id;
@@ -337,6 +336,44 @@ sg_status sg_chain_validate(const sg_chain *c)
     return SG_OK;
 }
 
+/* The value of parameter j of action a at the decision vector x built so far. */
+static sg_real param_value(const sg_chain *c, const action_slot *a, uint32_t j, const sg_real *x)
+{
+    const param_slot *p = &a->params[j];
+    const id_slot *s = &c->ids[p->slot];
+    return p->scale * (s->is_free ? x[s->free_index] : s->value) + p->offset;
+}
+
+/* The default of one free id from the first parameter that refers to it with a VALUE or HOLD
+ * rule (catalogue.h, sg_default_rule), through that parameter's reference; 0 if none. */
+static int default_of(const sg_chain *c, size_t slot, const sg_real *x, sg_real *v)
+{
+    size_t k;
+    for (k = 0; k < c->n_actions; ++k) {
+        const action_slot *a = &c->actions[k];
+        uint32_t j;
+        for (j = 0; j < a->type->n_params; ++j) {
+            const sg_param_info *info = &a->type->params[j];
+            sg_real want;
+            if (a->params[j].slot != (uint32_t)slot)
+                continue;
+            if (info->default_rule == SG_DEFAULT_VALUE) {
+                want = info->default_value;
+            } else if (info->default_rule == SG_DEFAULT_HOLD) {
+                int from = sg_action_type_find_param(a->type, SG_ROLE_START, info->var);
+                if (from < 0 || a->params[from].slot == (uint32_t)slot)
+                    continue;
+                want = param_value(c, a, (uint32_t)from, x);
+            } else {
+                continue;
+            }
+            *v = (want - a->params[j].offset) / a->params[j].scale;
+            return 1;
+        }
+    }
+    return 0;
+}
+
 sg_status sg_chain_default_x(const sg_chain *c, sg_real *x, size_t n_x)
 {
     size_t i, k;
@@ -344,37 +381,24 @@ sg_status sg_chain_default_x(const sg_chain *c, sg_real *x, size_t n_x)
         return SG_E_NULL;
     if (n_x != c->n_free)
         return SG_E_FREE_COUNT;
-    for (i = 0; i < c->n_ids; ++i) {
-        const id_slot *s = &c->ids[i];
-        sg_real v = 0.5 * (s->lo + s->hi);
-        int found = 0;
-        if (!s->is_free)
-            continue;
-        for (k = 0; k < c->n_actions && !found; ++k) {
-            const action_slot *a = &c->actions[k];
-            uint32_t j;
-            for (j = 0; j < a->type->n_params; ++j)
-                if (a->params[j].slot == (uint32_t)i) {
-                    v = (a->type->param_defaults[j] - a->params[j].offset) / a->params[j].scale;
-                    found = 1;
-                    break;
-                }
+    /* midpoints first, so that a HOLD of a later id reads a defined value */
+    for (i = 0; i < c->n_ids; ++i)
+        if (c->ids[i].is_free)
+            x[c->ids[i].free_index] = 0.5 * (c->ids[i].lo + c->ids[i].hi);
+    /* in decision-vector order: a HOLD reads the final default of an earlier (lower) id */
+    for (k = 0; k < c->n_free; ++k) {
+        for (i = 0; i < c->n_ids; ++i) {
+            const id_slot *s = &c->ids[i];
+            sg_real v;
+            if (!s->is_free || s->free_index != (int32_t)k)
+                continue;
+            if (!default_of(c, i, x, &v) || !isfinite(v))
+                v = 0.5 * (s->lo + s->hi);
+            if (s->angular)
+                v = sg_angle_into_range(v, s->lo, s->hi);
+            x[k] = v < s->lo ? s->lo : (v > s->hi ? s->hi : v);
+            break;
         }
-        if (s->angular) {
-            /* whole turns towards the range in one step: a loop would not end for huge
-             * bounds, where adding 2 pi no longer changes v */
-            if (v < s->lo) {
-                sg_real w = v + ceil((s->lo - v) / SG_TWO_PI) * SG_TWO_PI;
-                if (w <= s->hi)
-                    v = w;
-            } else if (v > s->hi) {
-                sg_real w = v - ceil((v - s->hi) / SG_TWO_PI) * SG_TWO_PI;
-                if (w >= s->lo)
-                    v = w;
-            }
-        }
-        v = v < s->lo ? s->lo : (v > s->hi ? s->hi : v);
-        x[s->free_index] = v;
     }
     return SG_OK;
 }

@@ -124,6 +124,9 @@ void sg_msg_init_action_status(subgoal_action_status_t *m)
         return;
     memset(m, 0, sizeof *m);
     m->format_version = SUBGOAL_ACTION_STATUS_T_FORMAT_VERSION;
+    /* the embedded state too: an initialised status passes its own check */
+    m->state.format_version = SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION;
+    m->state.step = -1;
 }
 
 void sg_msg_init_robot_state(subgoal_robot_state_t *m)
@@ -446,6 +449,8 @@ sg_status sg_msg_check_action_request(const subgoal_action_request_t *m, sg_msg_
         return st;
     if (m->step < 0 || m->step >= m->n_steps)
         return fail(err, SG_E_MSG_INVALID, "step", -1, -1);
+    if (m->attempt < 0)
+        return fail(err, SG_E_MSG_INVALID, "attempt", -1, -1);
     if (name_ok(m->action_type, SG_MSG_NAME_BYTES, 0) != SG_OK)
         return fail(err, SG_E_MSG_NAME, "action_type", -1, -1);
     if ((st = count_ok(m->n_params, 1, SG_MAX_PARAMS, "n_params", err)) != SG_OK)
@@ -504,6 +509,8 @@ sg_status sg_msg_check_action_status(const subgoal_action_status_t *m, sg_msg_er
         return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
     if (m->step < 0 || (uint32_t)m->step >= SG_MSG_MAX_ACTIONS)
         return fail(err, SG_E_MSG_INVALID, "step", -1, -1);
+    if (m->attempt < 0)
+        return fail(err, SG_E_MSG_INVALID, "attempt", -1, -1);
     if (m->status < SUBGOAL_ACTION_STATUS_T_STATUS_ACCEPTED ||
         m->status > SUBGOAL_ACTION_STATUS_T_STATUS_FAILED)
         return fail(err, SG_E_MSG_ENUM, "status", -1, -1);
@@ -517,6 +524,11 @@ sg_status sg_msg_check_action_status(const subgoal_action_status_t *m, sg_msg_er
         return fail(err, SG_E_MSG_INVALID, "reason", -1, -1);
     if (name_ok(m->reason_text, SG_MSG_TEXT_BYTES, 1) != SG_OK)
         return fail(err, SG_E_MSG_NAME, "reason_text", -1, -1);
+    if ((st = sg_msg_check_robot_state(&m->state, err)) != SG_OK) {
+        if (err)
+            err->field = "state"; /* the embedded state, whichever of its fields */
+        return st;
+    }
     return SG_OK;
 }
 
@@ -563,6 +575,8 @@ sg_status sg_msg_check_robot_state(const subgoal_robot_state_t *m, sg_msg_error 
         return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
     if (m->step < -1 || m->step >= (int32_t)SG_MSG_MAX_ACTIONS)
         return fail(err, SG_E_MSG_INVALID, "step", -1, -1);
+    if (m->seq < 0)
+        return fail(err, SG_E_MSG_INVALID, "seq", -1, -1);
     if (!isfinite(m->x) || !isfinite(m->y) || !isfinite(m->phi) || !isfinite(m->v) ||
         !isfinite(m->omega))
         return fail(err, SG_E_NONFINITE_INPUT, "x, y, phi, v, omega", -1, -1);
@@ -624,7 +638,7 @@ sg_status sg_msg_check_chain_result(const subgoal_chain_result_t *m, sg_msg_erro
     if (m->format_version != SUBGOAL_CHAIN_RESULT_T_FORMAT_VERSION)
         return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
     if (m->status < SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED ||
-        m->status > SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT)
+        m->status > SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING)
         return fail(err, SG_E_MSG_ENUM, "status", -1, -1);
     if (m->strategy < SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT ||
         m->strategy > SUBGOAL_CHAIN_REQUEST_T_STRATEGY_REFINED)
@@ -717,106 +731,156 @@ sg_status sg_msg_peek_request_id(const void *buf, size_t len, int64_t *request_i
     return SG_OK;
 }
 
-sg_status sg_msg_make_action_request(const sg_chain *chain, size_t step, const sg_real *x,
-                                     size_t n_x, int64_t request_id, int64_t utime,
-                                     subgoal_action_request_t *msg)
+void sg_msg_refine_options(const subgoal_chain_request_t *req, sg_refine_options *o)
 {
-    const sg_action_type *type;
-    sg_real predicted = 0.0;
+    if (!o)
+        return;
+    sg_refine_defaults(o);
+    o->max_actions = SG_MSG_MAX_ACTIONS;
+    if (!req)
+        return;
+    o->strategy = req->strategy == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_GREEDY    ? SG_STRATEGY_GREEDY
+                  : req->strategy == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT ? SG_STRATEGY_DEFAULT
+                                                                               : SG_STRATEGY_REFINED;
+    o->budget = req->eval_budget > 0 ? (uint32_t)req->eval_budget : 1u;
+    o->seed = (uint32_t)((uint64_t)req->seed ^ ((uint64_t)req->seed >> 32));
+    o->horizon = req->horizon <= 0 ? SG_REFINE_HORIZON_ALL : (uint32_t)(req->horizon - 1);
+}
+
+void sg_msg_state_of(const subgoal_robot_state_t *m, sg_state *s)
+{
+    if (!s)
+        return;
+    memset(s, 0, sizeof *s);
+    if (!m)
+        return;
+    s->value[SG_VAR_X] = m->x;
+    s->value[SG_VAR_Y] = m->y;
+    s->value[SG_VAR_PHI] = m->phi;
+    s->value[SG_VAR_V] = m->v;
+    s->valid = SG_STATE_BIT(SG_VAR_X) | SG_STATE_BIT(SG_VAR_Y) | SG_STATE_BIT(SG_VAR_PHI) |
+               SG_STATE_BIT(SG_VAR_V);
+    if (m->n_joints >= 2) {
+        s->value[SG_VAR_Q1] = m->q[0];
+        s->value[SG_VAR_Q2] = m->q[1];
+        s->value[SG_VAR_DQ1] = m->dq[0];
+        s->value[SG_VAR_DQ2] = m->dq[1];
+        s->valid |= SG_STATE_BIT(SG_VAR_Q1) | SG_STATE_BIT(SG_VAR_Q2) |
+                    SG_STATE_BIT(SG_VAR_DQ1) | SG_STATE_BIT(SG_VAR_DQ2);
+    }
+}
+
+sg_status sg_msg_exec_action_request(const sg_executive *ex, int64_t request_id, int32_t attempt,
+                                     int64_t utime, subgoal_action_request_t *msg)
+{
+    sg_exec_summary sum;
+    sg_exec_step step;
+    uint32_t k;
     sg_status st;
-    size_t n;
-    if (!chain || !msg || (n_x > 0u && !x))
+    if (!ex || !msg)
         return SG_E_NULL;
-    n = sg_chain_n_actions(chain);
-    if (step >= n)
+    if (attempt < 0)
         return SG_E_ARGUMENT;
-    if (n > SG_MSG_MAX_ACTIONS)
+    if ((st = sg_exec_current(ex, &step, &k)) != SG_OK ||
+        (st = sg_exec_get_summary(ex, &sum)) != SG_OK)
+        return st;
+    if (sum.n_steps > SG_MSG_MAX_ACTIONS)
         return SG_E_MSG_CAPACITY;
-    type = sg_chain_action_type(chain, step);
     sg_msg_init_action_request(msg);
     msg->utime = utime;
     msg->request_id = request_id;
-    msg->step = (int32_t)step;
-    msg->n_steps = (int32_t)n;
-    msg->n_params = (int32_t)type->n_params;
-    if ((st = sg_msg_set_name(msg->action_type, SG_MSG_NAME_BYTES, type->name)) != SG_OK)
+    msg->step = (int32_t)k;
+    msg->attempt = attempt;
+    msg->n_steps = (int32_t)sum.n_steps;
+    msg->n_params = (int32_t)step.n_params;
+    if ((st = sg_msg_set_name(msg->action_type, SG_MSG_NAME_BYTES, step.type->name)) != SG_OK)
         return st;
-    st = sg_chain_action_params(chain, step, x, n_x, msg->params, type->n_params);
-    if (st != SG_OK)
-        return st;
-    if ((st = sg_chain_cost_range(chain, step, 1, x, n_x, &predicted, NULL)) != SG_OK)
-        return st;
-    msg->predicted_duration = predicted < 0.0 ? 0.0 : predicted; /* a duration, never negative */
+    memcpy(msg->params, step.params, step.n_params * sizeof msg->params[0]);
+    msg->predicted_duration = step.predicted < 0.0 ? 0.0 : step.predicted; /* never negative */
     return SG_OK;
 }
 
-void sg_msg_result_begin(const subgoal_chain_request_t *req, int64_t utime,
-                         subgoal_chain_result_t *res)
+static int8_t result_status(sg_exec_end end)
 {
-    int32_t s, n;
-    if (!res)
-        return;
+    switch (end) {
+    case SG_EXEC_SUCCEEDED: return SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED;
+    case SG_EXEC_TIMEOUT: return SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT;
+    case SG_EXEC_NOT_ENDED: return SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING;
+    default: return SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED;
+    }
+}
+
+static int8_t result_step_status(sg_step_status s)
+{
+    return s == SG_STEP_SUCCEEDED ? SUBGOAL_CHAIN_RESULT_T_STEP_SUCCEEDED
+           : s == SG_STEP_FAILED  ? SUBGOAL_CHAIN_RESULT_T_STEP_FAILED
+                                  : SUBGOAL_CHAIN_RESULT_T_STEP_NOT_RUN;
+}
+
+static void text_append(uint8_t *t, size_t n, size_t *pos, const char *s);
+static void text_append_index(uint8_t *t, size_t n, size_t *pos, int32_t v);
+
+sg_status sg_msg_exec_result(const sg_executive *ex, int64_t request_id, int8_t strategy,
+                             int64_t utime, const char *text, subgoal_chain_result_t *res)
+{
+    sg_exec_summary sum;
+    uint32_t k;
+    sg_status st;
+    if (!ex || !res)
+        return SG_E_NULL;
+    if ((st = sg_exec_get_summary(ex, &sum)) != SG_OK)
+        return st;
+    if (sum.n_steps > SG_MSG_MAX_ACTIONS)
+        return SG_E_MSG_CAPACITY;
     sg_msg_init_chain_result(res);
     res->utime = utime;
-    if (!req)
-        return;
-    n = req->n_actions < 0 ? 0 : req->n_actions > (int32_t)SG_MSG_MAX_ACTIONS
-                                     ? (int32_t)SG_MSG_MAX_ACTIONS : req->n_actions;
-    res->request_id = req->request_id;
-    res->strategy = req->strategy;
-    res->n_steps = n;
-    for (s = 0; s < n; ++s)
-        memcpy(res->action_type[s], req->action_type[s], SG_MSG_NAME_BYTES);
-}
-
-sg_status sg_msg_result_sent(subgoal_chain_result_t *res, const subgoal_action_request_t *sent,
-                             int32_t evaluations)
-{
-    int32_t s;
-    if (!res || !sent)
-        return SG_E_NULL;
-    s = sent->step;
-    if (s < 0 || s >= res->n_steps || sent->n_params < 0 ||
-        (uint32_t)sent->n_params > SG_MAX_PARAMS || evaluations < 0)
-        return SG_E_ARGUMENT;
-    memcpy(res->action_type[s], sent->action_type, SG_MSG_NAME_BYTES);
-    res->n_params[s] = sent->n_params;
-    memcpy(res->params[s], sent->params, sizeof res->params[s]);
-    res->predicted_duration[s] = sent->predicted_duration;
-    res->evaluations[s] = evaluations;
+    res->request_id = request_id;
+    res->strategy = strategy;
+    res->status = result_status(sum.end);
+    res->error_code = (int32_t)sum.code;
+    res->failed_step = sum.end == SG_EXEC_SUCCEEDED || sum.end == SG_EXEC_NOT_ENDED
+                           ? -1 : sum.failed_step;
+    res->n_steps = (int32_t)sum.n_steps;
+    for (k = 0; k < sum.n_steps; ++k) {
+        sg_exec_step s;
+        if ((st = sg_exec_step_info(ex, k, &s)) != SG_OK)
+            return st;
+        if ((st = sg_msg_set_name(res->action_type[k], SG_MSG_NAME_BYTES, s.type->name)) != SG_OK)
+            return st;
+        res->step_status[k] = result_step_status(s.status);
+        if (s.status == SG_STEP_NOT_RUN)
+            continue;
+        res->predicted_duration[k] = s.predicted < 0.0 ? 0.0 : s.predicted;
+        res->executed_duration[k] = s.executed;
+        res->n_params[k] = (int32_t)s.n_params;
+        memcpy(res->params[k], s.params, s.n_params * sizeof res->params[k][0]);
+        res->evaluations[k] = (int32_t)s.evaluations;
+    }
+    res->predicted_total = sum.predicted_total < 0.0 ? 0.0 : sum.predicted_total;
+    res->executed_total = sum.executed_total;
+    if (text && text[0]) {
+        sg_msg_set_text(res->error_text, SG_MSG_TEXT_BYTES, text);
+    } else if (sum.code != SG_OK) {
+        size_t pos = 0;
+        text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, sg_status_name(sum.code));
+        if (sum.failed_step >= 0) { /* 1-based, as the other texts of a result */
+            char num[12];
+            int n = 0;
+            uint32_t u = (uint32_t)sum.failed_step + 1u;
+            do {
+                num[n++] = (char)('0' + (int)(u % 10u));
+                u /= 10u;
+            } while (u && n < 11);
+            text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, " at step ");
+            while (n > 0) {
+                char c[2];
+                c[0] = num[--n];
+                c[1] = '\0';
+                text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, c);
+            }
+        }
+    }
     return SG_OK;
-}
-
-sg_status sg_msg_result_done(subgoal_chain_result_t *res, const subgoal_action_status_t *status)
-{
-    int32_t s;
-    if (!res || !status)
-        return SG_E_NULL;
-    s = status->step;
-    if (s < 0 || s >= res->n_steps || !(status->duration >= 0.0) ||
-        (status->status != SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED &&
-         status->status != SUBGOAL_ACTION_STATUS_T_STATUS_FAILED))
-        return SG_E_ARGUMENT;
-    if (res->step_status[s] != SUBGOAL_CHAIN_RESULT_T_STEP_NOT_RUN)
-        return SG_E_DUPLICATE; /* a second final status for the same step */
-    res->executed_duration[s] = status->duration;
-    res->step_status[s] = status->status == SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED
-                              ? SUBGOAL_CHAIN_RESULT_T_STEP_SUCCEEDED
-                              : SUBGOAL_CHAIN_RESULT_T_STEP_FAILED;
-    if (res->step_status[s] == SUBGOAL_CHAIN_RESULT_T_STEP_FAILED && res->failed_step < 0)
-        res->failed_step = s;
-    res->executed_total += status->duration;
-    return SG_OK;
-}
-
-void sg_msg_result_end(subgoal_chain_result_t *res, int8_t status, sg_status error,
-                       const char *text)
-{
-    if (!res)
-        return;
-    res->status = status;
-    res->error_code = (int32_t)error;
-    sg_msg_set_text(res->error_text, SG_MSG_TEXT_BYTES, text);
 }
 
 /* Appends to a NUL-padded text field; stops at the end (the last byte stays NUL). */

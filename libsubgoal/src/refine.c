@@ -299,12 +299,25 @@ static int feature_structure(const rf_problem *p, const sg_action_type *t, const
             out[j] = pm[j];
         return 1;
     }
-    if (t == &sg_type_reach) { /* catalogue.c, reach_features: per joint j */
+    if (t == &sg_type_reach) { /* catalogue.c, reach_features: per joint j, found by role */
+        static const sg_var k_q[2] = {SG_VAR_Q1, SG_VAR_Q2}, k_dq[2] = {SG_VAR_DQ1, SG_VAR_DQ2};
+        static const sg_var k_vc[2] = {SG_VAR_VC1, SG_VAR_VC2};
+        static const sg_var k_acc[2] = {SG_VAR_ACC1, SG_VAR_ACC2};
         for (j = 0; j < 2u; ++j) {
-            const rf_pmap *q0 = &pm[j], *qg = &pm[6u + j];
+            int iq0 = sg_action_type_find_param(t, SG_ROLE_START, k_q[j]);
+            int iqg = sg_action_type_find_param(t, SG_ROLE_GOAL, k_q[j]);
+            int idq0 = sg_action_type_find_param(t, SG_ROLE_START, k_dq[j]);
+            int idqg = sg_action_type_find_param(t, SG_ROLE_GOAL, k_dq[j]);
+            int ivc = sg_action_type_find_param(t, SG_ROLE_SETTING, k_vc[j]);
+            int iacc = sg_action_type_find_param(t, SG_ROLE_SETTING, k_acc[j]);
+            const rf_pmap *q0, *qg;
             rf_pmap *f = &out[5u * j];
             sg_real d;
             int neg, k;
+            if (iq0 < 0 || iqg < 0 || idq0 < 0 || idqg < 0 || ivc < 0 || iacc < 0)
+                return 0;
+            q0 = &pm[iq0];
+            qg = &pm[iqg];
             if (q0->var >= 0 || qg->var >= 0)
                 return 0; /* moving positions: |d| and the direction are not affine */
             d = qg->o - q0->o;
@@ -313,8 +326,8 @@ static int feature_structure(const rf_problem *p, const sg_action_type *t, const
             f[0].neg = 0;
             f[0].s = 1.0;
             f[0].o = fabs(d);
-            f[1] = pm[2u + j]; /* s * dq */
-            f[2] = pm[8u + j]; /* s * dqg */
+            f[1] = pm[idq0]; /* s * dq */
+            f[2] = pm[idqg]; /* s * dqg */
             for (k = 1; k <= 2; ++k) {
                 if (f[k].var < 0)
                     f[k].o = neg ? -f[k].o : f[k].o;
@@ -322,7 +335,7 @@ static int feature_structure(const rf_problem *p, const sg_action_type *t, const
                     f[k].neg = neg;
             }
             for (k = 3; k <= 4; ++k) { /* |vc|, |acc|: affine while the sign is fixed */
-                const rf_pmap *m = &pm[k == 3 ? 4u + j : 10u + j];
+                const rf_pmap *m = &pm[k == 3 ? ivc : iacc];
                 f[k] = *m;
                 if (m->var < 0) {
                     f[k].o = fabs(m->o);

@@ -23,14 +23,15 @@ int sg_is_direct_type(const sg_action_type *type)
 static const char *const k_names[SG_MAX_PARAMS] = {"p0", "p1", "p2",  "p3",  "p4",  "p5",
                                                    "p6", "p7", "p8",  "p9",  "p10", "p11",
                                                    "p12", "p13", "p14", "p15"};
-static const char *const k_units[SG_MAX_PARAMS] = {"", "", "", "", "", "", "", "",
-                                                   "", "", "", "", "", "", "", ""};
-static const sg_real k_defaults[SG_MAX_PARAMS] = {0};
-static const unsigned char k_angular[SG_MAX_PARAMS] = {0};
+/* unitless settings without a state meaning, default 0 */
+#define P(i) {#i, "", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_VALUE, 0.0, -SG_UNLIMITED, \
+              SG_UNLIMITED}
+static const sg_param_info k_params[SG_MAX_PARAMS] = {
+    P(p0), P(p1), P(p2),  P(p3),  P(p4),  P(p5),  P(p6),  P(p7),
+    P(p8), P(p9), P(p10), P(p11), P(p12), P(p13), P(p14), P(p15)};
+#undef P
 
-#define DIRECT(n)                                                                              \
-    {"direct" #n, n, k_names, k_units, k_defaults, k_angular, n, k_names, sg_direct_features,  \
-     NULL}
+#define DIRECT(n) {"direct" #n, n, k_params, n, k_names, sg_direct_features, NULL}
 
 static const sg_action_type k_direct[SG_MAX_PARAMS] = {
     DIRECT(1),  DIRECT(2),  DIRECT(3),  DIRECT(4),  DIRECT(5),  DIRECT(6),

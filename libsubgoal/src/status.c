@@ -59,6 +59,16 @@ static const status_entry k_statuses[] = {
     {SG_E_MSG_BUFFER, "SG_E_MSG_BUFFER", "buffer too small for the encoded message"},
     {SG_E_MSG_TYPE, "SG_E_MSG_TYPE",
      "message is of another LCM type (fingerprint mismatch: wrong channel or changed layout)"},
+    {SG_E_MSG_STALE, "SG_E_MSG_STALE",
+     "message time stamp (utime) outside the accepted age window (replayed, delayed or skewed)"},
+    {SG_E_EXEC_PHASE, "SG_E_EXEC_PHASE",
+     "executive: the call needs another phase (no chain started, or the chain has ended)"},
+    {SG_E_EXEC_STEP, "SG_E_EXEC_STEP", "executive: report about a step that is not the current one"},
+    {SG_E_EXEC_DURATION, "SG_E_EXEC_DURATION",
+     "executive: an executed duration is negative or not finite"},
+    {SG_E_EXEC_NONFINITE_SUM, "SG_E_EXEC_NONFINITE_SUM",
+     "executive: durations add up to a total that is not finite"},
+    {SG_E_EXEC_STATE, "SG_E_EXEC_STATE", "executive: a measured state value is not finite"},
 };
 
 static const status_entry *find_status(sg_status status)

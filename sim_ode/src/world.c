@@ -1,4 +1,6 @@
-/* The ODE worlds and the action executor (API in sim_ode/sim.h, numbers in docs/sim.md). */
+/* The ODE worlds and the action executor (API in sim_ode/sim.h, numbers in docs/sim.md).
+ * Parameters are decoded by the catalogue's roles (act_params, decode_params); the simulator's
+ * own knowledge is which actions exist in which world (k_actions) and the robots' limits. */
 #include "sim_ode/sim.h"
 
 #include <math.h>
@@ -79,6 +81,15 @@ static int k_tags[] = {0, TAG_GROUND, TAG_WHEEL, TAG_CASTER, TAG_CHASSIS, TAG_BA
 enum act_kind { ACT_NONE = 0, ACT_GOTO_POSE, ACT_DRIBBLE, ACT_REACH, ACT_GOTO_POSE_ARM, ACT_GRIP,
                 ACT_PUT, ACT_HOLD /* idle time between actions (sim_world_advance) */ };
 
+/* An action's parameters decoded by the roles the catalogue declares (sg_param_info): the value
+ * of each state variable at the start and at the goal, and the settings, each with a presence
+ * flag. The simulator reads only these, never a parameter's index, so adding a parameter to a
+ * type of the catalogue needs no edit here. */
+typedef struct act_params {
+    double start[SG_STATE_VAR_END], goal[SG_STATE_VAR_END], set[SG_VAR_END_];
+    unsigned char has_start[SG_STATE_VAR_END], has_goal[SG_STATE_VAR_END], has_set[SG_VAR_END_];
+} act_params;
+
 struct sim_world {
     sim_world_kind kind;
     sim_options opt;
@@ -108,7 +119,7 @@ struct sim_world {
     /* the running action */
     int act;
     unsigned act_flags;
-    double p[SG_MAX_PARAMS];
+    act_params ap; /* its parameters by role */
     int phase;
     double t0, t_limit, phase_t;
     sim_pose_ctrl pose;
@@ -768,27 +779,121 @@ sim_status sim_world_kind_from_name(const char *name, sim_world_kind *k)
     return SIM_E_ARGUMENT;
 }
 
-static int action_of(sim_world_kind k, const char *name, size_t *n)
+/* The simulator's own knowledge of the actions: which worlds have them and which quantities it
+ * needs from the parameters (by role and variable; the layout is the catalogue's). */
+#define WORLD_BIT(k) (1u << (unsigned)(k))
+#define VB(v) (1u << (unsigned)(v))
+typedef struct sim_action_def {
+    const char *name; /* the catalogue's type name */
+    int act;
+    unsigned worlds;  /* WORLD_BIT of each world that has it */
+    uint32_t start, goal, set; /* VB of the variables needed at the start, the goal, settings */
+} sim_action_def;
+
+#define POSE_VARS (VB(SG_VAR_X) | VB(SG_VAR_Y) | VB(SG_VAR_PHI) | VB(SG_VAR_V))
+#define ARM_VARS (VB(SG_VAR_Q1) | VB(SG_VAR_Q2))
+#define JOINT_VARS (ARM_VARS | VB(SG_VAR_DQ1) | VB(SG_VAR_DQ2))
+static const sim_action_def k_actions[] = {
+    {"goto_pose", ACT_GOTO_POSE, WORLD_BIT(SIM_WORLD_SOCCER) | WORLD_BIT(SIM_WORLD_KITCHEN),
+     POSE_VARS, POSE_VARS, 0},
+    {"dribble_ball", ACT_DRIBBLE, WORLD_BIT(SIM_WORLD_SOCCER), POSE_VARS, POSE_VARS, 0},
+    {"reach", ACT_REACH, WORLD_BIT(SIM_WORLD_ARM2), JOINT_VARS, JOINT_VARS,
+     VB(SG_VAR_VC1) | VB(SG_VAR_VC2) | VB(SG_VAR_ACC1) | VB(SG_VAR_ACC2)},
+    {"goto_pose_arm", ACT_GOTO_POSE_ARM, WORLD_BIT(SIM_WORLD_KITCHEN), POSE_VARS | ARM_VARS,
+     POSE_VARS | ARM_VARS, 0},
+    {"grip", ACT_GRIP, WORLD_BIT(SIM_WORLD_KITCHEN),
+     VB(SG_VAR_X) | VB(SG_VAR_Y) | VB(SG_VAR_PHI) | ARM_VARS, 0, VB(SG_VAR_TX) | VB(SG_VAR_TY)},
+    {"put", ACT_PUT, WORLD_BIT(SIM_WORLD_KITCHEN),
+     VB(SG_VAR_X) | VB(SG_VAR_Y) | VB(SG_VAR_PHI) | ARM_VARS, 0, VB(SG_VAR_TX) | VB(SG_VAR_TY)}};
+#undef POSE_VARS
+#undef ARM_VARS
+#undef JOINT_VARS
+
+static const sg_action_type *catalogue_type(const char *name)
 {
-    if (!strcmp(name, "goto_pose") && k != SIM_WORLD_ARM2) { *n = 8; return ACT_GOTO_POSE; }
-    if (!strcmp(name, "dribble_ball") && k == SIM_WORLD_SOCCER) { *n = 8; return ACT_DRIBBLE; }
-    if (!strcmp(name, "reach") && k == SIM_WORLD_ARM2) { *n = 12; return ACT_REACH; }
-    if (!strcmp(name, "goto_pose_arm") && k == SIM_WORLD_KITCHEN) { *n = 12; return ACT_GOTO_POSE_ARM; }
-    if (!strcmp(name, "grip") && k == SIM_WORLD_KITCHEN) { *n = 5; return ACT_GRIP; }
-    if (!strcmp(name, "put") && k == SIM_WORLD_KITCHEN) { *n = 5; return ACT_PUT; }
-    *n = 0;
-    if (!strcmp(name, "goto_pose") || !strcmp(name, "dribble_ball") || !strcmp(name, "reach") ||
-        !strcmp(name, "goto_pose_arm") || !strcmp(name, "grip") || !strcmp(name, "put"))
-        return -1;
+    size_t i, n = 0;
+    const sg_action_type *const *t = sg_builtin_types(&n);
+    for (i = 0; i < n; ++i)
+        if (strcmp(t[i]->name, name) == 0)
+            return t[i];
+    return NULL;
+}
+
+/* The action of that name in world k: its definition and catalogue type. Returns the act code,
+ * -1 if the action exists only in other worlds, -2 if the simulator does not know it (or the
+ * catalogue has no such type). */
+static int action_of(sim_world_kind k, const char *name, const sim_action_def **def,
+                     const sg_action_type **type)
+{
+    size_t i;
+    *def = NULL;
+    *type = NULL;
+    for (i = 0; i < sizeof k_actions / sizeof k_actions[0]; ++i) {
+        if (strcmp(k_actions[i].name, name) != 0)
+            continue;
+        *type = catalogue_type(name);
+        if (!*type)
+            return -2;
+        *def = &k_actions[i];
+        return (k_actions[i].worlds & WORLD_BIT(k)) ? k_actions[i].act : -1;
+    }
     return -2;
+}
+
+/* The parameters by role and variable (a SETTING without a variable is not read). */
+static void decode_params(const sg_action_type *t, const double *p, act_params *ap)
+{
+    uint32_t j;
+    memset(ap, 0, sizeof *ap);
+    for (j = 0; j < t->n_params; ++j) {
+        const sg_param_info *pi = &t->params[j];
+        unsigned v = (unsigned)pi->var;
+        if (pi->role == SG_ROLE_START && v >= 1u && v < (unsigned)SG_STATE_VAR_END) {
+            ap->start[v] = p[j];
+            ap->has_start[v] = 1;
+        } else if (pi->role == SG_ROLE_GOAL && v >= 1u && v < (unsigned)SG_STATE_VAR_END) {
+            ap->goal[v] = p[j];
+            ap->has_goal[v] = 1;
+        } else if (pi->role == SG_ROLE_SETTING && v >= 1u && v < (unsigned)SG_VAR_END_) {
+            ap->set[v] = p[j];
+            ap->has_set[v] = 1;
+        }
+    }
+}
+
+/* The first quantity the action needs that the decoded parameters lack: 0 if none, else the
+ * variable, with its role in *role. */
+static unsigned missing_var(const sim_action_def *d, const act_params *ap, sg_param_role *role)
+{
+    unsigned v;
+    for (v = 1u; v < (unsigned)SG_VAR_END_; ++v) {
+        if (v < (unsigned)SG_STATE_VAR_END && (d->start & VB(v)) && !ap->has_start[v]) {
+            *role = SG_ROLE_START;
+            return v;
+        }
+        if (v < (unsigned)SG_STATE_VAR_END && (d->goal & VB(v)) && !ap->has_goal[v]) {
+            *role = SG_ROLE_GOAL;
+            return v;
+        }
+        if ((d->set & VB(v)) && !ap->has_set[v]) {
+            *role = SG_ROLE_SETTING;
+            return v;
+        }
+    }
+    return 0u;
 }
 
 sim_status sim_action_param_count(sim_world_kind kind, const char *action, size_t *n)
 {
     int a;
+    const sim_action_def *def;
+    const sg_action_type *type;
     if (!action || !n)
         return SIM_E_NULL;
-    a = action_of(kind, action, n);
+    *n = 0;
+    a = action_of(kind, action, &def, &type);
+    if (a > 0)
+        *n = type->n_params;
     return a > 0 ? SIM_OK : (a == -1 ? SIM_E_WRONG_WORLD : SIM_E_UNKNOWN_ACTION);
 }
 
@@ -1063,19 +1168,26 @@ static sim_status param_error(sim_world *w, const char *fmt, ...)
     return SIM_E_PARAM_RANGE;
 }
 
-static sim_status check_params(sim_world *w, int act, const double *p)
+#define S_(v) ap->start[SG_VAR_##v]
+#define G_(v) ap->goal[SG_VAR_##v]
+#define SET_(v) ap->set[SG_VAR_##v]
+
+/* Ranges of the decoded parameters (the robot's limits); checked whatever the start flags. */
+static sim_status check_params(sim_world *w, int act, const act_params *ap)
 {
     if (act == ACT_REACH) {
+        static const sg_var q[2] = {SG_VAR_Q1, SG_VAR_Q2}, dq[2] = {SG_VAR_DQ1, SG_VAR_DQ2};
+        static const sg_var vc[2] = {SG_VAR_VC1, SG_VAR_VC2}, acc[2] = {SG_VAR_ACC1, SG_VAR_ACC2};
         int j;
         for (j = 0; j < 2; ++j) {
             double lim = j ? ARM2_Q2_LIM : ARM2_Q1_LIM;
-            if (fabs(p[j]) > lim - 0.02 || fabs(p[6 + j]) > lim - 0.02)
+            if (fabs(ap->start[q[j]]) > lim - 0.02 || fabs(ap->goal[q[j]]) > lim - 0.02)
                 return param_error(w, "reach: joint %d positions must be within +-%.2f rad", j + 1, lim - 0.02);
-            if (!(p[4 + j] > 0.0 && p[4 + j] <= 4.0))
+            if (!(ap->set[vc[j]] > 0.0 && ap->set[vc[j]] <= 4.0))
                 return param_error(w, "reach: cruise speed vc%d must be in (0, 4] rad/s", j + 1);
-            if (!(p[10 + j] > 0.0 && p[10 + j] <= 30.0))
+            if (!(ap->set[acc[j]] > 0.0 && ap->set[acc[j]] <= 30.0))
                 return param_error(w, "reach: acceleration acc%d must be in (0, 30] rad/s^2", j + 1);
-            if (fabs(p[2 + j]) > 4.0 || fabs(p[8 + j]) > p[4 + j] + 1e-12)
+            if (fabs(ap->start[dq[j]]) > 4.0 || fabs(ap->goal[dq[j]]) > ap->set[vc[j]] + 1e-12)
                 return param_error(w, "reach: |dq%d| <= 4 and |dq%dg| <= vc%d required", j + 1, j + 1, j + 1);
         }
         return SIM_OK;
@@ -1083,45 +1195,40 @@ static sim_status check_params(sim_world *w, int act, const double *p)
     if (act == ACT_GOTO_POSE || act == ACT_DRIBBLE || act == ACT_GOTO_POSE_ARM) {
         double vmax = w->kind == SIM_WORLD_SOCCER ? 2.0 : 0.9;
         double lim = w->kind == SIM_WORLD_SOCCER ? 20.0 : 50.0;
-        if (fabs(p[0]) > lim || fabs(p[1]) > lim || fabs(p[4]) > lim || fabs(p[5]) > lim)
+        if (fabs(S_(X)) > lim || fabs(S_(Y)) > lim || fabs(G_(X)) > lim || fabs(G_(Y)) > lim)
             return param_error(w, "positions must be within +-%g m", lim);
         if (act == ACT_DRIBBLE) {
-            if (p[3] < 0.0 || p[3] > 0.3)
+            if (S_(V) < 0.0 || S_(V) > 0.3)
                 return param_error(w, "dribble_ball: start speed v must be in [0, 0.3] m/s");
             vmax = w->opt.dribble_v_max;
         }
-        if (p[3] < 0.0 || p[3] > vmax || p[7] < 0.0 || p[7] > vmax)
+        if (S_(V) < 0.0 || S_(V) > vmax || G_(V) < 0.0 || G_(V) > vmax)
             return param_error(w, "speeds v, vg must be in [0, %g] m/s", vmax);
         if (act == ACT_GOTO_POSE_ARM &&
-            (fabs(p[8]) > 2.7 || fabs(p[9]) > 2.7 || fabs(p[10]) > 2.7 || fabs(p[11]) > 2.7))
+            (fabs(S_(Q1)) > 2.7 || fabs(S_(Q2)) > 2.7 || fabs(G_(Q1)) > 2.7 || fabs(G_(Q2)) > 2.7))
             return param_error(w, "goto_pose_arm: arm angles must be within +-2.7 rad");
         return SIM_OK;
     }
-    /* grip, put */
-    if (p[0] < 0.40 - 1e-9 || p[0] > 0.80 + 1e-9) {
-        set_err(w, "%s: the base must be 0.40-0.80 m from the table edge (d = %g)",
-                act == ACT_GRIP ? "grip" : "put", p[0]);
-        return SIM_E_PRECONDITION;
-    }
-    if (fabs(p[3]) > 2.7 || fabs(p[4]) > 2.7)
+    /* grip, put: the base pose and the target point in the world frame */
+    if (fabs(S_(X)) > 50.0 || fabs(S_(Y)) > 50.0 || fabs(SET_(TX)) > 50.0 || fabs(SET_(TY)) > 50.0)
+        return param_error(w, "positions must be within +-50 m");
+    if (fabs(S_(Q1)) > 2.7 || fabs(S_(Q2)) > 2.7)
         return param_error(w, "arm start angles must be within +-2.7 rad");
-    if (p[1] < CUP_R || p[1] > 1.0 || fabs(p[2]) > 1.0)
-        return param_error(w, "the target must lie 0.04-1.0 m into the table and within 1 m of the heading line");
     return SIM_OK;
 }
 
 /* Sets the start state the parameters describe. */
-static sim_status apply_start(sim_world *w, int act, const double *p)
+static sim_status apply_start(sim_world *w, int act, const act_params *ap)
 {
     sim_state s;
     read_state(w, &s);
     s.t = w->t;
     if (act == ACT_REACH) {
-        s.q[0] = p[0]; s.q[1] = p[1]; s.dq[0] = p[2]; s.dq[1] = p[3];
+        s.q[0] = S_(Q1); s.q[1] = S_(Q2); s.dq[0] = S_(DQ1); s.dq[1] = S_(DQ2);
     } else if (act == ACT_GOTO_POSE || act == ACT_DRIBBLE || act == ACT_GOTO_POSE_ARM) {
-        s.x = p[0]; s.y = p[1]; s.phi = sim_wrap(p[2]); s.v = p[3]; s.omega = 0.0;
+        s.x = S_(X); s.y = S_(Y); s.phi = sim_wrap(S_(PHI)); s.v = S_(V); s.omega = 0.0;
         if (act == ACT_GOTO_POSE_ARM) {
-            s.q[0] = p[8]; s.q[1] = p[9];
+            s.q[0] = S_(Q1); s.q[1] = S_(Q2);
         }
         if (w->kind == SIM_WORLD_KITCHEN) {
             s.dq[0] = s.dq[1] = 0.0;
@@ -1135,27 +1242,37 @@ static sim_status apply_start(sim_world *w, int act, const double *p)
             s.ball_v[0] = s.v * c;
             s.ball_v[1] = s.v * sn;
         }
-    } else { /* grip, put: in front of table 0's -x edge, facing +x */
-        const sim_table *t;
-        if (s.n_tables < 1 || s.n_cups < 1) {
-            set_err(w, "grip/put from parameters need a table and a cup");
+    } else { /* grip, put: the base at (x, y, phi) facing a table, at rest; the target on a table */
+        const char *name = act == ACT_GRIP ? "grip" : "put";
+        int table, tb;
+        double d = edge_distance(w, S_(X), S_(Y), S_(PHI), &table);
+        if (d < 0.40 - 1e-9 || d > 0.80 + 1e-9) {
+            if (d < 0.0)
+                set_err(w, "%s: the base must face a table edge at 0.40-0.80 m (it faces no table)", name);
+            else
+                set_err(w, "%s: the base must face a table edge at 0.40-0.80 m (d = %g)", name, d);
             return SIM_E_PRECONDITION;
         }
-        t = &s.tables[0];
-        if (p[1] > t->sx - CUP_R || fabs(p[2]) > 0.5 * t->sy - CUP_R)
-            return param_error(w, "the target (cx/px, cy/py) is not on table 0 (%.2f x %.2f m)", t->sx, t->sy);
-        s.x = t->x - 0.5 * t->sx - p[0];
-        s.y = t->y;
-        s.phi = 0.0;
+        if (s.n_cups < 1) {
+            set_err(w, "%s from parameters needs a cup", name);
+            return SIM_E_PRECONDITION;
+        }
+        tb = over_table(w, SET_(TX), SET_(TY), CUP_R);
+        if (tb < 0)
+            return param_error(w, "%s: the target (tx, ty) = (%.3f, %.3f) is not on a table", name,
+                               SET_(TX), SET_(TY));
+        s.x = S_(X);
+        s.y = S_(Y);
+        s.phi = sim_wrap(S_(PHI));
         s.v = s.omega = 0.0;
-        s.q[0] = p[3]; s.q[1] = p[4]; s.dq[0] = s.dq[1] = 0.0;
+        s.q[0] = S_(Q1); s.q[1] = S_(Q2); s.dq[0] = s.dq[1] = 0.0;
         s.lift = 0.0;
-        if (act == ACT_GRIP) {
+        if (act == ACT_GRIP) { /* cup 0 stands on the table at the target */
             s.held_cup = -1;
             s.grip = KIT_GRIP_OPEN;
-            s.cups[0].x = t->x - 0.5 * t->sx + p[1];
-            s.cups[0].y = t->y + p[2];
-            s.cups[0].z = t->h + 0.5 * CUP_H;
+            s.cups[0].x = SET_(TX);
+            s.cups[0].y = SET_(TY);
+            s.cups[0].z = s.tables[tb].h + 0.5 * CUP_H;
         } else {
             s.held_cup = 0;
             s.grip = 2.0 * CUP_R;
@@ -1228,6 +1345,13 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
     int act;
     sim_status s;
     sim_state st;
+    const sim_action_def *def;
+    const sg_action_type *type;
+    act_params dec;
+    const act_params *ap = &w->ap; /* after it is set below */
+    sg_param_role role = SG_ROLE_SETTING;
+    unsigned miss;
+    static const char *const role_names[] = {"setting", "start", "goal"};
     if (!w || !action || (!params && n_params))
         return SIM_E_NULL;
     if (w->act != ACT_NONE)
@@ -1238,7 +1362,7 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
     }
     if (flags & ~SIM_FROM_CURRENT)
         return SIM_E_ARGUMENT;
-    act = action_of(w->kind, action, &n);
+    act = action_of(w->kind, action, &def, &type);
     if (act == -2) {
         set_err(w, "unknown action '%s'", action);
         return SIM_E_UNKNOWN_ACTION;
@@ -1247,6 +1371,7 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
         set_err(w, "action '%s' does not exist in the %s world", action, sim_world_name(w->kind));
         return SIM_E_WRONG_WORLD;
     }
+    n = type->n_params;
     if (n_params != n) {
         set_err(w, "%s takes %u parameters, got %u", action, (unsigned)n, (unsigned)n_params);
         return SIM_E_PARAM_COUNT;
@@ -1256,15 +1381,22 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
         return SIM_E_TRAJ;
     if (!all_finite(params, n))
         return param_error(w, "%s: a parameter is NaN or infinite", action);
-    s = check_params(w, act, params);
+    decode_params(type, params, &dec);
+    miss = missing_var(def, &dec, &role);
+    if (miss) {
+        set_err(w, "%s: the catalogue's type has no %s parameter for %s", action,
+                role_names[role], sg_var_name((sg_var)miss));
+        return SIM_E_UNKNOWN_ACTION;
+    }
+    s = check_params(w, act, &dec);
     if (s != SIM_OK)
         return s;
     if (!(flags & SIM_FROM_CURRENT)) {
-        s = apply_start(w, act, params);
+        s = apply_start(w, act, &dec);
         if (s != SIM_OK)
             return s;
     }
-    memcpy(w->p, params, n * sizeof(double));
+    w->ap = dec;
     w->act_flags = flags;
     w->phase = 0;
     w->t0 = w->t;
@@ -1302,24 +1434,24 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
         sim_base_limits L = base_limits(w, act);
         /* the controller steers the axle centre onto the goal of the axle centre (for soccer the
          * goal is given for the ball-holding point ahead of it) */
-        double off = w->kind == SIM_WORLD_SOCCER ? SOC_HOLD_X : 0.0, pg = sim_wrap(params[6]);
-        sim_pose_ctrl_init(&w->pose, &L, params[4] - off * cos(pg), params[5] - off * sin(pg), pg,
-                           params[7], st.v, st.omega, pos_tol(w));
+        double off = w->kind == SIM_WORLD_SOCCER ? SOC_HOLD_X : 0.0, pg = sim_wrap(G_(PHI));
+        sim_pose_ctrl_init(&w->pose, &L, G_(X) - off * cos(pg), G_(Y) - off * sin(pg), pg,
+                           G_(V), st.v, st.omega, pos_tol(w));
         w->pose.speed_tol = speed_tol(w);
         /* approachBall: a goto_pose to the ball's position ends with the ball in the dribbler */
         w->approach_ball = act == ACT_GOTO_POSE && w->kind == SIM_WORLD_SOCCER && st.ball_present &&
-                           hypot(params[4] - st.ball[0], params[5] - st.ball[1]) < 0.10;
+                           hypot(G_(X) - st.ball[0], G_(Y) - st.ball[1]) < 0.10;
         /* approachBall: slow at the ball with room ahead to speed up: speed up, do not back up
          * for a new run-up (the ball is ahead, not behind) */
         w->pose.runup_room = w->approach_ball;
         if (act == ACT_GOTO_POSE_ARM) {
-            double qg[2] = {params[10], params[11]}, z[2] = {0, 0};
+            double qg[2] = {G_(Q1), G_(Q2)}, z[2] = {0, 0};
             double vc[2] = {KIT_ARM_VC, KIT_ARM_VC}, ac[2] = {KIT_ARM_ACC, KIT_ARM_ACC};
             start_arm_move(w, st.q, st.dq, qg, z, vc, ac);
         }
     } else if (act == ACT_REACH) {
-        double qg[2] = {params[6], params[7]}, dqg[2] = {params[8], params[9]};
-        double vc[2] = {params[4], params[5]}, ac[2] = {params[10], params[11]};
+        double qg[2] = {G_(Q1), G_(Q2)}, dqg[2] = {G_(DQ1), G_(DQ2)};
+        double vc[2] = {SET_(VC1), SET_(VC2)}, ac[2] = {SET_(ACC1), SET_(ACC2)};
         start_arm_move(w, st.q, st.dq, qg, dqg, vc, ac);
     } else if (act == ACT_GRIP || act == ACT_PUT) {
         int table;
@@ -1342,9 +1474,9 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
             set_err(w, "grip: the gripper already holds a cup");
             return SIM_E_PRECONDITION;
         }
-        /* the expected target in the world, from the measured edge distance */
-        tx = st.x + c * (d + params[1]) - sn * params[2];
-        ty = st.y + sn * (d + params[1]) + c * params[2];
+        /* the target point in the world (grip: the cup expected there; put: the place point) */
+        tx = SET_(TX);
+        ty = SET_(TY);
         if (act == ACT_GRIP) {
             uint32_t i;
             double best = 0.10;
@@ -1385,6 +1517,10 @@ sim_status sim_action_begin(sim_world *w, const char *action, const double *para
     }
     return SIM_OK;
 }
+
+#undef S_
+#undef G_
+#undef SET_
 
 /* True state of the base's controlled point, and its measurement. */
 static void base_true(const sim_world *w, double *x, double *y, double *phi, double *v, double *om)
@@ -1579,7 +1715,7 @@ static int step_once(sim_world *w)
     case ACT_GOTO_POSE:
     case ACT_DRIBBLE:
     case ACT_GOTO_POSE_ARM: {
-        double ex = w->p[4] - mx, ey = w->p[5] - my;
+        double ex = w->ap.goal[SG_VAR_X] - mx, ey = w->ap.goal[SG_VAR_Y] - my;
         if (w->approach_ball) { /* the ball as perceived, and the controller's goal follows it */
             const dReal *b = dBodyGetPosition(w->ball);
             double bx = b[0] + noise(w, 0.005), by = b[1] + noise(w, 0.005);
@@ -1595,8 +1731,8 @@ static int step_once(sim_world *w)
             w->pose.yg = by - SOC_HOLD_X * sin(hphi);
         }
         int base_done = sqrt(ex * ex + ey * ey) < (w->approach_ball ? 0.04 : pos_tol(w)) &&
-                        fabs(sim_wrap(mphi - w->p[6])) < head_tol(w) &&
-                        fabs(v - w->p[7]) < speed_tol(w);
+                        fabs(sim_wrap(mphi - w->ap.goal[SG_VAR_PHI])) < head_tol(w) &&
+                        fabs(v - w->ap.goal[SG_VAR_V]) < speed_tol(w);
         if (w->act == ACT_GOTO_POSE_ARM)
             base_done = base_done && arm_at_target(w, q, dq, KIT_TOL_Q, KIT_TOL_DQ);
         done = base_done;

@@ -1,6 +1,8 @@
-/* C tests of the simulator API: physics sanity, determinism, step-wise execution, errors. */
+/* C tests of the simulator API: physics sanity, determinism, step-wise execution, errors,
+ * decoding by the catalogue's roles, world-frame grip and put. */
 #include "check.h"
 #include "sim_ode/sim.h"
+#include "subgoal/catalogue.h"
 
 #include <string.h>
 
@@ -78,7 +80,9 @@ static void test_errors(void)
     CHECK_EQ_INT(sim_execute(w, "dribble_ball", p, 8, 0, NULL, &r), SIM_E_PARAM_RANGE);
     CHECK(strlen(sim_last_error(w)) > 0);
     CHECK_EQ_INT(sim_action_param_count(SIM_WORLD_KITCHEN, "grip", &n), SIM_OK);
-    CHECK_EQ_INT((int)n, 5);
+    CHECK_EQ_INT((int)n, 7);
+    CHECK_EQ_INT(sim_action_param_count(SIM_WORLD_ARM2, "grip", &n), SIM_E_WRONG_WORLD);
+    CHECK_EQ_INT((int)n, 0);
     CHECK(strcmp(sim_failure_name(SIM_FAIL_BALL_LOST), "ball_lost") == 0);
     sim_world_destroy(w);
 }
@@ -123,6 +127,186 @@ static void test_state_traj_advance(void)
     sim_world_destroy(w);
 }
 
+
+/* The layout comes from the catalogue: each world's actions take the catalogue's count. */
+static void test_param_counts_are_the_catalogue_s(void)
+{
+    size_t nt = 0, i, n;
+    int k, known = 0;
+    const sg_action_type *const *t = sg_builtin_types(&nt);
+    for (i = 0; i < nt; ++i)
+        for (k = 0; k < (int)SIM_WORLD_END_; ++k) {
+            sim_status s = sim_action_param_count((sim_world_kind)k, t[i]->name, &n);
+            CHECK(s == SIM_OK || s == SIM_E_WRONG_WORLD);
+            if (s == SIM_OK) {
+                CHECK_EQ_INT((int)n, (int)t[i]->n_params);
+                ++known;
+            }
+        }
+    CHECK_EQ_INT(known, 7); /* goto_pose twice, dribble_ball, reach, goto_pose_arm, grip, put */
+}
+
+/* grip/put parameters of a base facing table 0's -x edge at distance d on its centre line, the
+ * target cx behind the edge and cy to the left (as subgoal.sim.babble maps them). */
+static void table_frame(double d, double cx, double cy, double q1, double q2, double *p)
+{
+    sim_state s;
+    const sim_table *t = &s.tables[0];
+    sim_default_state(SIM_WORLD_KITCHEN, &s);
+    p[0] = t->x - 0.5 * t->sx - d;
+    p[1] = t->y;
+    p[2] = 0.0;
+    p[3] = t->x - 0.5 * t->sx + cx;
+    p[4] = t->y + cy;
+    p[5] = q1;
+    p[6] = q2;
+}
+
+/* Decoding by role gives exactly what the index-based decoding gave before (durations and end
+ * states measured with the simulator before the change, same seeds): a parameter read from the
+ * wrong place changes them. */
+static void test_role_decoding_matches_the_old_results(void)
+{
+    struct ref {
+        sim_world_kind kind;
+        uint64_t seed;
+        const char *action;
+        double p[12];
+        size_t n;
+        double duration, x, q1, q2;
+    } refs[] = {
+        {SIM_WORLD_SOCCER, 42, "goto_pose", {0, 0, 0, 0, 3, 1, 1.0, 0}, 8,
+         3.8599999999999617, 2.945769775461122, 0.0, 0.0},
+        {SIM_WORLD_SOCCER, 7, "dribble_ball", {0, 0, 0, 0.2, 2, 1, 0.8, 0}, 8,
+         3.559999999999968, 1.9400486704887179, 0.0, 0.0},
+        {SIM_WORLD_ARM2, 1, "reach", {0, 0, 0, 0, 1, 1, 1, 0.5, 0, 0, 2, 2}, 12,
+         1.5920000000000012, 0.0, 1.002522641163866, 0.5028255949812666},
+        {SIM_WORLD_ARM2, 2, "reach", {0.1, -0.2, 0.3, -0.4, 1.2, 0.9, -0.5, 0.6, 0.2, -0.1, 2.5, 1.5},
+         12, 1.9040000000000015, 0.0, -0.5042993856043427, 0.6040164481018389},
+        {SIM_WORLD_KITCHEN, 3, "goto_pose", {0, 0, 0, 0, 0.8, 0, 0, 0}, 8,
+         2.719999999999986, 0.7373782801201259, 1.203548595242789, -2.400803554780558},
+        {SIM_WORLD_KITCHEN, 5, "goto_pose_arm", {0, 0, 0, 0.2, 1, -1, -1.57, 0.1, 1.2, -2.4, 0.5, -1.0},
+         12, 2.8299999999999836, 1.009609793879859, 0.5084068130343278, -0.9980487259186723},
+        {SIM_WORLD_KITCHEN, 4, "grip", {0}, 7,
+         4.2199999999999545, 1.0000343418298405, 0.9542219766905804, -1.7383854384812247},
+        {SIM_WORLD_KITCHEN, 6, "put", {0}, 7,
+         4.269999999999953, 1.0500414454470057, 0.6492644746117975, -1.7550955112723394}};
+    size_t i;
+    table_frame(0.6, 0.2, 0.1, 1.2, -2.4, refs[6].p);   /* was (d, cx, cy, q1, q2) */
+    table_frame(0.55, 0.25, -0.1, 0.3, -1.0, refs[7].p);
+    for (i = 0; i < sizeof refs / sizeof refs[0]; ++i) {
+        sim_world *w;
+        sim_result r;
+        sim_state s;
+        CHECK_EQ_INT(sim_world_create(refs[i].kind, NULL, refs[i].seed, &w), SIM_OK);
+        if (refs[i].kind == SIM_WORLD_SOCCER && strcmp(refs[i].action, "goto_pose") == 0) {
+            sim_world_get_state(w, &s);
+            s.ball_present = 0;
+            CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        }
+        CHECK_EQ_INT(sim_execute(w, refs[i].action, refs[i].p, refs[i].n, SIM_FROM_PARAMS, NULL, &r),
+                     SIM_OK);
+        CHECK(r.success);
+        CHECK_NEAR(r.duration, refs[i].duration, 0.0);
+        CHECK_NEAR(r.final_state.x, refs[i].x, 0.0);
+        CHECK_NEAR(r.final_state.q[0], refs[i].q1, 0.0);
+        CHECK_NEAR(r.final_state.q[1], refs[i].q2, 0.0);
+        sim_world_destroy(w);
+    }
+}
+
+/* grip and put take the target in the world frame: a base off its ideal pose (but facing the
+ * table within the precondition) still reaches it. The offsets (4-5 cm, 0.1 rad) are larger
+ * than the gripper's 3 cm capture radius, so a target taken relative to an assumed base pose
+ * fails the grasp. */
+static void test_grip_put_world_frame(void)
+{
+    sim_world *w;
+    sim_result r;
+    sim_state s;
+    sim_options o;
+    /* table 0: centre (2.0, 0), 0.8 x 1.2 m: its -x edge at x = 1.6 */
+    const double grip[7] = {1.6 - 0.6 + 0.04, 0.05, 0.1, 1.80, -0.05, 1.2, -2.4};
+    const double put[7] = {1.6 - 0.5 - 0.03, -0.06, -0.08, 1.85, 0.20, 0.3, -1.0};
+    double p[7];
+    sim_options_default(SIM_WORLD_KITCHEN, &o);
+    o.noise_scale = 0.0;
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, &o, 9, &w), SIM_OK);
+    CHECK_EQ_INT(sim_execute(w, "grip", grip, 7, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_EQ_INT(r.final_state.held_cup, 0);
+    CHECK_NEAR(r.final_state.cups[0].x, 1.80, 0.01); /* lifted where it stood */
+    CHECK_NEAR(r.final_state.cups[0].y, -0.05, 0.01);
+    CHECK_NEAR(r.final_state.x, grip[0], 0.005);
+    CHECK(r.final_state.cups[0].z > 0.9);
+    CHECK_EQ_INT(sim_execute(w, "put", put, 7, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_EQ_INT(r.final_state.held_cup, -1);
+    CHECK_NEAR(r.final_state.cups[0].x, 1.85, 0.015); /* stands at the place point */
+    CHECK_NEAR(r.final_state.cups[0].y, 0.20, 0.015);
+    CHECK_NEAR(r.final_state.cups[0].z, 0.72 + 0.06, 0.01);
+    /* with the default noise too (vision 1 cm) */
+    CHECK_EQ_INT(sim_world_reset(w, 9), SIM_OK);
+    sim_world_destroy(w);
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, NULL, 9, &w), SIM_OK);
+    CHECK_EQ_INT(sim_execute(w, "grip", grip, 7, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_EQ_INT(sim_execute(w, "put", put, 7, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_NEAR(r.final_state.cups[0].x, 1.85, 0.03);
+    CHECK_NEAR(r.final_state.cups[0].y, 0.20, 0.03);
+    /* from the current state the base is where it is, whatever the start parameters say: the
+     * base stands 8 cm left of its ideal pose, the parameters claim the ideal pose; grip takes
+     * the cup at the world target (cup 0), not the one 8 cm beside it as seen from the ideal
+     * pose (cup 1), and put places it at the world point (noiseless, to 1.5 cm) */
+    sim_world_destroy(w);
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, &o, 10, &w), SIM_OK);
+    sim_world_get_state(w, &s);
+    s.x = 1.6 - 0.6 - 0.03;
+    s.y = 0.08;
+    s.phi = -0.05;
+    s.n_cups = 2;
+    s.cups[0].x = 1.75;
+    s.cups[0].y = 0.0;
+    s.cups[1] = s.cups[0];
+    s.cups[1].y = 0.12;
+    CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+    table_frame(0.6, 0.15, 0.0, s.q[0], s.q[1], p);
+    CHECK_EQ_INT(sim_execute(w, "grip", p, 7, SIM_FROM_CURRENT, NULL, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_EQ_INT(r.final_state.held_cup, 0);
+    table_frame(0.6, 0.25, -0.15, r.final_state.q[0], r.final_state.q[1], p);
+    CHECK_EQ_INT(sim_execute(w, "put", p, 7, SIM_FROM_CURRENT, NULL, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK_NEAR(r.final_state.cups[0].x, p[3], 0.015);
+    CHECK_NEAR(r.final_state.cups[0].y, p[4], 0.015);
+    sim_world_destroy(w);
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, NULL, 10, &w), SIM_OK);
+    s.n_cups = 1;
+    table_frame(0.6, 0.15, 0.0, s.q[0], s.q[1], p);
+    /* no cup within 0.10 m of the target: unreachable */
+    CHECK_EQ_INT(sim_world_reset(w, 10), SIM_OK);
+    CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+    p[4] += 0.2;
+    CHECK_EQ_INT(sim_execute(w, "grip", p, 7, SIM_FROM_CURRENT, NULL, &r), SIM_OK);
+    CHECK_EQ_INT(r.failure, SIM_FAIL_UNREACHABLE);
+    /* preconditions and ranges from parameters */
+    memcpy(p, grip, sizeof p);
+    p[0] = 1.6 - 0.9; /* 0.9 m from the edge */
+    CHECK_EQ_INT(sim_execute(w, "grip", p, 7, SIM_FROM_PARAMS, NULL, &r), SIM_E_PRECONDITION);
+    CHECK(strstr(sim_last_error(w), "0.40-0.80") != NULL);
+    memcpy(p, grip, sizeof p);
+    p[2] = 3.0; /* facing away from every table */
+    CHECK_EQ_INT(sim_execute(w, "grip", p, 7, SIM_FROM_PARAMS, NULL, &r), SIM_E_PRECONDITION);
+    memcpy(p, grip, sizeof p);
+    p[3] = 1.5; /* the cup would stand beside the table */
+    CHECK_EQ_INT(sim_execute(w, "grip", p, 7, SIM_FROM_PARAMS, NULL, &r), SIM_E_PARAM_RANGE);
+    memcpy(p, put, sizeof p);
+    p[4] = 0.65; /* beyond the table's side (|y| <= 0.6; a cup needs 0.04 m more) */
+    CHECK_EQ_INT(sim_execute(w, "put", p, 7, SIM_FROM_PARAMS, NULL, &r), SIM_E_PARAM_RANGE);
+    sim_world_destroy(w);
+}
+
 int main(void)
 {
     test_state_traj_advance();
@@ -130,5 +314,8 @@ int main(void)
     test_reach_synchronised();
     test_determinism_and_steps();
     test_errors();
+    test_param_counts_are_the_catalogue_s();
+    test_role_decoding_matches_the_old_results();
+    test_grip_put_world_frame();
     return check_summary("test_sim");
 }

@@ -6,10 +6,10 @@
 #include "table_builder.h"
 
 /* A user type: "lift" with 2 params (height, speed) and 2 features (the parameters themselves). */
-static const char *const k_lift_params[] = {"h", "s"};
-static const char *const k_lift_units[] = {"m", "m/s"};
-static const sg_real k_lift_defaults[] = {0.5, 0.1};
-static const unsigned char k_lift_angular[] = {0, 0};
+static const sg_param_info k_lift_params[] = {
+    {"h", "m", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_VALUE, 0.5, -SG_UNLIMITED, SG_UNLIMITED},
+    {"s", "m/s", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_VALUE, 0.1, 0.0, SG_UNLIMITED}};
+static const char *const k_lift_features[] = {"h", "s"};
 static sg_status lift_features(const sg_action_type *t, const sg_real *p, sg_real *f)
 {
     const sg_real *gain = (const sg_real *)t->user;
@@ -18,8 +18,8 @@ static sg_status lift_features(const sg_action_type *t, const sg_real *p, sg_rea
     return SG_OK;
 }
 static const sg_real k_gain = 2.0;
-static const sg_action_type k_lift = {"lift", 2, k_lift_params, k_lift_units, k_lift_defaults,
-                                      k_lift_angular, 2, k_lift_params, lift_features, &k_gain};
+static const sg_action_type k_lift = {"lift", 2, k_lift_params, 2, k_lift_features,
+                                      lift_features, &k_gain};
 
 static double g_mem[2048];
 

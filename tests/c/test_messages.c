@@ -486,7 +486,8 @@ static void test_state_and_result(void)
     CHECK(strcmp(err.field, "executed_duration") == 0 && err.index == 0);
 }
 
-/* The helpers a controller uses: answer ids, action requests from a chain, results. */
+/* The helpers a controller uses: answer ids, action requests and results of an executive. */
+static double g_exec_mem[1 << 17];
 static void test_controller_helpers(void)
 {
     static unsigned char t5[512], t5b[512];
@@ -496,9 +497,18 @@ static void test_controller_helpers(void)
     sg_chain *c = NULL;
     sg_msg_error err;
     subgoal_action_request_t ar;
-    subgoal_action_status_t as;
     subgoal_chain_result_t res;
-    sg_real x[2] = {0.7, 0.25}, params[8], per[2], total;
+    subgoal_action_request_t ar2;
+    subgoal_robot_state_t rs;
+    subgoal_chain_result_t cr2;
+    sg_refine_options o;
+    sg_executive *ex = NULL;
+    sg_exec_step s0, s1;
+    sg_exec_summary sum;
+    sg_step_report rep;
+    sg_state ms;
+    uint32_t k = 99;
+    sg_real feat[5];
     int64_t id = 0;
     size_t len;
     char text[SG_MSG_TEXT_BYTES];
@@ -526,50 +536,162 @@ static void test_controller_helpers(void)
     g_buf[0] ^= 1u;
     CHECK_EQ_INT(sg_msg_peek_request_id(g_buf, len, &id), SG_E_MSG_TYPE);
 
-    /* action requests from the chain */
-    CHECK_EQ_INT(sg_msg_make_action_request(c, 1, x, 2, 42, 99, &ar), SG_OK);
-    CHECK_EQ_INT(sg_chain_action_params(c, 1, x, 2, params, 8), SG_OK);
-    CHECK_EQ_INT(sg_chain_cost(c, x, 2, &total, per, 2), SG_OK);
-    CHECK(ar.request_id == 42 && ar.utime == 99 && ar.step == 1 && ar.n_steps == 2);
-    CHECK(ar.n_params == 8 && ar.predicted_duration == per[1]);
+    /* action requests and results of a real executive on the request's chain */
+    sg_msg_refine_options(&g_req, &o);
+    CHECK(sg_exec_size(SG_MSG_MAX_ACTIONS, SG_MSG_MAX_IDS, &o) > 0u);
+    CHECK(sg_exec_size(SG_MSG_MAX_ACTIONS, SG_MSG_MAX_IDS, &o) <= sizeof g_exec_mem);
+    CHECK_EQ_INT(sg_exec_init(g_exec_mem, sizeof g_exec_mem, SG_MSG_MAX_ACTIONS, SG_MSG_MAX_IDS,
+                              &o, &ex), SG_OK);
+    CHECK_EQ_INT(sg_msg_exec_action_request(ex, 42, 0, 99, &ar), SG_E_EXEC_PHASE); /* idle */
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 42, 2, 99, NULL, &res), SG_E_EXEC_PHASE);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+    CHECK_EQ_INT(sg_exec_current(ex, &s0, &k), SG_OK);
+    CHECK_EQ_INT(k, 0);
+    CHECK_EQ_INT(sg_msg_exec_action_request(ex, 42, -1, 99, &ar), SG_E_ARGUMENT);
+    CHECK_EQ_INT(sg_msg_exec_action_request(ex, 42, 3, 99, &ar), SG_OK);
+    CHECK(ar.request_id == 42 && ar.utime == 99 && ar.step == 0 && ar.attempt == 3);
+    CHECK(ar.n_steps == 2 && ar.n_params == 8);
+    CHECK(ar.format_version == SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION && ar.format_version == 2);
+    CHECK(strcmp((const char *)ar.action_type, "goto_pose") == 0);
     for (j = 0; j < 8; ++j)
-        CHECK(ar.params[j] == params[j]);
-    CHECK(strcmp((const char *)ar.action_type, "dribble_ball") == 0);
+        CHECK(ar.params[j] == s0.params[j]);
+    /* the bound start and goal position of the request, the free heading and speed in range */
+    CHECK(ar.params[0] == 0.0 && ar.params[1] == 1.0 && ar.params[2] == 0.0 && ar.params[3] == 0.0);
+    CHECK(ar.params[4] == 3.0 && ar.params[5] == 1.0);
+    CHECK(ar.params[6] >= -PI && ar.params[6] <= PI && ar.params[7] >= 0.0 && ar.params[7] <= 0.3);
+    /* the prediction is the one-leaf model at these parameters' features */
+    CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, ar.params, 8, feat, 5), SG_OK);
+    CHECK_NEAR(ar.predicted_duration,
+               1.0 + 0.1 * feat[0] + 0.2 * feat[1] + 0.3 * feat[2] + 0.4 * feat[3] + 0.5 * feat[4],
+               1e-12);
     CHECK_EQ_INT(sg_msg_encode_action_request(&ar, g_buf, sizeof g_buf, &len), SG_OK);
-    CHECK_EQ_INT(sg_msg_make_action_request(c, 2, x, 2, 42, 99, &ar), SG_E_ARGUMENT);
-    CHECK_EQ_INT(sg_msg_make_action_request(c, 0, x, 1, 42, 99, &ar), SG_E_FREE_COUNT);
-
-    /* a result, step by step */
-    sg_msg_result_begin(&g_req, 7, &res);
-    CHECK(res.request_id == 42 && res.n_steps == 2 && res.failed_step == -1);
-    CHECK(strcmp((const char *)res.action_type[0], "goto_pose") == 0);
-    CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_E_MSG_ENUM); /* no status yet */
-    CHECK_EQ_INT(sg_msg_make_action_request(c, 0, x, 2, 42, 1, &ar), SG_OK);
-    CHECK_EQ_INT(sg_msg_result_sent(&res, &ar, 120), SG_OK);
-    sg_msg_init_action_status(&as);
-    as.step = 0;
-    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_RUNNING;
-    as.duration = 1.0;
-    CHECK_EQ_INT(sg_msg_result_done(&res, &as), SG_E_ARGUMENT);
-    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED;
-    as.duration = 2.25;
-    CHECK_EQ_INT(sg_msg_result_done(&res, &as), SG_OK);
-    CHECK_EQ_INT(sg_msg_result_done(&res, &as), SG_E_DUPLICATE);
-    CHECK_EQ_INT(sg_msg_make_action_request(c, 1, x, 2, 42, 2, &ar), SG_OK);
-    CHECK_EQ_INT(sg_msg_result_sent(&res, &ar, 60), SG_OK);
-    as.step = 1;
-    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_FAILED;
-    as.duration = 0.5;
-    as.reason = SUBGOAL_ACTION_STATUS_T_REASON_LOST_BALL;
-    CHECK_EQ_INT(sg_msg_result_done(&res, &as), SG_OK);
-    sg_msg_result_end(&res, SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED, SG_OK, "step 2: lost_ball");
+    memset(&ar2, 0, sizeof ar2);
+    CHECK_EQ_INT(sg_msg_decode_action_request(g_buf, len, &ar2, &err), SG_OK);
+    CHECK(memcmp(&ar, &ar2, sizeof ar) == 0);
+    /* while the chain runs: a RUNNING result (what was sent so far) that encodes */
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 42, SUBGOAL_CHAIN_REQUEST_T_STRATEGY_REFINED, 100, NULL,
+                                    &res), SG_OK);
+    CHECK(res.status == SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING && res.failed_step == -1);
+    CHECK(res.request_id == 42 && res.utime == 100 && res.n_steps == 2 && res.error_code == 0);
+    CHECK(res.step_status[0] == SUBGOAL_CHAIN_RESULT_T_STEP_NOT_RUN);
+    CHECK(res.step_status[1] == SUBGOAL_CHAIN_RESULT_T_STEP_NOT_RUN);
+    CHECK(res.executed_total == 0.0 && res.executed_duration[0] == 0.0);
+    CHECK(strcmp((const char *)res.action_type[1], "dribble_ball") == 0);
+    CHECK_EQ_INT(sg_exec_get_summary(ex, &sum), SG_OK);
+    CHECK(res.predicted_total == sum.predicted_total && res.predicted_total > 0.0);
     CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_OK);
+    CHECK_EQ_INT(sg_msg_encode_chain_result(&res, g_buf, sizeof g_buf, &len), SG_OK);
+
+    /* step 0 succeeds; the state of its final status is bound into step 1 */
+    sg_msg_init_robot_state(&rs);
+    rs.request_id = 42;
+    rs.step = 0;
+    rs.seq = 5;
+    rs.x = 3.05;
+    rs.y = 0.98;
+    rs.phi = s0.params[6] + 0.01;
+    rs.v = 0.2;
+    sg_msg_state_of(&rs, &ms);
+    rep.step = 0;
+    rep.succeeded = 1;
+    rep.duration = 2.25;
+    rep.state = &ms;
+    CHECK_EQ_INT(sg_exec_report(ex, &rep), SG_OK);
+    CHECK_EQ_INT(sg_exec_current(ex, &s1, &k), SG_OK);
+    CHECK_EQ_INT(k, 1);
+    CHECK_EQ_INT(sg_msg_exec_action_request(ex, 42, 0, 120, &ar), SG_OK);
+    CHECK(ar.step == 1 && ar.attempt == 0 && ar.utime == 120);
+    CHECK(strcmp((const char *)ar.action_type, "dribble_ball") == 0);
+    CHECK(ar.params[0] == 3.05 && ar.params[1] == 0.98 && ar.params[3] == 0.2);
+    /* the heading id was free in [-pi, pi]: the measured heading, moved by a whole turn if it
+     * lies beyond +pi */
+    CHECK_NEAR(ar.params[2], s0.params[6] + 0.01 > PI ? s0.params[6] + 0.01 - 2.0 * PI
+                                                       : s0.params[6] + 0.01, 1e-12);
+    CHECK(ar.params[4] == 1.0 && ar.params[5] == 3.0 && ar.params[6] == 2.6 && ar.params[7] == 0.0);
+    CHECK(ar.predicted_duration == s1.predicted);
+    rep.step = 1;
+    rep.succeeded = 0;
+    rep.duration = 0.5;
+    rep.state = NULL;
+    CHECK_EQ_INT(sg_exec_report(ex, &rep), SG_OK);
+    CHECK_EQ_INT(sg_msg_exec_action_request(ex, 42, 0, 130, &ar), SG_E_EXEC_PHASE);
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 42, SUBGOAL_CHAIN_REQUEST_T_STRATEGY_REFINED, 7,
+                                    "step 2: lost_ball", &res), SG_OK);
+    CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_OK);
+    CHECK(res.status == SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED && res.error_code == 0);
     CHECK(res.failed_step == 1 && res.executed_total == 2.75);
+    CHECK(res.executed_duration[0] == 2.25 && res.executed_duration[1] == 0.5);
     CHECK(res.step_status[0] == SUBGOAL_CHAIN_RESULT_T_STEP_SUCCEEDED);
     CHECK(res.step_status[1] == SUBGOAL_CHAIN_RESULT_T_STEP_FAILED);
-    CHECK(res.evaluations[1] == 60 && res.predicted_duration[1] == per[1]);
-    CHECK(res.params[1][0] == params[0]);
+    CHECK(res.predicted_duration[0] == s0.predicted && res.predicted_duration[1] == s1.predicted);
+    CHECK(res.evaluations[0] == (int32_t)s0.evaluations);
+    CHECK(res.evaluations[1] == (int32_t)s1.evaluations);
+    CHECK(res.n_params[0] == 8 && res.n_params[1] == 8);
+    CHECK(res.params[0][6] == s0.params[6] && res.params[1][0] == 3.05);
+    CHECK(strcmp((const char *)res.error_text, "step 2: lost_ball") == 0);
     CHECK_EQ_INT(sg_msg_encode_chain_result(&res, g_buf, sizeof g_buf, &len), SG_OK);
+    memset(&cr2, 0, sizeof cr2);
+    CHECK_EQ_INT(sg_msg_decode_chain_result(g_buf, len, &cr2, &err), SG_OK);
+    CHECK(memcmp(&res, &cr2, sizeof res) == 0);
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 42, 2, 7, NULL, &res), SG_OK);
+    CHECK_EQ_INT(res.error_text[0], 0); /* the executor's failure: no library code, no text */
+
+    /* a failure of the executive names its code and step (1-based, as the other texts) */
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 2, c, &err), SG_OK);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+    rep.step = 0;
+    rep.succeeded = 1;
+    rep.duration = -1.0;
+    CHECK_EQ_INT(sg_exec_report(ex, &rep), SG_OK);
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 42, 2, 7, NULL, &res), SG_OK);
+    CHECK(res.status == SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED && res.failed_step == 0);
+    CHECK_EQ_INT(res.error_code, SG_E_EXEC_DURATION);
+    CHECK(strcmp((const char *)res.error_text, "SG_E_EXEC_DURATION at step 1") == 0);
+    CHECK_EQ_INT(sg_msg_encode_chain_result(&res, g_buf, sizeof g_buf, &len), SG_OK);
+    /* timeout and abort */
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 2, c, &err), SG_OK);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+    CHECK_EQ_INT(sg_exec_abort(ex, SG_EXEC_TIMEOUT, SG_OK), SG_OK);
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 42, 2, 7, NULL, &res), SG_OK);
+    CHECK(res.status == SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT && res.failed_step == 0);
+    CHECK_EQ_INT(sg_msg_encode_chain_result(&res, g_buf, sizeof g_buf, &len), SG_OK);
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 2, c, &err), SG_OK);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+    CHECK_EQ_INT(sg_exec_abort(ex, SG_EXEC_ABORTED, SG_E_ARGUMENT), SG_OK);
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 42, 2, 7, NULL, &res), SG_OK);
+    CHECK(res.status == SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED && res.error_code == SG_E_ARGUMENT);
+    /* a success */
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 2, c, &err), SG_OK);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+    rep.duration = 1.0;
+    rep.state = NULL;
+    CHECK_EQ_INT(sg_exec_report(ex, &rep), SG_OK);
+    rep.step = 1;
+    CHECK_EQ_INT(sg_exec_report(ex, &rep), SG_OK);
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 43, 2, 7, NULL, &res), SG_OK);
+    CHECK(res.status == SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED && res.failed_step == -1);
+    CHECK(res.request_id == 43 && res.executed_total == 2.0);
+    CHECK(res.step_status[1] == SUBGOAL_CHAIN_RESULT_T_STEP_SUCCEEDED);
+    CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_OK);
+    /* chains longer than a message can carry */
+    {
+        const int32_t one[1] = {1};
+        sg_model m1;
+        sg_executive *ex17 = NULL;
+        static unsigned char t1[256];
+        CHECK_EQ_INT(sg_model_view(t1, one_leaf_table(t1, 1, "direct1"), &m1), SG_OK);
+        CHECK_EQ_INT(sg_chain_init(chain_mem, sizeof chain_mem, 17, 4, &c), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 1.0, 0), SG_OK);
+        for (j = 0; j < 17; ++j)
+            CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m1, one, 1), SG_OK);
+        sg_refine_defaults(&o);
+        CHECK(sg_exec_size(17, 4, &o) <= sizeof g_exec_mem);
+        CHECK_EQ_INT(sg_exec_init(g_exec_mem, sizeof g_exec_mem, 17, 4, &o, &ex17), SG_OK);
+        CHECK_EQ_INT(sg_exec_start(ex17, c, &o), SG_OK);
+        CHECK_EQ_INT(sg_exec_phase_of(ex17), SG_EXEC_READY);
+        CHECK_EQ_INT(sg_msg_exec_action_request(ex17, 1, 0, 1, &ar), SG_E_MSG_CAPACITY);
+        CHECK_EQ_INT(sg_msg_exec_result(ex17, 1, 2, 1, NULL, &res), SG_E_MSG_CAPACITY);
+    }
 
     /* a rejected request names the fault */
     soccer_request(&g_req);
@@ -588,6 +710,156 @@ static void test_controller_helpers(void)
     CHECK(strcmp((const char *)res.error_text, "SG_E_UNDEFINED_ID param_id[1][6]") == 0);
     sg_msg_result_reject(43, 3, SG_E_MSG_DECODE, NULL, &res);
     CHECK(strcmp((const char *)res.error_text, "SG_E_MSG_DECODE") == 0);
+}
+
+/* Wire format v2: attempt, the state embedded in a status, state seq; the request -> options and
+ * message -> state conversions. */
+static void test_v2_fields(void)
+{
+    subgoal_action_status_t as, as2;
+    subgoal_action_request_t ar;
+    subgoal_robot_state_t rs;
+    subgoal_chain_result_t cr;
+    sg_refine_options o, d;
+    sg_state st;
+    sg_msg_error err;
+    size_t len;
+    int v;
+
+    CHECK_EQ_INT(SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION, 2);
+    CHECK_EQ_INT(SUBGOAL_ACTION_STATUS_T_FORMAT_VERSION, 2);
+    CHECK_EQ_INT(SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION, 2);
+    CHECK_EQ_INT(SUBGOAL_CHAIN_RESULT_T_FORMAT_VERSION, 2);
+    CHECK_EQ_INT(SUBGOAL_CHAIN_REQUEST_T_FORMAT_VERSION, 1);
+    CHECK_EQ_INT(SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING, 5);
+    /* an initialised status (embedded state included) passes its own check */
+    sg_msg_init_action_status(&as);
+    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_ACCEPTED;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_OK);
+    CHECK_EQ_INT(as.state.step, -1);
+    as.attempt = 4;
+    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_SUCCEEDED;
+    as.request_id = 77;
+    as.step = 3;
+    as.state.request_id = 77;
+    as.state.step = 3;
+    as.state.seq = 123456789012LL;
+    as.state.utime = 1700000000000001LL;
+    as.state.x = -1.5;
+    as.state.n_joints = 2;
+    as.state.q[1] = 0.25;
+    CHECK_EQ_INT(sg_msg_encode_action_status(&as, g_buf, sizeof g_buf, &len), SG_OK);
+    memset(&as2, 0, sizeof as2);
+    CHECK_EQ_INT(sg_msg_decode_action_status(g_buf, len, &as2, &err), SG_OK);
+    CHECK(memcmp(&as, &as2, sizeof as) == 0);
+    CHECK(as2.attempt == 4 && as2.state.seq == 123456789012LL && as2.state.q[1] == 0.25);
+    as.attempt = -1;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_E_MSG_INVALID);
+    CHECK(strcmp(err.field, "attempt") == 0);
+    as.attempt = 0;
+    /* a fault of the embedded state is reported as "state" */
+    as.state.format_version = 1;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_E_MSG_VERSION);
+    CHECK(strcmp(err.field, "state") == 0);
+    as.state.format_version = 2;
+    as.state.phi = NAN;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_E_NONFINITE_INPUT);
+    CHECK(strcmp(err.field, "state") == 0);
+    as.state.phi = 0.0;
+    as.state.seq = -1;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_E_MSG_INVALID);
+    as.state.seq = 0;
+    as.state.step = 16;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_E_MSG_INVALID);
+    as.state.step = 15;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_OK);
+
+    sg_msg_init_robot_state(&rs);
+    CHECK(rs.step == -1 && rs.seq == 0 && rs.format_version == 2);
+    rs.seq = INT64_MAX;
+    CHECK_EQ_INT(sg_msg_encode_robot_state(&rs, g_buf, sizeof g_buf, &len), SG_OK);
+    rs.seq = -5;
+    CHECK_EQ_INT(sg_msg_check_robot_state(&rs, &err), SG_E_MSG_INVALID);
+    CHECK(strcmp(err.field, "seq") == 0);
+    rs.seq = 1;
+    rs.step = -2;
+    CHECK_EQ_INT(sg_msg_check_robot_state(&rs, &err), SG_E_MSG_INVALID);
+
+    sg_msg_init_action_request(&ar);
+    ar.n_steps = 1;
+    ar.n_params = 1;
+    CHECK_EQ_INT(sg_msg_set_name(ar.action_type, 32, "direct1"), SG_OK);
+    ar.attempt = INT32_MAX;
+    CHECK_EQ_INT(sg_msg_check_action_request(&ar, &err), SG_OK);
+    ar.attempt = -1;
+    CHECK_EQ_INT(sg_msg_check_action_request(&ar, &err), SG_E_MSG_INVALID);
+    CHECK(strcmp(err.field, "attempt") == 0);
+
+    sg_msg_init_chain_result(&cr);
+    cr.status = SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING;
+    CHECK_EQ_INT(sg_msg_check_chain_result(&cr, &err), SG_OK);
+    cr.status = 6;
+    CHECK_EQ_INT(sg_msg_check_chain_result(&cr, &err), SG_E_MSG_ENUM);
+
+    /* request -> refinement options */
+    sg_refine_defaults(&d);
+    sg_msg_refine_options(NULL, &o);
+    CHECK(o.strategy == d.strategy && o.budget == d.budget && o.seed == d.seed);
+    CHECK_EQ_INT(o.max_actions, SG_MSG_MAX_ACTIONS);
+    soccer_request(&g_req);
+    sg_msg_refine_options(&g_req, &o);
+    CHECK_EQ_INT(o.strategy, SG_STRATEGY_REFINED);
+    CHECK_EQ_INT(o.budget, 500);
+    CHECK_EQ_INT(o.seed, 7);
+    CHECK(o.horizon == SG_REFINE_HORIZON_ALL);
+    CHECK(o.mode == d.mode && o.stall == d.stall && o.population == d.population);
+    CHECK(o.first_action == 0 && o.x0 == NULL && o.lower == NULL && o.upper == NULL);
+    g_req.strategy = SUBGOAL_CHAIN_REQUEST_T_STRATEGY_GREEDY;
+    g_req.horizon = 1; /* the message counts the actions refined together */
+    g_req.seed = (int64_t)0x0000000500000003LL;
+    sg_msg_refine_options(&g_req, &o);
+    CHECK_EQ_INT(o.strategy, SG_STRATEGY_GREEDY);
+    CHECK_EQ_INT(o.horizon, 0);
+    CHECK_EQ_INT(o.seed, 3u ^ 5u);
+    g_req.strategy = SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT;
+    g_req.eval_budget = 0;
+    g_req.horizon = 3;
+    g_req.seed = -1;
+    sg_msg_refine_options(&g_req, &o);
+    CHECK_EQ_INT(o.strategy, SG_STRATEGY_DEFAULT);
+    CHECK_EQ_INT(o.budget, 1);
+    CHECK_EQ_INT(o.horizon, 2);
+    CHECK_EQ_INT(o.seed, 0u); /* 0xFFFFFFFF ^ 0xFFFFFFFF */
+    sg_msg_refine_options(&g_req, NULL); /* no crash */
+
+    /* message -> measured state */
+    sg_msg_init_robot_state(&rs);
+    rs.x = 1.0;
+    rs.y = 2.0;
+    rs.phi = -3.0;
+    rs.v = -0.5;
+    rs.q[0] = 9.0; /* beyond n_joints: not measured */
+    sg_msg_state_of(&rs, &st);
+    CHECK_EQ_INT(st.valid, SG_STATE_BIT(SG_VAR_X) | SG_STATE_BIT(SG_VAR_Y) |
+                               SG_STATE_BIT(SG_VAR_PHI) | SG_STATE_BIT(SG_VAR_V));
+    CHECK(st.value[SG_VAR_X] == 1.0 && st.value[SG_VAR_Y] == 2.0 && st.value[SG_VAR_PHI] == -3.0);
+    CHECK(st.value[SG_VAR_V] == -0.5 && st.value[SG_VAR_Q1] == 0.0);
+    rs.n_joints = 1;
+    sg_msg_state_of(&rs, &st);
+    CHECK(!(st.valid & SG_STATE_BIT(SG_VAR_Q1)));
+    rs.n_joints = 3;
+    rs.q[1] = -1.25;
+    rs.dq[0] = 0.5;
+    rs.dq[1] = -0.75;
+    rs.q[2] = 7.0;
+    sg_msg_state_of(&rs, &st);
+    CHECK_EQ_INT(st.valid, 0x1FEu); /* bits 1..8 */
+    CHECK(st.value[SG_VAR_Q1] == 9.0 && st.value[SG_VAR_Q2] == -1.25);
+    CHECK(st.value[SG_VAR_DQ1] == 0.5 && st.value[SG_VAR_DQ2] == -0.75);
+    sg_msg_state_of(NULL, &st);
+    CHECK_EQ_INT(st.valid, 0);
+    for (v = 1; v < SG_STATE_VAR_END; ++v)
+        CHECK(st.value[v] == 0.0);
 }
 
 static void test_names(void)
@@ -617,6 +889,7 @@ int main(void)
     test_action_messages();
     test_state_and_result();
     test_controller_helpers();
+    test_v2_fields();
     test_names();
     return check_summary("test_messages");
 }

@@ -75,6 +75,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (a = 0; a < sg_chain_n_actions(chain); ++a)
         if (sg_chain_action_params(chain, a, x, n_free, params, (size_t)msg.n_params[a]) != SG_OK)
             __builtin_trap();
+    /* its refinement options are in range: a budget of at least 1, the message's capacity */
+    {
+        sg_refine_options o;
+        sg_msg_refine_options(&msg, &o);
+        if (o.budget < 1u || o.max_actions != SG_MSG_MAX_ACTIONS ||
+            sg_refine_workspace_size(n_free, &o) == 0u)
+            __builtin_trap();
+    }
     /* and it encodes back to the same bytes */
     if (sg_msg_encode_chain_request(&msg, g_out, sizeof g_out, &len) != SG_OK || len != size ||
         memcmp(g_out, data, size) != 0)

@@ -23,17 +23,25 @@ def soccer() -> ActionChain:
 
 
 def kitchen() -> ActionChain:
+    """goto_pose_arm to a table whose edge is x = 2 (goal x = 2 - d, d free), grip the cup at a
+    world point from wherever the base stands, put it back a little to the left."""
     c = ActionChain()
-    for i in range(1, 9):
+    for i in range(1, 7):
         c.bind(i, 0.1 * i)
-    c.set_free(9, -1.0, 1.0)
-    c.set_free(10, -2.0, 2.0)
-    c.set_free(20, 0.4, 0.8)
-    c.bind(21, 1.5)
-    c.bind(22, 0.2)
-    c.add("goto_pose_arm", [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 9, 10])
-    c.add("grip", [20, 21, 22, 9, 10])
-    c.add("put", [(20, 1.0, 0.05), 21, 22, 9, 10])
+    c.set_free(20, 0.43, 0.77)
+    c.set_free(12, -0.3, 0.3)
+    c.bind(13, 0.0)
+    c.bind(14, 0.0)
+    c.set_free(9, -1.5, 1.5)
+    c.set_free(10, -2.6, 0.0)
+    c.bind(21, 2.2)
+    c.bind(22, 0.1)
+    c.bind(25, 0.1)
+    c.bind(26, -1.5)
+    x = (20, -1.0, 2.0)
+    c.add("goto_pose_arm", [1, 2, 3, 4, x, 12, 13, 14, 5, 6, 9, 10])
+    c.add("grip", [x, 12, 13, 21, 22, 9, 10])
+    c.add("put", [x, 12, 13, 21, (22, 1.0, 0.05), 25, 26])
     return c
 
 

@@ -1,5 +1,7 @@
 /* A firmware-style program built against an installed libsubgoal (pkg-config): views a model
- * compiled in as bytes, builds a two-action chain in static memory and evaluates its cost. */
+ * compiled in as bytes, builds a two-action chain in static memory, evaluates its cost, then
+ * runs it through the executive (subgoal/executive.h) the way sg_controller does, with a
+ * "robot" that ends each action a little off its goal. */
 #include <stdio.h>
 
 #include <subgoal/subgoal.h>
@@ -17,6 +19,53 @@ static const unsigned char k_model[] = {
 
 static unsigned char g_table[sizeof k_model];
 static double g_chain_mem[256]; /* static, aligned storage: no heap anywhere */
+static double g_exec_mem[32768];
+
+/* Executes the chain: refine, send, measure, bind, re-refine. Returns 0 if it went as planned. */
+static int execute(sg_chain *chain)
+{
+    sg_refine_options o;
+    sg_executive *ex;
+    sg_exec_summary sum;
+    sg_exec_step step;
+    uint32_t k;
+    sg_status st;
+    sg_refine_defaults(&o);
+    o.budget = 300;
+    if (sg_exec_size(2, 16, &o) > sizeof g_exec_mem ||
+        sg_exec_init(g_exec_mem, sizeof g_exec_mem, 2, 16, &o, &ex) != SG_OK ||
+        sg_exec_start(ex, chain, &o) != SG_OK)
+        return 1;
+    while (sg_exec_phase_of(ex) == SG_EXEC_READY) {
+        sg_step_report r;
+        sg_state s;
+        if (sg_exec_current(ex, &step, &k) != SG_OK)
+            return 1;
+        /* the robot stops 2 cm short in x, at the goal heading, at the goal speed */
+        s.valid = SG_STATE_BIT(SG_VAR_X) | SG_STATE_BIT(SG_VAR_Y) | SG_STATE_BIT(SG_VAR_PHI) |
+                  SG_STATE_BIT(SG_VAR_V);
+        s.value[SG_VAR_X] = step.params[4] - 0.02;
+        s.value[SG_VAR_Y] = step.params[5];
+        s.value[SG_VAR_PHI] = step.params[6];
+        s.value[SG_VAR_V] = step.params[7];
+        if (k == 1 && step.params[0] != 3.0 - 0.02) /* step 1 starts where step 0 ended */
+            return 1;
+        r.step = k;
+        r.succeeded = 1;
+        r.duration = step.predicted;
+        r.state = &s;
+        if ((st = sg_exec_report(ex, &r)) != SG_OK) {
+            printf("firmware: %s\n", sg_strerror(st));
+            return 1;
+        }
+    }
+    if (sg_exec_get_summary(ex, &sum) != SG_OK)
+        return 1;
+    printf("firmware: executive: %s in %u steps, %.3f s (predicted %.3f s), %u ids bound\n",
+           sum.end == SG_EXEC_SUCCEEDED ? "succeeded" : "failed", (unsigned)sum.steps_done,
+           sum.executed_total, sum.predicted_total, (unsigned)sum.n_bound);
+    return sum.end == SG_EXEC_SUCCEEDED && sum.steps_done == 2 && sum.n_bound == 4 ? 0 : 1;
+}
 
 int main(void)
 {
@@ -57,5 +106,7 @@ int main(void)
     printf("firmware: installed libsubgoal works: cost %.3f s (%.3f + %.3f)\n", total, per[0],
            per[1]);
     /* distances 3 and 4: 0.5 + 3 + 0.5 + 4 */
-    return st == SG_OK && total > 7.999 && total < 8.001 ? 0 : 1;
+    if (!(st == SG_OK && total > 7.999 && total < 8.001))
+        return 1;
+    return execute(chain);
 }

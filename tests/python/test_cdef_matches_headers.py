@@ -1,5 +1,6 @@
-"""The cffi declarations (strings copied by hand from the public C headers) must agree with the
-headers: every function has the header's prototype, every struct cffi lays out has the C
+"""The cffi declarations must agree with the public C headers. libsubgoal's are generated from
+its headers (subgoal/_native/generate.py: the first test fails when the checked-in file is
+stale); the simulator's and the shim's are still typed by hand. For all of them: every function has the header's prototype, every struct cffi lays out has the C
 compiler's size and field offsets, every enumerator the header's value, every typedef its size.
 A generated C file of static assertions and typed function-pointer initialisations is compiled
 against the real headers with -Werror, so any drift fails here instead of corrupting memory at
@@ -28,21 +29,23 @@ _PRELUDE = "".join(f"typedef int {t};\n" for t in (
 
 def _cdefs() -> list[tuple[str, str, str, list[str]]]:
     """(label, CDEF text, headers to include (space-separated), include dirs) of every cffi binding."""
-    from subgoal._native import cdef_core, cdef_messages, cdef_refine
+    from subgoal._native import cdef_libsubgoal
     from subgoal.learn import _shim
     from subgoal.sim import _ffi as sim_ffi
 
     lib_inc = [str(REPO / "libsubgoal" / "include")]
-    core = cdef_core.CDEF + cdef_messages.CDEF + cdef_refine.CDEF
     return [
-        ("libsubgoal", core, "subgoal/subgoal.h subgoal/messages.h", lib_inc),
+        ("libsubgoal", cdef_libsubgoal.CDEF, "subgoal/subgoal.h subgoal/messages.h subgoal/link.h",
+         lib_inc),
         ("sim_ode", sim_ffi.CDEF, "sim_ode/sim.h", [str(REPO / "sim_ode" / "include")]),
         ("shim", _shim.CDEF, "subgoal_shim.h", [str(REPO / "libsubgoal" / "shim" / "include")]),
     ]
 
 
 def _strip_comments(text: str) -> str:
-    return re.sub(r"/\*.*?\*/|//[^\n]*", " ", text, flags=re.S)
+    """Comments and the integer #define lines (cffi reads those, pycparser does not)."""
+    text = re.sub(r"/\*.*?\*/|//[^\n]*", " ", text, flags=re.S)
+    return re.sub(r"^#define [^\n]*$", " ", text, flags=re.M)
 
 
 def _check_source(cdef: str, header: str) -> tuple[str, dict[str, int]]:
@@ -139,13 +142,21 @@ def test_cdef_agrees_with_header(tmp_path: Path, label: str, cdef: str, header: 
     assert run.returncode == 0, f"{label}: the cdef disagrees with <{header}>:\n{run.stderr}"
 
 
+def test_generated_cdef_is_up_to_date() -> None:
+    """cdef_libsubgoal.py is what the generator makes from today's headers."""
+    from subgoal._native import generate
+
+    assert generate.main(["--check"]) == 0, "run `make cdef-gen`"
+
+
 def test_check_catches_a_wrong_prototype(tmp_path: Path) -> None:
     """The check is not vacuous: a cdef with one parameter type changed does not compile."""
-    from subgoal._native import cdef_core
+    from subgoal._native import cdef_libsubgoal
 
-    wrong = cdef_core.CDEF.replace("uint32_t sg_crc32(const void *bytes, size_t size);",
-                                   "uint32_t sg_crc32(const void *bytes, uint32_t size);")
-    assert wrong != cdef_core.CDEF
+    cdef = cdef_libsubgoal.CDEF
+    right = "uint32_t sg_crc32(const void *bytes, size_t size);"
+    assert right in cdef
+    wrong = cdef.replace(right, "uint32_t sg_crc32(const void *bytes, uint32_t size);")
     src, _ = _check_source(wrong, "subgoal/subgoal.h")
     run = _compile(tmp_path / "wrong.c", src, [str(REPO / "libsubgoal" / "include")])
     assert run.returncode != 0 and "sg_crc32" in run.stderr

@@ -39,6 +39,45 @@ def reach_features_numpy(P: np.ndarray) -> np.ndarray:
     return np.column_stack(cols)
 
 
+def arm_ik_numpy(fwd: np.ndarray, left: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The kitchen arm's elbow-right IK from docs/actions.md (targets inside the reach)."""
+    from subgoal._native import FLOAT_CONSTANTS as K
+    l1, l2 = K["SG_KITCHEN_LINK1"], K["SG_KITCHEN_LINK2"]
+    tx, ty = fwd - K["SG_KITCHEN_SHOULDER_X"], left
+    c = np.clip((tx ** 2 + ty ** 2 - l1 ** 2 - l2 ** 2) / (2 * l1 * l2), -1, 1)
+    q2 = -np.arccos(c)
+    return np.arctan2(ty, tx) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2)), q2
+
+
+def arm_target_features_numpy(P: np.ndarray) -> np.ndarray:
+    """grip/put: the world target (tx, ty) seen from the base pose (x, y, phi)."""
+    c, s = np.cos(P[:, 2]), np.sin(P[:, 2])
+    ex, ey = P[:, 3] - P[:, 0], P[:, 4] - P[:, 1]
+    fwd, left = c * ex + s * ey, -s * ex + c * ey
+    q1, q2 = arm_ik_numpy(fwd, left)
+    from subgoal._native import FLOAT_CONSTANTS as K
+    return np.column_stack([np.abs(q1 - P[:, 5]), np.abs(q2 - P[:, 6]),
+                            np.hypot(fwd - K["SG_KITCHEN_SHOULDER_X"], left)])
+
+
+def test_arm_target_features_match_numpy(rng):
+    n = 400
+    phi = rng.uniform(-np.pi, np.pi, n)
+    x, y = rng.uniform(-3, 3, n), rng.uniform(-3, 3, n)
+    # targets within the arm's reach from the base, in the world frame
+    r, a = rng.uniform(0.35, 0.9, n), rng.uniform(-1.2, 1.2, n)
+    fwd, left = 0.2 + r * np.cos(a), r * np.sin(a)
+    tx, ty = x + np.cos(phi) * fwd - np.sin(phi) * left, y + np.sin(phi) * fwd + np.cos(phi) * left
+    P = np.column_stack([x, y, phi, tx, ty, rng.uniform(-1.5, 1.5, n), rng.uniform(-2.6, 0, n)])
+    for name in ("grip", "put"):
+        np.testing.assert_allclose(action_type(name).features(P), arm_target_features_numpy(P),
+                                   atol=1e-9)
+    # the same situation seen from a base at the origin facing +x gives the same features
+    base = np.column_stack([np.zeros(n), np.zeros(n), np.zeros(n), fwd, left, P[:, 5], P[:, 6]])
+    np.testing.assert_allclose(action_type("grip").features(P), action_type("grip").features(base),
+                               atol=1e-9)
+
+
 def test_feature_maps_match_numpy(rng):
     P = rng.uniform(-4, 4, (500, 8))
     F = action_type("goto_pose").features(P)
@@ -90,11 +129,11 @@ def test_chain_errors_carry_codes(rng):
     with pytest.raises(ValueError, match="unknown action type"):
         chain.add("teleport", [1, 2])
     with pytest.raises(SubgoalError, match="SG_E_UNDEFINED_ID"):
-        chain.add("grip", [1, 2, 3, 1, 9])
+        chain.add("grip", [1, 2, 3, 1, 2, 3, 9])
     model = ModelTable(random_tree(rng, 2, 3).to_bytes())
     with pytest.raises(SubgoalError, match="SG_E_FEATURE_COUNT"):
-        chain.add("grip", [1, 2, 3, 1, 2], model)
-    chain.add("grip", [1, 2, 3, 1, 2])
+        chain.add("grip", [1, 2, 3, 1, 2, 3, 1], model)
+    chain.add("grip", [1, 2, 3, 1, 2, 3, 1])
     with pytest.raises(SubgoalError, match="SG_E_NO_MODEL"):
         chain.cost([])
 

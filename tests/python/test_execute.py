@@ -60,9 +60,14 @@ def test_kitchen_episode_chain_matches_the_episode() -> None:
     assert inst is not None
     # goal x of the first drive = table A's -x edge minus the free distance d (id 17)
     assert sc.chain.actions[0].refs[4] == (17, -1.0, pytest.approx(table_a.x - table_a.sx / 2))
-    # the cup is 0.15 m behind A's edge, the place 0.15 m behind B's -y edge (episodes module)
-    assert inst.params[29].spec.value == pytest.approx(0.15)  # type: ignore[union-attr]
-    assert inst.params[49].spec.value == pytest.approx(0.15)  # type: ignore[union-attr]
+    # grip's and put's targets are the cup and the delivery spot in the world (world frame)
+    (cup,) = ep.state.cups
+    place = ep.goal["deliveries"][0]["place"]
+    grip, put = sc.chain.actions[1], sc.chain.actions[3]
+    assert [inst.params[r[0]].spec.value for r in grip.refs[3:5]] == [cup.x, cup.y]  # type: ignore[union-attr]
+    assert [inst.params[r[0]].spec.value for r in put.refs[3:5]] == list(place)  # type: ignore[union-attr]
+    # grip starts where the drive ends: the same references for x, y, phi
+    assert grip.refs[:3] == sc.chain.actions[0].refs[4:7]
     assert inst.params[5].spec.value == ep.state.q[0]          # type: ignore[union-attr]
     lo, hi = inst.params[17].spec.lo, inst.params[17].spec.hi  # type: ignore[union-attr]
     assert 0.40 < lo < hi < 0.80
@@ -83,18 +88,10 @@ def test_letter_chain_frees_the_inner_way_point_velocities() -> None:
     w = ARM_WAYPOINT_SPEED
     assert sc.chain.free_info(0)[1:3] == pytest.approx((0.0, w * 0.25))
     assert sc.chain.free_info(1)[1:3] == pytest.approx((-w, 0.0))
-    assert np.all(sc.default_x() == 0.0)
-    p = sc.chain.action_params(0, sc.default_x())
+    assert np.all(sc.chain.default_x() == 0.0)
+    p = sc.chain.action_params(0, sc.chain.default_x())
     assert list(p[:2]) == pytest.approx(ep.goal["waypoints"][0])
     assert list(p[6:8]) == pytest.approx(ep.goal["waypoints"][1])
-
-
-def _bound(chain, pid: int) -> float:  # type: ignore[no-untyped-def]
-    for i, free, value, *_ in chain.id_table():
-        if i == pid:
-            assert not free
-            return value
-    raise KeyError(pid)
 
 
 def test_receding_horizon_binds_measured_states(models_dir: Path) -> None:
@@ -104,11 +101,12 @@ def test_receding_horizon_binds_measured_states(models_dir: Path) -> None:
     assert r.success, r.failure
     end = r.steps[0].end
     assert end is not None
-    # approachBall's end state (ids 11-14) is now the measured one, not the plan's
-    assert _bound(sc.chain, 11) == end.x and _bound(sc.chain, 12) == end.y
-    assert _bound(sc.chain, 13) == end.phi and _bound(sc.chain, 14) == abs(end.v)
+    # dribbleBall starts where approachBall ended (measured), not where the plan said; its start
+    # speed is the measured one clamped into its free range [0, 0.3] (the precondition)
+    assert r.steps[1].params[:3] == [end.x, end.y, end.phi]
+    assert r.steps[1].params[3] == min(max(end.v, 0.0), 0.3)
     assert end.x != pytest.approx(sc.episode.goal["ball"][0], abs=1e-6)
-    assert sc.chain.n_free == 0
+    assert r.steps[1].refine_evaluations == 0        # nothing left free after the approach
     assert r.total_time == pytest.approx(sum(s.duration for s in r.steps))
 
 
@@ -121,9 +119,12 @@ def test_receding_horizon_kitchen_binds_the_table_distance(models_dir: Path) -> 
     assert end is not None
     table_a = sc.episode.state.tables[0]
     edge = table_a.x - table_a.sx / 2
-    assert _bound(sc.chain, 17) == pytest.approx(edge - end.x)     # d = edge - measured x
-    assert _bound(sc.chain, 18) == pytest.approx(end.y)            # s = measured y
-    assert _bound(sc.chain, 15) == end.q[0] and _bound(sc.chain, 16) == end.q[1]
+    lo, hi = sc.chain.free_info(sc.chain.free_index(17))[1:3]
+    # grip starts at the measured base pose: x through d = edge - x, clamped into d's range
+    d = min(max(edge - end.x, lo), hi)
+    assert r.steps[1].params[0] == pytest.approx(edge - d, abs=1e-12)
+    assert r.steps[1].params[1:3] == pytest.approx([end.y, end.phi], abs=1e-12)
+    assert r.steps[1].params[5:7] == [end.q[0], end.q[1]]     # the arm as measured
 
 
 def test_strategies_share_the_episode(models_dir: Path) -> None:

@@ -38,7 +38,9 @@ _ports = itertools.count(7720)
 
 
 def new_url() -> str:
-    return f"udpm://239.255.76.67:{next(_ports)}?ttl=0"
+    # a receive buffer larger than the default: a burst of 3-14 KB results and requests must not
+    # overflow the test process socket (the loop survives loss, but these tests count answers)
+    return f"udpm://239.255.76.67:{next(_ports)}?ttl=0&recv_buf_size=2097152"
 
 
 class Proc:
@@ -104,12 +106,8 @@ def start_controller(tmp: Path, url: str, models: Path, timeout: float = 5.0,
 
 
 @pytest.fixture(scope="module")
-def models(tmp_path_factory) -> Path:
-    from subgoal.quick_models import write_quick_models
-
-    out = tmp_path_factory.mktemp("models")
-    write_quick_models("soccer", out, n=150, seed=1, processes=2)
-    return out
+def models(soccer_quick_models: Path) -> Path:
+    return soccer_quick_models
 
 
 @pytest.fixture(scope="module")
@@ -131,10 +129,19 @@ def loop(tmp_path, models) -> Iterator[tuple[str, Proc, Proc, lcm.LCM]]:
 
 
 def send(lc: lcm.LCM, request_id: int, data: bytes, timeout: float = 10.0) -> chain_result_t:
+    """Publish the bytes of a chain request and wait for its final result, sending the same
+    bytes again every 0.3 s until one comes, as a host on a lossy network must (the controller
+    answers every copy idempotently: docs/lcm-loop.md, "The protocol")."""
     waiter = lcm_run.ResultWaiter(lc, request_id)
+    end = time.monotonic() + timeout
     try:
-        lc.publish(lcm_io.CHANNEL_CHAIN_REQUEST, data)
-        return waiter.wait(timeout)
+        while True:
+            lc.publish(lcm_io.CHANNEL_CHAIN_REQUEST, data)
+            try:
+                return waiter.wait(min(0.3, max(0.01, end - time.monotonic())))
+            except TimeoutError:
+                if time.monotonic() >= end:
+                    raise
     finally:
         waiter.close()
 
@@ -178,9 +185,10 @@ def test_full_loop_logged_and_replayed(tmp_path, models, capsys):
     # the log: every event decodes, and it tells the same story as the printed result
     events = [(e.channel, lcm_io.decode(e.channel, e.data)) for e in lcm.EventLog(str(log), "r")
               if e.channel in lcm_io.CHANNEL_TYPES]
-    result = [m for c, m in events if c == lcm_io.CHANNEL_CHAIN_RESULT and m.request_id == 501]
-    assert len(result) == 1
-    res = result[0]
+    results = [m for c, m in events if c == lcm_io.CHANNEL_CHAIN_RESULT and m.request_id == 501]
+    final = [m for m in results if m.status != chain_result_t.STATUS_RUNNING]
+    assert len(final) == 1 and len(results) >= 2  # progress while it ran, then one final result
+    res = final[0]
     finals = {m.step: m for c, m in events if c == lcm_io.CHANNEL_ACTION_STATUS
               and m.request_id == 501 and m.status == action_status_t.STATUS_SUCCEEDED}
     assert sorted(finals) == [0, 1]
@@ -342,6 +350,7 @@ def test_sim_node_rejects_bad_action_requests(tmp_path):
         from subgoal.lcm_msgs import action_request_t
 
         ar = lcm_io.new_message(action_request_t)
+        ar.utime = lcm_io.now_utime()
         ar.request_id, ar.step, ar.n_steps, ar.n_params = 55, 0, 1, 12
         ar.action_type = lcm_io.pack_name("reach")  # an arm action in the soccer world
         ar.params = [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.5, 0.5, 0.0, 0.0, 2.0, 2.0, 0, 0, 0, 0]
@@ -371,6 +380,7 @@ def test_sim_node_realtime_paces_to_the_wall_clock(tmp_path):
         from subgoal.lcm_msgs import action_request_t
 
         ar = lcm_io.new_message(action_request_t)
+        ar.utime = lcm_io.now_utime()
         ar.request_id, ar.step, ar.n_steps, ar.n_params = 56, 0, 1, 8
         ar.action_type = lcm_io.pack_name("goto_pose")
         ar.params = [0.0, 0.0, 0.0, 0.0, 0.4, 0.0, 0.0, 0.0] + [0.0] * 8
@@ -444,13 +454,17 @@ def test_kitchen_boundary_binds_measured_state_through_affine_refs(tmp_path, kit
     def param(a: int, j: int, value: float) -> float:
         return req.param_scale[a][j] * value + req.param_offset[a][j]
 
-    # grip (step 2): d through goto's xg = -d + edge, cy through yg, arm posture through q1g, q2g
+    # grip (step 2) starts at the measured pose: x through goto's xg = -d + edge (the free d
+    # clamped into its range), y through yg = s, the heading as measured (bound), the arm through
+    # q1g, q2g; its target stays the cup in the world
     grip = res.params[1]
-    assert req.param_scale[0][4] == -1.0  # the goal x is an affine function of grip's d
-    assert grip[0] == pytest.approx(param(1, 0, bound(0, 4, last.x)), abs=1e-9)
-    assert grip[2] == pytest.approx(param(1, 2, bound(0, 5, last.y)), abs=1e-9)
-    assert grip[3] == pytest.approx(param(1, 3, bound(0, 10, last.q[0])), abs=1e-9)
-    assert grip[4] == pytest.approx(param(1, 4, bound(0, 11, last.q[1])), abs=1e-9)
+    assert req.param_scale[0][4] == -1.0  # the goal x is an affine function of the free d
+    for j_goto, j_grip, measured in ((4, 0, last.x), (5, 1, last.y), (6, 2, last.phi),
+                                     (10, 5, last.q[0]), (11, 6, last.q[1])):
+        assert req.param_id[0][j_goto] == req.param_id[1][j_grip]
+        assert grip[j_grip] == pytest.approx(param(1, j_grip, bound(0, j_goto, measured)),
+                                             abs=1e-9)
+    assert list(grip[3:5]) == [run.episode.state.cups[0].x, run.episode.state.cups[0].y]
     # the measured pose really differs from the plan (else the test would prove nothing)
     assert abs(last.x - res.params[0][4]) > 1e-4
 

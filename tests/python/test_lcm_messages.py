@@ -47,11 +47,17 @@ def random_value(rng: np.random.Generator, tname: str) -> Any:
                else int(rng.integers(lo, hi, endpoint=True, dtype=np.int64)))
 
 
+NESTED = {"subgoal.robot_state_t": robot_state_t}
+
+
 def random_message(cls: type, rng: np.random.Generator) -> Any:
-    """Every field random, of its LCM type (not meant to pass the semantic checks)."""
+    """Every field random, of its LCM type (not meant to pass the semantic checks); a nested
+    message type is random the same way."""
     msg = cls()
     for name, tname, dims in zip(cls.__slots__, cls.__typenames__, cls.__dimensions__):
-        if tname == "byte":
+        if tname in NESTED:
+            setattr(msg, name, random_message(NESTED[tname], rng))
+        elif tname == "byte":
             n = dims[-1]
             count = dims[0] if len(dims) == 2 else 1
             rows = [bytes(rng.integers(0, 256, n, dtype=np.uint8)) for _ in range(count)]
@@ -81,6 +87,26 @@ def same(a: Any, b: Any) -> bool:
     return a == b
 
 
+def assert_same_fields(cls: type, c: Any, back: Any) -> None:
+    """The cffi struct c holds exactly the fields of the Python message back."""
+    for name, tname, dims in zip(cls.__slots__, cls.__typenames__, cls.__dimensions__):
+        cv = getattr(c, name)
+        pv = getattr(back, name)
+        if tname in NESTED:
+            assert_same_fields(NESTED[tname], cv, pv)
+        elif tname == "byte":
+            if len(dims) == 1:
+                assert bytes(ffi.buffer(cv)) == bytes(pv)
+            else:
+                assert [bytes(ffi.buffer(cv[i])) for i in range(dims[0])] == [bytes(r) for r in pv]
+        elif not dims:
+            assert same(cv, pv), name
+        elif len(dims) == 1:
+            assert all(same(cv[i], pv[i]) for i in range(dims[0])), name
+        else:
+            assert all(same(cv[i][j], pv[i][j]) for i in range(dims[0]) for j in range(dims[1])), name
+
+
 @pytest.mark.parametrize("cls", lcm_io.MESSAGE_TYPES, ids=lambda c: c.__name__)
 def test_c_and_python_encode_identical_bytes(cls, rng):
     for _ in range(6):
@@ -88,22 +114,7 @@ def test_c_and_python_encode_identical_bytes(cls, rng):
         py = msg.encode()
         assert lcm_io.c_encode(msg) == py
         # and the C decoder reads back exactly what Python wrote, NaN payloads and -0.0 included
-        c = c_decode_raw(cls, py)
-        back = cls.decode(py)
-        for name, tname, dims in zip(cls.__slots__, cls.__typenames__, cls.__dimensions__):
-            cv = getattr(c, name)
-            pv = getattr(back, name)
-            if tname == "byte":
-                if len(dims) == 1:
-                    assert bytes(ffi.buffer(cv)) == bytes(pv)
-                else:
-                    assert [bytes(ffi.buffer(cv[i])) for i in range(dims[0])] == [bytes(r) for r in pv]
-            elif not dims:
-                assert same(cv, pv), name
-            elif len(dims) == 1:
-                assert all(same(cv[i], pv[i]) for i in range(dims[0])), name
-            else:
-                assert all(same(cv[i][j], pv[i][j]) for i in range(dims[0]) for j in range(dims[1])), name
+        assert_same_fields(cls, c_decode_raw(cls, py), cls.decode(py))
 
 
 def test_fingerprints_match_c():
@@ -191,17 +202,29 @@ def test_chain_built_in_c_matches_python(rng):
         _native.check(L.sg_chain_cost(c_chain, xs, 2, total, per, 2), "cost")
         t_py, per_py = py_chain.cost(x)
         assert total[0] == t_py and list(per) == list(per_py)
-        # the controller's action requests, made in C, carry what the Python chain computes
-        for step in range(2):
-            ar = ffi.new("subgoal_action_request_t *")
-            _native.check(L.sg_msg_make_action_request(c_chain, step, xs, 2, 7, 5, ar), "make")
-            buf = ffi.new("unsigned char[]", 512)
-            n = ffi.new("size_t *")
-            _native.check(L.sg_msg_encode_action_request(ar, buf, 512, n), "encode")
-            msg = lcm_io.decode(lcm_io.CHANNEL_ACTION_REQUEST, bytes(ffi.buffer(buf, n[0])))
-            assert list(msg.params[: msg.n_params]) == list(py_chain.action_params(step, x))
-            assert msg.predicted_duration == max(0.0, per_py[step])
-            assert lcm_io.unpack_name(msg.action_type) == py_chain.actions[step].type.name
+
+
+def test_executive_requests_carry_what_the_python_chain_computes(rng):
+    """The action requests of the C executive, started from the encoded chain request, carry
+    the parameters and predictions the Python chain computes at the executive's values."""
+    from subgoal.executive import Executive
+
+    trees = {n: random_tree(rng, 5, 6, clamp=True, name=n) for n in ("goto_pose", "dribble_ball")}
+    models = {n: ModelTable(t.to_bytes()) for n, t in trees.items()}
+    py_chain = soccer_chain(models)
+    for strategy in ("default", "greedy", "refined"):
+        data = lcm_io.chain_request(py_chain, 7, strategy=strategy, eval_budget=200, seed=3,
+                                    utime=1).encode()
+        ex = Executive(data, models)
+        step = ex.current()
+        x = np.array([step.params[6], step.params[7]])      # ids 13, 14: approach phig, vg
+        msg = lcm_io.decode(lcm_io.CHANNEL_ACTION_REQUEST, ex.action_request_message(2, 5))
+        assert msg.request_id == 7 and msg.step == 0 and msg.attempt == 2 and msg.utime == 5
+        assert list(msg.params[: msg.n_params]) == list(py_chain.action_params(0, x))
+        assert msg.predicted_duration == max(0.0, py_chain.cost(x)[1][0])
+        assert lcm_io.unpack_name(msg.action_type) == "goto_pose"
+        if strategy == "default":
+            assert list(x) == list(py_chain.default_x())
 
 
 # --- faults, through libsubgoal's decoder ------------------------------------------------------

@@ -125,7 +125,7 @@ def test_replay_file_log(tmp_path, capsys):
 def test_replay_without_result_and_with_bad_events(tmp_path, capsys):
     events = episode(5)[:-1]  # no chain result
     bad = bytearray(events[2][1])
-    bad[8 + 8 + 2 + 8 + 4] = 9  # the status byte (after hash, utime, version, request, step)
+    bad[8 + 8 + 2 + 8 + 4 + 4] = 9  # status (after hash, utime, version, request, step, attempt)
     events.insert(3, (lcm_io.CHANNEL_ACTION_STATUS, bytes(bad)))
     events.insert(4, (lcm_io.CHANNEL_ACTION_STATUS, events[2][1][:20]))
     log = tmp_path / "partial.lcmlog"

@@ -74,13 +74,31 @@ def test_parameters_stay_in_the_operating_range():
         p = random_params("soccer", "dribble_ball", rng)
         assert 0 <= p[3] <= 0.3 and 0 <= p[7] <= 0.3
         assert abs(action_type("dribble_ball").features(np.array(p))[2]) <= math.pi / 2 + 1e-12
-        p = random_params("kitchen", "grip", rng)
-        assert 0.4 <= p[0] <= 0.8 and -1.5 <= p[3] <= 1.5 and -2.6 <= p[4] <= 0
+        p = random_params("kitchen", "grip", rng)  # world frame, before table 0's -x edge (1.6)
+        assert 0.4 <= 1.6 - p[0] <= 0.8 + 1e-12 and p[1] == 0.0 and p[2] == 0.0
+        assert 0.08 <= p[3] - 1.6 <= 0.35 + 1e-12 and abs(p[4]) <= 0.3
+        assert -1.5 <= p[5] <= 1.5 and -2.6 <= p[6] <= 0
         p = random_params("kitchen", "goto_pose_arm", rng)
         assert all(-1.5 <= q <= 1.5 for q in (p[8], p[10]))
         assert all(-2.6 <= q <= 0 for q in (p[9], p[11]))
         p = random_params("arm2", "reach", rng)
         assert abs(p[2]) <= p[4] and abs(p[8]) <= p[4] and abs(p[9]) <= p[5]
+
+
+@pytest.mark.parametrize("action", ["grip", "put"])
+def test_grip_put_sampler_draws_the_table_frame_numbers_of_version_3(action):
+    """The world-frame grip/put sampler draws d, cx, cy, q1, q2 as version 3 did, in that order,
+    and maps them onto table 0 with the simulator's old operations: the same episodes."""
+    from subgoal.sim import World
+
+    t = World.default_state("kitchen").tables[0]
+    for seed in range(50):
+        rng, old = np.random.default_rng(seed), np.random.default_rng(seed)
+        p = random_params("kitchen", action, rng)
+        u = old.uniform
+        d, cx, cy, q1, q2 = u(0.40, 0.80), u(0.08, 0.35), u(-0.30, 0.30), u(-1.5, 1.5), u(-2.6, 0.0)
+        assert p == [t.x - 0.5 * t.sx - d, t.y, 0.0, t.x - 0.5 * t.sx + cx, t.y + cy, q1, q2]
+        assert rng.uniform() == old.uniform()  # nothing more drawn
 
 
 def test_babble_bad_input(tmp_path):

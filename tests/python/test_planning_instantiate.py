@@ -59,25 +59,27 @@ def test_kitchen_scenario1_free_parameters() -> None:
         45: q1, 46: q2_holding, 47: (0.43, 0.77, False), 48: (0.95, 1.45, False)}    # goto tableB
     goto1, grip, goto2, goto3, put = c.actions
     assert goto1.refs[4:8] == [(18, 1.0, 0.0), (17, -1.0, 3.2), (13, 1.0, 0.0), (14, 1.0, 0.0)]
-    assert grip.refs == [(17, 1.0, 0.0), (29, 1.0, 0.0), (18, 1.0, -1.2), (15, 1.0, 0.0),
-                         (16, 1.0, 0.0)]
+    # grip starts at goto 1's goal pose; its target is cup1 in the world (1.2, 3.35)
+    assert grip.refs == goto1.refs[4:7] + [(29, 1.0, 0.0), (28, 1.0, 0.0), (15, 1.0, 0.0),
+                                          (16, 1.0, 0.0)]
     assert goto2.refs[:4] == goto1.refs[4:8]             # leaves from where goto 1 ended
     assert goto2.refs[8:10] == [(25, 1.0, 0.0), (26, 1.0, 0.0)]   # arm as grip left it
     assert goto3.refs[4:8] == [(47, -1.0, 4.2), (48, 1.0, 0.0), (43, 1.0, 0.0), (44, 1.0, 0.0)]
-    assert put.refs[2] == (48, -1.0, 1.2)
+    assert put.refs[:3] == goto3.refs[4:7]
     p = r.instantiation.params
     assert p[13].spec == Bound(PI / 2) and p[43].spec == Bound(0.0)   # facing the tables
     assert p[14].spec == Bound(0.0) and p[44].spec == Bound(0.0)      # grip/put need stopped
     # grip leaves the arm over the cup (IK at the default placement: 0.6 m, straight ahead)
     q_grip = arm_ik(0.6 + 0.15, 0.0)
     assert (p[25].spec.value, p[26].spec.value) == pytest.approx(q_grip)  # type: ignore[union-attr]
-    assert p[29].spec == Bound(pytest.approx(0.15)) and p[59].spec == Bound(pytest.approx(0.2))
+    assert (p[29].spec, p[28].spec) == (Bound(1.2), Bound(3.35))   # cup1, world frame
+    assert (p[59].spec, p[58].spec) == (Bound(4.4), Bound(1.2))    # the delivery spot
     assert "(stopped) for step 2 grip" in p[14].reasons
     x = c.default_x()
     goal = c.action_params(0, x)
     params = c.action_params(1, x)
-    assert params[0] == pytest.approx(3.2 - goal[5])      # d is the distance of goto's goal
-    assert params[2] == pytest.approx(goal[4] - 1.2)      # the cup's offset to the left
+    assert list(params[:3]) == list(goal[4:7])            # grip starts where goto 1 ends
+    assert 3.2 - params[1] == pytest.approx(0.6)          # d = 0.6 m from the edge
 
 
 def _pose_after(chain, action: int, x: np.ndarray) -> tuple[float, float, float]:
@@ -104,15 +106,17 @@ def test_grip_and_put_reach_the_cup_and_the_spot(sides: tuple[str, str], rng) ->
         x = rng.uniform(lo, hi)
         for k, table, target in ((1, ta, cup), (3, tb, spot)):
             bx, by, bphi = _pose_after(c, k - 1, x)
-            d, depth, lateral = c.action_params(k, x)[:3]
-            fwd, left = d + depth, lateral
-            wx = bx + fwd * math.cos(bphi) - left * math.sin(bphi)
-            wy = by + fwd * math.sin(bphi) + left * math.cos(bphi)
-            assert (wx, wy) == pytest.approx(target, abs=1e-9)
+            p = c.action_params(k, x)
+            assert list(p[:3]) == [bx, by, bphi]               # starts where the drive ends
+            assert tuple(p[3:5]) == target                     # the target, world frame
+            # seen from the base: ahead of it, within the lateral reach
+            ex, ey = target[0] - bx, target[1] - by
+            fwd = math.cos(bphi) * ex + math.sin(bphi) * ey
+            left = -math.sin(bphi) * ex + math.cos(bphi) * ey
             axis = 0 if table.access[1] == "x" else 1
             edge = table.centre[axis] + (1 if table.access[0] == "+" else -1) * table.size[axis] / 2
-            assert abs((bx, by)[axis] - edge) == pytest.approx(d)
-            assert 0.4 <= d <= 0.8 and abs(lateral) <= 0.25 + 1e-9
+            d = abs((bx, by)[axis] - edge)
+            assert 0.4 <= d <= 0.8 and abs(left) <= 0.25 + 1e-9 and fwd > d
 
 
 def test_models_are_attached_and_costed(rng) -> None:
@@ -182,31 +186,6 @@ def test_cli_prints_the_listing(capsys) -> None:
     assert "has scenarios 1, 2, not 3" in capsys.readouterr().err
 
 
-def test_bind_measured_state_for_receding_horizon() -> None:
-    r = plan_chain("kitchen", example_belief("kitchen", 1))
-    inst = r.instantiation
-    assert inst.state_after[1]["y"] == (17, -1.0, 3.2)
-    # the base stopped 0.55 m in front of table A's edge, 0.1 m left of the cup
-    ids = inst.bind_state(1, {"x": 1.1, "y": 3.2 - 0.55, "phi": PI / 2, "v": 0.0,
-                              "q1": 0.2, "q2": -1.0})
-    assert ids == [13, 14, 15, 16, 17, 18]
-    assert 17 not in r.chain.free_ids and r.chain.n_free == 12 - 4
-    grip = r.chain.action_params(1)
-    assert list(grip) == pytest.approx([0.55, 0.15, 1.1 - 1.2, 0.2, -1.0])
-    assert inst.params[17].spec == Bound(pytest.approx(0.55))
-    with pytest.raises(ValueError, match="no variable 'd'"):
-        inst.bind_state(3, {"d": 0.5})
-
-
-def test_arm_geometry_matches_the_c_header() -> None:
-    from subgoal.paths import REPO
-    from subgoal.planning.instantiate import KITCHEN_LINK1, KITCHEN_LINK2, KITCHEN_SHOULDER_X
-    header = (REPO / "libsubgoal/include/subgoal/catalogue.h").read_text()
-    for name, value in (("SHOULDER_X", KITCHEN_SHOULDER_X), ("LINK1", KITCHEN_LINK1),
-                        ("LINK2", KITCHEN_LINK2)):
-        assert f"#define SG_KITCHEN_{name} {value:.2f}" in header
-
-
 def _reachable(x: float, y: float) -> bool:
     from subgoal import _native
     from subgoal._native import ffi
@@ -226,8 +205,10 @@ def test_deep_cup_shrinks_the_distance_range(rng) -> None:
     assert "arm reach" not in " ".join(p[37].reasons) and p[37].spec == Free(0.43, 0.77)
     lo, hi = r.chain.bounds().T
     for x in [lo, hi] + [rng.uniform(lo, hi) for _ in range(20)]:
-        d, depth, lateral = r.chain.action_params(1, x)[:3]
-        assert _reachable(d + depth, lateral)
+        bx, by, bphi, tx, ty = r.chain.action_params(1, x)[:5]
+        ex, ey = tx - bx, ty - by
+        assert _reachable(math.cos(bphi) * ex + math.sin(bphi) * ey,
+                          -math.sin(bphi) * ex + math.cos(bphi) * ey)
     deeper = KitchenBelief(b.robot, b.arm, b.tables, (Cup("c", (1.0, 3.8), "tA"),), b.deliveries)
     with pytest.raises(InstantiationError, match="beyond the arm's reach"):
         plan_chain("kitchen", deeper)
@@ -295,4 +276,5 @@ def test_default_strategy_values() -> None:
         35: q_grip[0], 36: q_grip[1], 45: q_grip[0], 46: q_grip[1],   # as grip left it
         47: 0.6, 48: 1.2})            # 0.6 m from table B, aligned with the spot (y = 1.2)
     xv = r.instantiation.default_x()
-    assert r.chain.action_params(1, xv)[2] == pytest.approx(0.0)   # cup straight ahead
+    bx, by, bphi, tx, ty = r.chain.action_params(1, xv)[:5]
+    assert -math.sin(bphi) * (tx - bx) + math.cos(bphi) * (ty - by) == pytest.approx(0.0)  # ahead

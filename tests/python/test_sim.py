@@ -1,5 +1,6 @@
 """The ODE simulator through subgoal.sim: physics sanity, determinism, every failure reason,
-reset after failure, chains from the current state, episode generators and the CLI."""
+reset after failure, chains from the current state, world-frame grip and put, decoding by the
+catalogue's roles, episode generators and the CLI."""
 
 from __future__ import annotations
 
@@ -8,11 +9,21 @@ import math
 import numpy as np
 import pytest
 
-from subgoal.cli import main as cli_main
-from subgoal.sim import SimError, SimParamError, World
+from subgoal.sim import Cup, SimError, SimParamError, World
+from subgoal.sim.babble import BABBLE_ACTIONS, babble_one
 from subgoal.sim.episodes import SCENARIOS, episode
 
 REACH = [0, 0, 0, 0, 1, 1, 1, 0.5, 0, 0, 2, 2]
+
+
+def at_table0(d: float, cx: float, cy: float, q1: float = 1.2, q2: float = -2.4) -> list[float]:
+    """grip/put parameters (x, y, phi, tx, ty, q1, q2) of a base facing table 0's -x edge of the
+    default kitchen at distance d on its centre line, the target cx behind the edge, cy left."""
+    t = World.default_state("kitchen").tables[0]
+    return [t.x - 0.5 * t.sx - d, t.y, 0.0, t.x - 0.5 * t.sx + cx, t.y + cy, q1, q2]
+
+
+GRIP = at_table0(0.6, 0.2, 0.1)  # the cup of the default kitchen is at (1.75, 0.1)
 
 
 def no_ball(w: World) -> World:
@@ -113,14 +124,18 @@ def test_joint_limit() -> None:
 
 def test_kitchen_grip_goto_put_chain() -> None:
     w = World("kitchen", seed=4)
-    r = w.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4])
+    r = w.execute("grip", GRIP)
     assert r.success and r.final_state.held_cup == 0 and r.final_state.cups[0].z > 0.9
     r = w.execute("goto_pose", [0, 0, 0, 0, -0.4, 1.4, 1.57, 0], from_current=True)
     assert r.success and r.final_state.held_cup == 0
-    r = w.execute("put", [0.55, 0.2, 0.0, 0, 0], from_current=True)
+    s = r.final_state
+    # from the current state the start parameters (the planned pose here) are only checked:
+    # the place point is in the world, 0.2 m beyond table B's -y edge (y = 2.1)
+    r = w.execute("put", [-0.4, 1.4, 1.57, -0.4, 2.3, s.q[0], s.q[1]], from_current=True)
     assert r.success and r.final_state.held_cup == -1
     cup = r.final_state.cups[0]
-    assert abs(cup.y - 2.3) < 0.05 and abs(cup.z - 0.78) < 0.01  # on table B
+    assert abs(cup.x + 0.4) < 0.03 and abs(cup.y - 2.3) < 0.03  # on table B, at the point
+    assert abs(cup.z - 0.78) < 0.01
 
 
 def test_put_ends_when_the_held_cup_stands_on_the_table() -> None:
@@ -131,10 +146,10 @@ def test_put_ends_when_the_held_cup_stands_on_the_table() -> None:
     outcomes = []
     for seed in range(16):
         w = World("kitchen", seed=seed, noise_scale=2.0)
-        r = w.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4])
+        r = w.execute("grip", GRIP)
         if not r.success:
             continue
-        r = w.execute("put", [0.6, 0.3, -0.1, 0, 0], from_current=True)
+        r = w.execute("put", at_table0(0.6, 0.3, -0.1, 0, 0), from_current=True)
         outcomes.append((r.failure, r.final_state.held_cup))
     assert len(outcomes) >= 12
     assert all(o == ("none", -1) for o in outcomes), outcomes
@@ -149,7 +164,7 @@ def test_grip_vision_noise_does_not_depend_on_the_steps_before() -> None:
         w = World("kitchen", seed=11)
         if idle:
             w.advance(idle)
-        r = w.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4])
+        r = w.execute("grip", GRIP)
         assert r.success
         qs.append(np.array(r.final_state.q))
     assert all(np.abs(q - qs[0]).max() < 0.003 for q in qs)
@@ -158,10 +173,19 @@ def test_grip_vision_noise_does_not_depend_on_the_steps_before() -> None:
 def test_grip_failures() -> None:
     w = World("kitchen")
     with pytest.raises(SimParamError, match="0.40-0.80"):
-        w.execute("grip", [0.9, 0.2, 0.0, 0, 0])
+        w.execute("grip", at_table0(0.9, 0.2, 0.0, 0, 0))
+    with pytest.raises(SimParamError, match="faces no table"):
+        w.execute("grip", [1.0, 0.0, math.pi, 1.8, 0.1, 0, 0])
+    with pytest.raises(SimParamError, match="not on a table"):
+        w.execute("grip", at_table0(0.6, 0.9, 0.0, 0, 0))  # beyond the table's far edge
     w.execute("goto_pose", [0, 0, 0, 0, 1.0, 0, 0, 0])  # 0.6 m before table 0, cup at y = 0.1
-    r = w.execute("grip", [0.6, 0.2, 0.5, 0, 0], from_current=True)  # no cup there
+    r = w.execute("grip", at_table0(0.6, 0.2, 0.5, 0, 0), from_current=True)  # no cup there
     assert r.failure == "unreachable"
+    # from the current state the base must face a table 0.35-0.85 m away
+    w.reset()
+    w.execute("goto_pose", [0, 0, 0, 0, 0.5, 0, 0, 0])
+    with pytest.raises(SimParamError, match="too near or too far"):
+        w.execute("grip", GRIP, from_current=True)
 
 
 def test_episodes_are_reproducible_and_loadable() -> None:
@@ -177,6 +201,8 @@ def test_episodes_are_reproducible_and_loadable() -> None:
 
 
 def test_cli_sim(tmp_path, capsys) -> None:
+    from subgoal.cli import main as cli_main  # here: the other tests need only subgoal.sim
+
     png = tmp_path / "a.png"
     code = cli_main(["sim", "--world", "soccer", "--action", "goto_pose", "--no-ball",
                      "--params", "0,0,0,0,2,1,0,0", "--plot", str(png)])
@@ -211,11 +237,11 @@ def test_approach_angle_and_speed_trade_off_in_the_chain() -> None:
 
 def test_grasp_fails_when_the_cup_is_mislocated() -> None:
     # cup localisation noise of 3 cm (noise_scale 3) against 3 cm of finger play
-    outcomes = {World("kitchen", seed=s, noise_scale=3.0).execute(
-        "grip", [0.6, 0.2, 0.1, 1.2, -2.4]).failure for s in range(4)}
+    outcomes = {World("kitchen", seed=s, noise_scale=3.0).execute("grip", GRIP).failure
+                for s in range(4)}
     assert "grasp" in outcomes
     exact = World("kitchen", seed=0, noise_scale=0.0)
-    assert exact.execute("grip", [0.6, 0.2, 0.1, 1.2, -2.4]).success
+    assert exact.execute("grip", GRIP).success
 
 
 def test_stepwise_matches_execute() -> None:
@@ -276,3 +302,75 @@ def test_approach_ball_does_not_back_up_at_the_ball(k: int, rel_heading: float) 
         assert r.success, r.detail
         assert min(r.trajectory["v"]) > -0.05, (seed, min(r.trajectory["v"]))
         assert r.duration < 4.0, (seed, r.duration)
+
+
+def test_grip_and_put_reach_world_targets_from_a_base_off_its_ideal_pose() -> None:
+    """grip and put take the target in the world frame: a base a few cm and 0.1 rad off the
+    ideal pose in front of the table (within the precondition) still grips the cup where it
+    stands and puts it at the place point. The offsets exceed the gripper's 3 cm capture radius:
+    a target taken relative to the ideal pose fails the grasp or misplaces the cup."""
+    grip = [1.6 - 0.6 + 0.04, 0.05, 0.1, 1.80, -0.05, 1.2, -2.4]  # table 0's -x edge at x = 1.6
+    put = [1.6 - 0.5 - 0.03, -0.06, -0.08, 1.85, 0.20, 0.3, -1.0]
+    placed = []
+    for seed in range(6):
+        w = World("kitchen", seed=seed)
+        r = w.execute("grip", grip)
+        assert r.success, r.detail
+        assert r.final_state.x == pytest.approx(grip[0], abs=0.005)
+        cup = r.final_state.cups[r.final_state.held_cup]
+        assert math.hypot(cup.x - 1.80, cup.y + 0.05) < 0.03  # lifted where it stood
+        r = w.execute("put", put)
+        assert r.success and r.final_state.held_cup == -1, r.detail
+        cup = r.final_state.cups[0]
+        placed.append(math.hypot(cup.x - 1.85, cup.y - 0.20))
+        assert cup.z == pytest.approx(0.78, abs=0.01)
+    assert max(placed) < 0.03  # the vision error of the grip (1 cm) stays in the hand
+    # from the current state: the base stands 8 cm left of the pose the parameters claim; grip
+    # takes the cup at the world target, not the one 8 cm beside it, and put places it there
+    w = World("kitchen", seed=3, noise_scale=0.0)
+    s = w.state()
+    s.x, s.y, s.phi = 1.6 - 0.63, 0.08, -0.05
+    s.cups = [Cup(1.75, 0.0, 0.78), Cup(1.75, 0.12, 0.78)]
+    w.set_state(s)
+    r = w.execute("grip", at_table0(0.6, 0.15, 0.0, *s.q), from_current=True)
+    assert r.success and r.final_state.held_cup == 0
+    r = w.execute("put", at_table0(0.6, 0.25, -0.15, *r.final_state.q), from_current=True)
+    assert r.success
+    cup = r.final_state.cups[0]
+    assert math.hypot(cup.x - 1.85, cup.y + 0.15) < 0.015
+
+
+#: durations and end states (x, q1) of babbled episodes 0-3 (seed 77) of every action, measured
+#: with the simulator before it decoded parameters by the catalogue's roles (index-based, grip
+#: and put in the table frame d, cx, cy, q1, q2 drawn from the same random numbers)
+BEFORE_ROLES = {
+    ("soccer", "goto_pose"): [(4.40999999999995, 2.033726401943505, 0.0), (4.319999999999952, -2.185638823682328, 0.0), (9.249999999999847, -0.2630272041195246, 0.0), (8.939999999999854, 0.9424218834061647, 0.0)],
+    ("soccer", "dribble_ball"): [(5.199999999999934, 2.3245491721004248, 0.0), (8.119999999999827, 4.412863494194024, 0.0), (6.469999999999862, 4.4185857824652395, 0.0), (7.5499999999998835, 0.9494324858526255, 0.0)],
+    ("arm2", "reach"): [(1.9600000000000015, 0.0, 0.2903568464417914), (2.0779999999999927, 0.0, -0.11047875740467625), (0.7700000000000006, 0.0, 0.13880066475596475), (1.7760000000000014, 0.0, 0.4735263077858427)],
+    ("kitchen", "goto_pose"): [(7.109999999999893, -0.876628000658807, 1.2018144745197015), (6.569999999999904, -0.12676751896077681, 1.2009015175562796), (9.54999999999984, 1.1750383224846204, 1.1993180518811313), (4.329999999999952, 1.040340503076816, 1.2002930154941671)],
+    ("kitchen", "goto_pose_arm"): [(7.109999999999893, -0.8766118450881824, 0.13383965097522044), (6.569999999999904, -0.12678467004732533, -1.072455497534922), (9.54999999999984, 1.1750382256795104, 0.3089349168648887), (4.329999999999952, 1.0403363467115616, 0.7482681924106371)],
+    ("kitchen", "grip"): [(4.109999999999957, 0.9846702030429275, 0.9405858088671177), (5.469999999999928, 1.1905457759985798, 0.9063882385807203), (4.819999999999942, 1.1652048456866453, 0.31235866812904334), (4.42999999999995, 0.9829936283932598, 1.278163402262571)],
+    ("kitchen", "put"): [(4.149999999999956, 0.9846725451994185, 0.9036817233041905), (5.409999999999929, 1.1905481350738176, 0.8928945424499721), (4.689999999999944, 1.1652058610068439, 0.3102887930914129), (4.4499999999999496, 0.9829952521425838, 1.2776493227003431)],
+}
+
+
+@pytest.mark.parametrize("world, action", [(w, a) for w, acts in BABBLE_ACTIONS.items()
+                                           for a in acts])
+def test_role_decoding_gives_the_results_of_index_decoding(world: str, action: str) -> None:
+    w = World(world, seed=0)
+    got = []
+    for k in range(4):
+        row = babble_one(w, action, k, 77)
+        s = w.state()
+        got.append((row.duration, s.x, s.q[0]))
+    assert got == BEFORE_ROLES[(world, action)]  # bit for bit
+
+
+def test_param_counts_are_the_catalogue_s() -> None:
+    from subgoal.catalogue import action_type
+
+    for world, actions in BABBLE_ACTIONS.items():
+        for a in actions:
+            assert World(world).n_params(a) == action_type(a).n_params
+    with pytest.raises(SimParamError, match="does not exist"):
+        World("arm2").n_params("grip")

@@ -1,14 +1,13 @@
 """cffi (ABI mode) bindings to libsubgoal.so.
 
-Each part of the library declares its C API in a module `cdef_<part>.py` beside this one (a
-string CDEF copied from its public header); all of them are loaded in name order, so parts add
-bindings without editing this file.
+The declarations are generated from the public headers (cdef_libsubgoal.py, written by
+subgoal/_native/generate.py; a test fails when they are stale), so nothing of the C API is
+typed twice. Integer constants and enumerators of the headers are attributes of lib();
+non-integer numeric macros are in FLOAT_CONSTANTS.
 """
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from functools import lru_cache
 from typing import Any
 
@@ -17,9 +16,12 @@ import cffi
 from subgoal.errors import SubgoalError
 from subgoal.paths import shared_object
 
+from subgoal._native.cdef_libsubgoal import CDEF, FLOAT_CONSTANTS
+
 ffi = cffi.FFI()
-for _mod in sorted(m.name for m in pkgutil.iter_modules(__path__) if m.name.startswith("cdef_")):
-    ffi.cdef(importlib.import_module(f"{__name__}.{_mod}").CDEF)
+ffi.cdef(CDEF)
+
+__all__ = ["ffi", "lib", "check", "status_text", "FLOAT_CONSTANTS"]
 
 
 @lru_cache(maxsize=None)

@@ -36,8 +36,8 @@ def _export_c(args: argparse.Namespace) -> int:
 def _actions(args: argparse.Namespace) -> int:
     for t in builtin_types().values():
         print(f"{t.name}")
-        for n, u, d, a in zip(t.param_names, t.param_units, t.param_defaults, t.param_angular):
-            print(f"    param   {n:<8} [{u}]{' angular' if a else ''}  default {d:g}")
+        for p in t.params:
+            print(f"    param   {p.describe()}")
         print(f"    features {', '.join(t.feature_names)}")
     return 0
 

@@ -241,7 +241,7 @@ def _lcm_run(args: argparse.Namespace) -> int:
     try:
         res = lcm_run.run_over_lcm(lc, run, request_id, args.strategy, args.horizon, args.budget,
                                    args.opt_seed, timeout=args.timeout,
-                                   set_world=not args.no_set_world)
+                                   set_world_first=not args.no_set_world)
     except TimeoutError as exc:
         print(f"subgoal lcm-run: {exc}", file=sys.stderr)
         return 1
@@ -259,26 +259,29 @@ def _quick_models(args: argparse.Namespace) -> int:
 
 
 def register_lcm_run(sub: argparse._SubParsersAction) -> None:
-    from subgoal import lcm_run
+    from subgoal.lcm_io import PAPER_HORIZON
+    from subgoal.sim.episodes import SCENARIOS
 
     p = sub.add_parser(
         "lcm-run", help="run one episode over LCM: plan it, send the chain request, print the "
                         "chain result",
         description="Plan episode K of a scenario (subgoal.sim.episodes) into an executable chain "
                     "(subgoal.planning), publish the episode's world on SUBGOAL_SIM_STATE (for "
-                    "the sim_ode node) and the chain request on SUBGOAL_CHAIN_REQUEST, wait for "
-                    "the chain result of sg_controller and print it. Start `build/bin/sim_ode "
+                    "the sim_ode node) and the chain request on SUBGOAL_CHAIN_REQUEST (both "
+                    "retransmitted until acknowledged), wait for the final chain result of "
+                    "sg_controller and print it. Start `build/bin/sim_ode "
                     "--world W --lcm-url URL` and `build/bin/sg_controller --lcm-url URL "
                     "--models DIR` first. Exit status 0 iff the chain succeeded.")
-    p.add_argument("--world", required=True, choices=("soccer", "kitchen"))
-    p.add_argument("--scenario", required=True, choices=lcm_run.SCENARIOS)
+    p.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
+    p.add_argument("--scenario", required=True, choices=SCENARIOS)
     p.add_argument("--episode", type=int, default=0, help="episode index K (default 0)")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
     p.add_argument("--lcm-url", default="", help="LCM URL, e.g. udpm://239.255.76.67:7667?ttl=0 "
                                                  "(default: LCM's default)")
     p.add_argument("--strategy", choices=tuple(lcm_io.STRATEGIES), default="refined")
-    p.add_argument("--horizon", type=int, default=0,
-                   help="actions refined together (0 = all remaining; default 0)")
+    p.add_argument("--horizon", type=int, default=PAPER_HORIZON,
+                   help=f"actions refined together (0 = all remaining; default {PAPER_HORIZON}, "
+                        f"the current and the next, as the paper and `subgoal run`)")
     p.add_argument("--budget", type=int, default=1000, help="cost evaluations per refinement")
     p.add_argument("--opt-seed", type=int, default=1, help="seed of the optimiser")
     p.add_argument("--request-id", type=int, default=0, help="request id (default: from the clock)")

@@ -11,14 +11,15 @@ parameter layouts (as in `subgoal actions`):
   goto_pose, dribble_ball  x,y,phi,v,xg,yg,phig,vg           (soccer: x,y is the ball-holding point)
   reach (arm2)             q1,q2,dq1,dq2,vc1,vc2,q1g,q2g,dq1g,dq2g,acc1,acc2
   goto_pose_arm (kitchen)  x,y,phi,v,xg,yg,phig,vg,q1,q2,q1g,q2g
-  grip, put (kitchen)      d,cx,cy,q1,q2   (d: base centre to table edge, 0.40-0.80 m)
+  grip, put (kitchen)      x,y,phi,tx,ty,q1,q2   (the base facing a table 0.40-0.80 m from its
+                           edge; tx,ty: the cup or place point in the world frame)
   a list that starts with a minus sign needs the = form: --params=-0.4,0.3,...
 
 examples:
   subgoal sim --world soccer --action goto_pose --params 0,0,0,0,3,1,0,0 --no-ball --plot a.png
   subgoal sim --world soccer --action dribble_ball --params 0,0,0,0.2,2,1,0.8,0
   subgoal sim --world arm2 --action reach --params 0,0,0,0,1,1,1,0.5,0,0,2,2 --plot r.png
-  subgoal sim --world kitchen --action grip --params 0.6,0.2,0.1,1.2,-2.4
+  subgoal sim --world kitchen --action grip --params 1.0,0,0,1.8,0.1,1.2,-2.4
   subgoal sim --world arm2 --action reach --params=-0.4,0.3,0,0,1,1,0.2,0.3,0.5,0,2,2
 """
 

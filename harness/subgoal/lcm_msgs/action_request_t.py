@@ -11,16 +11,19 @@ class action_request_t(object):
     """
     One fully parameterised action for the executor, on channel SUBGOAL_ACTION_REQUEST
     (controller -> simulator or robot). The executor answers with action_status_t messages that
-    carry the same request_id and step.
+    echo request_id, step and attempt. The controller sends the same request again (attempt + 1,
+    the rest unchanged) until it hears of the step, and whenever it hears nothing for a while: a
+    copy of a running or finished step is answered with its status, never run twice
+    (docs/lcm-loop.md, "The protocol").
     """
 
-    __slots__ = ["utime", "format_version", "request_id", "step", "n_steps", "action_type", "n_params", "params", "predicted_duration"]
+    __slots__ = ["utime", "format_version", "request_id", "step", "attempt", "n_steps", "action_type", "n_params", "params", "predicted_duration"]
 
-    __typenames__ = ["int64_t", "int16_t", "int64_t", "int32_t", "int32_t", "byte", "int32_t", "double", "double"]
+    __typenames__ = ["int64_t", "int16_t", "int64_t", "int32_t", "int32_t", "int32_t", "byte", "int32_t", "double", "double"]
 
-    __dimensions__ = [None, None, None, None, None, [32], None, [16], None]
+    __dimensions__ = [None, None, None, None, None, None, [32], None, [16], None]
 
-    FORMAT_VERSION = 1
+    FORMAT_VERSION = 2
     MAX_PARAMS = 16
     NAME_BYTES = 32
 
@@ -46,6 +49,12 @@ class action_request_t(object):
         self.step = 0
         """
         0-based index of the action in its chain
+        LCM Type: int32_t
+        """
+
+        self.attempt = 0
+        """
+        0 for the first transmission, then 1, 2, ... for each retransmission of this step
         LCM Type: int32_t
         """
 
@@ -87,7 +96,7 @@ class action_request_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qhqii", self.utime, self.format_version, self.request_id, self.step, self.n_steps))
+        buf.write(struct.pack(">qhqiii", self.utime, self.format_version, self.request_id, self.step, self.attempt, self.n_steps))
         buf.write(bytearray(self.action_type[:32]))
         buf.write(struct.pack(">i", self.n_params))
         buf.write(struct.pack('>16d', *self.params[:16]))
@@ -106,7 +115,7 @@ class action_request_t(object):
     @staticmethod
     def _decode_one(buf):
         self = action_request_t()
-        self.utime, self.format_version, self.request_id, self.step, self.n_steps = struct.unpack(">qhqii", buf.read(26))
+        self.utime, self.format_version, self.request_id, self.step, self.attempt, self.n_steps = struct.unpack(">qhqiii", buf.read(30))
         self.action_type = buf.read(32)
         self.n_params = struct.unpack(">i", buf.read(4))[0]
         self.params = struct.unpack('>16d', buf.read(128))
@@ -116,7 +125,7 @@ class action_request_t(object):
     @staticmethod
     def _get_hash_recursive(parents):
         if action_request_t in parents: return 0
-        tmphash = (0xeec6b19afc0f6c87) & 0xffffffffffffffff
+        tmphash = (0xe55bc79765a1a483) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

@@ -7,20 +7,24 @@ DO NOT MODIFY BY HAND!!!!
 from io import BytesIO
 import struct
 
+from subgoal import lcm_msgs as subgoal  # the LCM package
+
 class action_status_t(object):
     """
     Progress of one action, on channel SUBGOAL_ACTION_STATUS (executor -> controller): ACCEPTED when
-    the request was taken, RUNNING while it executes (optional, any rate), then exactly one of
-    SUCCEEDED or FAILED.
+    the request was taken, RUNNING while it executes (optional, any rate; also the answer to a copy
+    of the running request), then SUCCEEDED or FAILED. The final status is sent once when the
+    action ends and again for every later copy of its request; it carries the state the action
+    ended in, so the controller binds exactly that state.
     """
 
-    __slots__ = ["utime", "format_version", "request_id", "step", "status", "duration", "reason", "reason_text"]
+    __slots__ = ["utime", "format_version", "request_id", "step", "attempt", "status", "duration", "reason", "reason_text", "state"]
 
-    __typenames__ = ["int64_t", "int16_t", "int64_t", "int32_t", "int8_t", "double", "int32_t", "byte"]
+    __typenames__ = ["int64_t", "int16_t", "int64_t", "int32_t", "int32_t", "int8_t", "double", "int32_t", "byte", "subgoal.robot_state_t"]
 
-    __dimensions__ = [None, None, None, None, None, None, None, [64]]
+    __dimensions__ = [None, None, None, None, None, None, None, None, [64], None]
 
-    FORMAT_VERSION = 1
+    FORMAT_VERSION = 2
     TEXT_BYTES = 64
     STATUS_ACCEPTED = 1
     STATUS_RUNNING = 2
@@ -70,6 +74,12 @@ class action_status_t(object):
         LCM Type: int32_t
         """
 
+        self.attempt = 0
+        """
+        the attempt of the request this status answers (its latest one for unsolicited statuses)
+        LCM Type: int32_t
+        """
+
         self.status = 0
         """
         STATUS_*
@@ -94,6 +104,13 @@ class action_status_t(object):
         LCM Type: byte[64]
         """
 
+        self.state = subgoal.robot_state_t()
+        """
+        the measured state when the status was sent: for SUCCEEDED and FAILED the state the
+        action ended in (request_id and step as above)
+        LCM Type: subgoal.robot_state_t
+        """
+
 
     def encode(self):
         buf = BytesIO()
@@ -102,8 +119,10 @@ class action_status_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qhqibdi", self.utime, self.format_version, self.request_id, self.step, self.status, self.duration, self.reason))
+        buf.write(struct.pack(">qhqiibdi", self.utime, self.format_version, self.request_id, self.step, self.attempt, self.status, self.duration, self.reason))
         buf.write(bytearray(self.reason_text[:64]))
+        assert self.state._get_packed_fingerprint() == subgoal.robot_state_t._get_packed_fingerprint()
+        self.state._encode_one(buf)
 
     @staticmethod
     def decode(data: bytes):
@@ -118,14 +137,16 @@ class action_status_t(object):
     @staticmethod
     def _decode_one(buf):
         self = action_status_t()
-        self.utime, self.format_version, self.request_id, self.step, self.status, self.duration, self.reason = struct.unpack(">qhqibdi", buf.read(35))
+        self.utime, self.format_version, self.request_id, self.step, self.attempt, self.status, self.duration, self.reason = struct.unpack(">qhqiibdi", buf.read(39))
         self.reason_text = buf.read(64)
+        self.state = subgoal.robot_state_t._decode_one(buf)
         return self
 
     @staticmethod
     def _get_hash_recursive(parents):
         if action_status_t in parents: return 0
-        tmphash = (0xedef05da7f9e31bb) & 0xffffffffffffffff
+        newparents = parents + [action_status_t]
+        tmphash = (0x57f3c9cfed3aefaf+ subgoal.robot_state_t._get_hash_recursive(newparents)) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

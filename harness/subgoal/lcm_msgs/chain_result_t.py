@@ -12,7 +12,9 @@ class chain_result_t(object):
     The outcome of a chain request, on channel SUBGOAL_CHAIN_RESULT (controller -> host): per step
     what was predicted when the step was sent, what it took, and the parameter values that were
     refined and executed. Only the first n_steps steps are meaningful; steps that never ran have
-    step_status NOT_RUN and zero durations.
+    step_status NOT_RUN and zero durations. While the chain runs, the controller publishes it with
+    STATUS_RUNNING (when the chain is accepted, after each step, and for every copy of the chain
+    request); the final result is published when the chain ends and again for a later copy.
     """
 
     __slots__ = ["utime", "format_version", "request_id", "status", "error_code", "failed_step", "error_text", "strategy", "n_steps", "action_type", "step_status", "predicted_duration", "executed_duration", "n_params", "params", "evaluations", "predicted_total", "executed_total"]
@@ -21,7 +23,7 @@ class chain_result_t(object):
 
     __dimensions__ = [None, None, None, None, None, None, [64], None, None, [16, 32], [16], [16], [16], [16], [16, 16], [16], None, None]
 
-    FORMAT_VERSION = 1
+    FORMAT_VERSION = 2
     MAX_STEPS = 16
     MAX_PARAMS = 16
     NAME_BYTES = 32
@@ -37,6 +39,8 @@ class chain_result_t(object):
     """ the request was invalid; nothing ran """
     STATUS_TIMEOUT = 4
     """ the executor did not answer in time """
+    STATUS_RUNNING = 5
+    """ accepted, not finished: the steps so far (not a final result) """
     STEP_NOT_RUN = 0
     """ status of one step """
     STEP_SUCCEEDED = 1

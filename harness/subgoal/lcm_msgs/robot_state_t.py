@@ -10,18 +10,18 @@ import struct
 class robot_state_t(object):
     """
     The measured state of the robot and the objects it handles, on channel SUBGOAL_STATE
-    (executor -> controller and loggers). The controller binds these values into the chain at an
-    action boundary (receding horizon). Only the first n_joints joints and n_objects objects are
-    meaningful.
+    (executor -> controller and loggers), and inside every action_status_t. The controller binds
+    the state of a step's final status into the chain (receding horizon); the stream shows that
+    the executor is alive. Only the first n_joints joints and n_objects objects are meaningful.
     """
 
-    __slots__ = ["utime", "format_version", "request_id", "step", "x", "y", "phi", "v", "omega", "n_joints", "q", "dq", "n_objects", "object_name", "object_pos"]
+    __slots__ = ["utime", "format_version", "request_id", "step", "seq", "x", "y", "phi", "v", "omega", "n_joints", "q", "dq", "n_objects", "object_name", "object_pos"]
 
-    __typenames__ = ["int64_t", "int16_t", "int64_t", "int32_t", "double", "double", "double", "double", "double", "int32_t", "double", "double", "int32_t", "byte", "double"]
+    __typenames__ = ["int64_t", "int16_t", "int64_t", "int32_t", "int64_t", "double", "double", "double", "double", "double", "int32_t", "double", "double", "int32_t", "byte", "double"]
 
-    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, [8], [8], None, [8, 32], [8, 3]]
+    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, [8], [8], None, [8, 32], [8, 3]]
 
-    FORMAT_VERSION = 1
+    FORMAT_VERSION = 2
     MAX_JOINTS = 8
     MAX_OBJECTS = 8
     NAME_BYTES = 32
@@ -49,6 +49,13 @@ class robot_state_t(object):
         """
         action being executed, -1 if none
         LCM Type: int32_t
+        """
+
+        self.seq = 0
+        """
+        the publisher's measurement counter: 1, 2, ... in the order measured (a receiver rejects
+        a state whose seq is not above the last one it took from the same step)
+        LCM Type: int64_t
         """
 
         self.x = 0.0
@@ -101,7 +108,7 @@ class robot_state_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qhqidddddi", self.utime, self.format_version, self.request_id, self.step, self.x, self.y, self.phi, self.v, self.omega, self.n_joints))
+        buf.write(struct.pack(">qhqiqdddddi", self.utime, self.format_version, self.request_id, self.step, self.seq, self.x, self.y, self.phi, self.v, self.omega, self.n_joints))
         buf.write(struct.pack('>8d', *self.q[:8]))
         buf.write(struct.pack('>8d', *self.dq[:8]))
         buf.write(struct.pack(">i", self.n_objects))
@@ -123,7 +130,7 @@ class robot_state_t(object):
     @staticmethod
     def _decode_one(buf):
         self = robot_state_t()
-        self.utime, self.format_version, self.request_id, self.step, self.x, self.y, self.phi, self.v, self.omega, self.n_joints = struct.unpack(">qhqidddddi", buf.read(66))
+        self.utime, self.format_version, self.request_id, self.step, self.seq, self.x, self.y, self.phi, self.v, self.omega, self.n_joints = struct.unpack(">qhqiqdddddi", buf.read(74))
         self.q = struct.unpack('>8d', buf.read(64))
         self.dq = struct.unpack('>8d', buf.read(64))
         self.n_objects = struct.unpack(">i", buf.read(4))[0]
@@ -138,7 +145,7 @@ class robot_state_t(object):
     @staticmethod
     def _get_hash_recursive(parents):
         if robot_state_t in parents: return 0
-        tmphash = (0x766711a24828dc41) & 0xffffffffffffffff
+        tmphash = (0x81a3ce4266b7044a) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

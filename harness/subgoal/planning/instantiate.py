@@ -1,7 +1,9 @@
 """Instantiation: an abstract plan with its causal links becomes an executable action chain.
 
 Section III-B of the paper. Each abstract operator maps to an executable action schema (a
-catalogue action type and how its parameters read the robot's state). The robot's state after
+catalogue action type and the settings it needs). The action's parameters are laid out by the
+catalogue (subgoal/catalogue.h): a START parameter is the id of its state variable before the
+step, a GOAL parameter the id after it, a SETTING comes from the schema. The robot's state after
 step j lives in the parameter ids 10*j + slot (slots 1-4: x, y, phi, v; kitchen also 5-6: arm
 q1, q2 and 7-8: d, s, the base's distance from a table edge and its position along it); the
 start state is ids 1.. from the belief. Consecutive actions share ids: an action's start
@@ -16,8 +18,8 @@ Which end-state parameters are bound, and which are free in what range, follows 
 Conditions on the same parameter intersect; a contradiction is an InstantiationError.
 
 Some parameters are affine functions of a free id, which ActionChain supports as
-(id, scale, offset) references: near a table the base's goal coordinates are
-edge + sign * d and s, and grip's lateral cup offset is a * s + b.
+(id, scale, offset) references: near a table the base's goal coordinates are edge + sign * d
+and s, and so are grip's and put's start coordinates (their target point is in the world).
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ from typing import Any, Callable, Mapping, Union
 
 import numpy as np
 
+from subgoal._native import FLOAT_CONSTANTS
+from subgoal.catalogue import action_type
 from subgoal.chain import ActionChain
 from subgoal.planning.anchoring import Anchoring, PlacePoint, SLOW_MAX
 from subgoal.planning.belief import KitchenBelief, Table
@@ -60,16 +64,16 @@ KITCHEN_Q2 = (-2.6, 0.0)        # rad, elbow range (elbow-right solutions of sg_
 KITCHEN_REST = (1.2, -2.4)      # rad, the simulator's rest posture (sim_default_state: folded in)
 # grip and put end with the arm where it worked: the IK posture over the cup or spot (the sim
 # raises the wrist but does not retract the arm). That posture depends on the base placement
-# (free d, s); the chain binds it for the default placement (DEFAULT_TABLE_DISTANCE, target
-# straight ahead), the executive re-predicts it once the base stands at the table and binds the
-# measured posture after the action (subgoal.execute).
-DEFAULT_TABLE_DISTANCE = 0.60   # m, the default strategy's distance from a table edge
+# (free d, s); the chain binds it as predicted for a base DEFAULT_TABLE_DISTANCE from the edge
+# with the target straight ahead (the middle of the free ranges), and the executive binds the
+# measured posture after the action.
+DEFAULT_TABLE_DISTANCE = 0.60   # m
 PUT_INSET = 0.20                # m, default put spot behind the access edge (no delivery spot)
-# The kitchen arm's geometry, as in libsubgoal/include/subgoal/catalogue.h (SG_KITCHEN_*): the
-# shoulder sits SHOULDER_X ahead of the base centre; two links. A test checks they agree.
-KITCHEN_SHOULDER_X = 0.20
-KITCHEN_LINK1 = 0.50
-KITCHEN_LINK2 = 0.45
+# The kitchen arm's geometry, read from libsubgoal/include/subgoal/catalogue.h (SG_KITCHEN_*): the
+# shoulder sits SHOULDER_X ahead of the base centre; two links.
+KITCHEN_SHOULDER_X = FLOAT_CONSTANTS["SG_KITCHEN_SHOULDER_X"]
+KITCHEN_LINK1 = FLOAT_CONSTANTS["SG_KITCHEN_LINK1"]
+KITCHEN_LINK2 = FLOAT_CONSTANTS["SG_KITCHEN_LINK2"]
 REACH_MARGIN = 0.02             # m, stay this far inside the arm's full stretch
 # While the gripper holds a cup, the cup hangs below the wrist at the height of the base's top:
 # the wrist must stay outside the base (radius 0.26 m, cup radius 0.04 m, 0.02 m margin) or the
@@ -93,7 +97,7 @@ def arm_ik(forward: float, left: float) -> tuple[float, float]:
 
 
 SLOTS = {"x": 1, "y": 2, "phi": 3, "v": 4, "q1": 5, "q2": 6, "d": 7, "s": 8}
-LOCAL_SLOT = 9                  # step-local constants (grip's cx, put's px)
+LOCAL_SLOT = 9                  # step-local constants (the target point of grip and put)
 
 
 class InstantiationError(ValueError):
@@ -248,13 +252,6 @@ class Access:
         """How far the point p lies behind the edge (into the table)."""
         return -self.sign * (p[self.axis] - self.edge)
 
-    def lateral(self, p: tuple[float, float]) -> tuple[float, float]:
-        """(a, b) with p's offset to the left of a base at lateral position s = a * s + b."""
-        o = 1 - self.axis
-        if self.axis == 1:
-            return -self.sign, self.sign * p[o]
-        return self.sign, -self.sign * p[o]
-
     def lateral_coordinate(self, p: tuple[float, float]) -> float:
         return p[1 - self.axis]
 
@@ -320,6 +317,9 @@ class StepContext:
     local: Callable[[float], Ref]  # a bound step-local constant
 
 
+Settings = Callable[[StepContext], Mapping[str, Ref]]
+
+
 @dataclass(frozen=True)
 class ExecutableSchema:
     operator: str                        # the PDDL operator (lower case)
@@ -328,30 +328,33 @@ class ExecutableSchema:
     writes: tuple[str, ...]              # state variables the step sets
     purpose: tuple[str, ...]             # effect predicates whose meaning always applies
     defaults: Mapping[str, Spec]         # ranges of written variables no condition binds
-    params: Callable[[StepContext], list[Ref]]
+    settings: Settings | None = None     # the SETTING parameters of the action type
+
+    def params(self, c: StepContext) -> list[Ref]:
+        """The action's parameter references in the catalogue's layout, by role."""
+        t = action_type(self.action_type)
+        fixed = self.settings(c) if self.settings else {}
+        refs: list[Ref] = []
+        for p in t.params:
+            source = c.cur if p.role == "start" else c.end if p.role == "goal" else fixed
+            if p.var not in source:
+                when = {"start": "before", "goal": "after"}.get(p.role, "as a setting of")
+                raise InstantiationError(f"step {c.step.index} {c.step}: {t.name} needs {p.var} "
+                                         f"({p.name}) {when} the step, and nothing gives it")
+            refs.append(source[p.var])
+        return refs
 
 
-def _pose_params(c: StepContext) -> list[Ref]:
-    return [c.cur[k] for k in ("x", "y", "phi", "v")] + [c.end[k] for k in ("x", "y", "phi", "v")]
-
-
-def _pose_arm_params(c: StepContext) -> list[Ref]:
-    return _pose_params(c) + [c.cur["q1"], c.cur["q2"], c.end["q1"], c.end["q2"]]
-
-
-def _arm_target_params(c: StepContext) -> list[Ref]:
+def _arm_target_settings(c: StepContext) -> dict[str, Ref]:
+    """grip and put: the target point in the world (the cup, or where it is put); the base must
+    have been placed at the table by goToPose, whose goal then gives their start pose."""
     cup, table = c.step.args
     if "d" not in c.cur or "s" not in c.cur:
         raise InstantiationError(f"step {c.step.index} {c.step}: the base was not placed at a "
-                                 f"table by goToPose, so its distance to the edge is unknown")
-    acc = Access.of(c.anchoring.table(table))
+                                 f"table by goToPose, so its pose at the table is unknown")
     target = c.anchoring.cup(cup).position if c.step.action == "grip" else \
         put_spot(c.anchoring, cup, table)
-    a, b = acc.lateral(target)
-    sid, ss, so = c.cur["s"]
-    # lateral offset = a * value(s) + b, and value(s) = ss * id + so
-    lateral: Ref = (sid, a * ss, a * so + b)
-    return [c.cur["d"], c.local(acc.depth(target)), lateral, c.cur["q1"], c.cur["q2"]]
+    return {"tx": c.local(target[0]), "ty": c.local(target[1])}
 
 
 _POSE_FREE = {"phi": Free(-PI, PI, True)}
@@ -359,21 +362,21 @@ _POSE_FREE = {"phi": Free(-PI, PI, True)}
 SOCCER_SCHEMAS: dict[str, ExecutableSchema] = {
     "approachball": ExecutableSchema(
         "approachball", "goto_pose", "approachBall", ("x", "y", "phi", "v"), ("robot-at",),
-        {**_POSE_FREE, "v": Free(0.0, SOCCER_VMAX)}, _pose_params),
+        {**_POSE_FREE, "v": Free(0.0, SOCCER_VMAX)}),
     "dribbleball": ExecutableSchema(
         "dribbleball", "dribble_ball", "dribbleBall", ("x", "y", "phi", "v"), ("robot-at",),
-        {**_POSE_FREE, "v": Free(0.0, DRIBBLE_VMAX)}, _pose_params),
+        {**_POSE_FREE, "v": Free(0.0, DRIBBLE_VMAX)}),
 }
 
 KITCHEN_SCHEMAS: dict[str, ExecutableSchema] = {
     "gotopose": ExecutableSchema(
         "gotopose", "goto_pose_arm", "goToPose", ("x", "y", "phi", "v", "q1", "q2", "d", "s"),
         ("at",), {**_POSE_FREE, "v": Free(0.0, KITCHEN_VMAX), "q1": Free(*KITCHEN_Q1),
-                  "q2": Free(*KITCHEN_Q2)}, _pose_arm_params),
+                  "q2": Free(*KITCHEN_Q2)}),
     "grip": ExecutableSchema(
-        "grip", "grip", "grip", ("q1", "q2"), (), {}, _arm_target_params),
+        "grip", "grip", "grip", ("q1", "q2"), (), {}, _arm_target_settings),
     "put": ExecutableSchema(
-        "put", "put", "put", ("q1", "q2"), (), {}, _arm_target_params),
+        "put", "put", "put", ("q1", "q2"), (), {}, _arm_target_settings),
 }
 
 
@@ -426,35 +429,11 @@ class Instantiation:
     state_after: list[dict[str, Ref]] = field(default_factory=list)
 
     def default_x(self) -> np.ndarray:
-        """The free values a hand-coded executive would pick (the "default" strategy): speed 0
-        and heading 0 at way-points (as the paper's example), 0.6 m from a table edge and aligned
-        with the cup or spot handled there, and the arm not moving while the base drives (its
-        posture at the end of a drive is the one it started with). Clamped into the ranges; in
-        the chain's decision-vector order (ascending free ids)."""
-        values: dict[int, float] = {}
-        for pid in self.chain.free_ids:
-            p = self.params[pid]
-            assert isinstance(p.spec, Free)
-            lo, hi = p.spec.lo, p.spec.hi
-            v = 0.5 * (lo + hi)
-            if p.var in ("v", "phi"):
-                v = 0.0
-            elif p.var == "d":
-                v = DEFAULT_TABLE_DISTANCE
-            elif p.var == "s":
-                for a in self.chain.actions:
-                    if a.type.name in ("grip", "put") and a.refs[2][0] == pid:
-                        v = -a.refs[2][2] / a.refs[2][1]      # lateral offset 0
-                        break
-            elif p.var in ("q1", "q2") and p.step >= 1:
-                prev, scale, offset = self.state_after[p.step - 1][p.var]
-                base = self.params[prev].spec
-                pv = base.value if isinstance(base, Bound) else values.get(prev, 0.5 * (lo + hi))
-                v = scale * pv + offset
-            if p.spec.angular:
-                v = lo + (v - lo) % (2 * PI) if not lo <= v <= hi else v
-            values[pid] = min(max(v, lo), hi)
-        return np.array([values[i] for i in self.chain.free_ids], dtype=float)
+        """The default strategy's free values: libsubgoal's sg_chain_default_x, by the catalogue's
+        default rules (speed 0 and heading 0 at way-points, the arm keeping its posture while the
+        base drives, the middle of the range elsewhere: 0.6 m from a table edge and in line with
+        the cup or spot handled there)."""
+        return self.chain.default_x()
 
     def to_chain_dict(self, base: Path | None = None) -> dict[str, Any]:
         """The chain in the JSON structure ActionChain.from_dict reads (`subgoal cost`). Model
@@ -474,31 +453,6 @@ class Instantiation:
                 entry["model"] = os.path.relpath(src, base) if base else str(Path(src).resolve())
             actions.append(entry)
         return {"params": params, "actions": actions}
-
-    def bind_state(self, step: int, values: Mapping[str, float]) -> list[int]:
-        """Receding horizon: bind the measured state after `step` (e.g. {"x": .., "y": ..,
-        "phi": .., "v": ..}) into the chain. A variable that is an affine function of an id
-        binds that id to (value - offset) / scale. Returns the ids bound."""
-        if not 0 <= step < len(self.state_after):
-            raise ValueError(f"no step {step} (the plan has {len(self.state_after) - 1} steps)")
-        state = self.state_after[step]
-        bound: dict[int, float] = {}
-        for var, value in values.items():
-            if var not in state:
-                raise ValueError(f"the state after step {step} has no variable {var!r} "
-                                 f"(it has {', '.join(state)})")
-            pid, scale, offset = state[var]
-            v = (float(value) - offset) / scale
-            if pid in bound and abs(bound[pid] - v) > 1e-9:
-                raise ValueError(f"measured {var} gives id {pid} = {v:g}, but another variable "
-                                 f"gave {bound[pid]:g}")
-            bound[pid] = v
-        for pid, v in bound.items():
-            self.chain.bind(pid, v)
-            info = self.params[pid]
-            info.spec = Bound(v)
-            info.reasons = info.reasons + [f"measured after step {step}"]
-        return sorted(bound)
 
     def describe(self) -> str:
         kind = {True: "free", False: "bound"}

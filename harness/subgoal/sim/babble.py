@@ -15,11 +15,19 @@ The parameters cover the action's *operating range*: the ranges the planner
   at rest (probability 3/4: grip and put need a standing base) or moving (v <= 0.6, goal
   v <= 0.4); arm start and goal postures in the planner's range q1 [-1.5, 1.5], q2 [-2.6, 0].
   kitchen goto_pose: the same without the arm.
-- kitchen grip, put: d in [0.40, 0.80] from table 0's edge, the target 0.08-0.35 m behind the
-  edge and within +-0.30 m laterally, arm start posture as above.
+- kitchen grip, put: the base at rest facing +x in front of table 0's -x edge (the default
+  kitchen's table), on the line through the table's centre, at a distance d in [0.40, 0.80] from
+  the edge; the target (the cup for grip, the place point for put) 0.08-0.35 m behind the edge
+  and within +-0.30 m laterally; arm start posture as above. The parameters are world-frame
+  (x, y, phi, tx, ty, q1, q2; docs/actions.md); they are drawn as (d, cx, cy, q1, q2) and mapped
+  onto table 0 (`_kitchen_grip_params`), as the simulator placed them before grip and put were
+  world-frame (sampler version 3), so the episodes are the same.
 - arm2 reach: way-points q1 in [-0.9, 0.9], q2 in [-0.6, 1.2] (the letters +-0.2 rad),
   way-point velocities in [-vc, vc], cruise speeds vc in [0.5, 1.5] rad/s, accelerations in
   [1, 3] rad/s^2 per joint.
+
+Kitchen (sampler version 4): grip and put with world-frame parameters (the same episodes as
+version 3, which drew the table-frame layout d, cx, cy, q1, q2).
 
 Soccer (sampler version 4): with probability SITUATED_FRACTION an episode is situated as the
 soccer scenario instead (`situated_soccer`: approachBall from rest with free goal heading and
@@ -43,6 +51,7 @@ import json
 import math
 import multiprocessing as mp
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Iterator
 
@@ -58,8 +67,9 @@ BABBLE_ACTIONS = {"soccer": ("goto_pose", "dribble_ball"), "arm2": ("reach",),
 #: changes whenever random_params or the episode set-up changes (files of another version are
 #: not continued); a world listed in SAMPLER_VERSIONS has its own version
 SAMPLER_VERSION = 3
-#: soccer 4: half of the episodes situated as in the soccer scenario (see situated_soccer)
-SAMPLER_VERSIONS = {"soccer": 4}
+#: soccer 4: half of the episodes situated as in the soccer scenario (see situated_soccer);
+#: kitchen 4: grip and put parameters in the world frame (the same episodes as version 3)
+SAMPLER_VERSIONS = {"soccer": 4, "kitchen": 4}
 SITUATED_FRACTION = 0.5       # soccer: share of episodes drawn as in the soccer scenario
 SOCCER_GOAL_POSE = (4.5, 0.0, 0.0, 0.0)   # episodes.soccer_episode's goal_pose
 
@@ -140,9 +150,30 @@ def random_params(world: str, action: str, rng: np.random.Generator) -> list[flo
             p += [u(*KITCHEN_Q1), u(*KITCHEN_Q2), u(*KITCHEN_Q1), u(*KITCHEN_Q2)]
         return p
     if world == "kitchen" and action in ("grip", "put"):
-        return [u(*NEAR_TABLE), u(0.08, 0.35), u(-0.30, 0.30), u(*KITCHEN_Q1), u(*KITCHEN_Q2)]
+        d = u(*NEAR_TABLE)
+        cx = u(0.08, 0.35)
+        cy = u(-0.30, 0.30)
+        q1 = u(*KITCHEN_Q1)
+        q2 = u(*KITCHEN_Q2)
+        return _kitchen_grip_params(d, cx, cy, q1, q2)
     raise ValueError(f"no babbling for {action!r} in the {world} world; known: "
                      + "; ".join(f"{w}: {', '.join(a)}" for w, a in BABBLE_ACTIONS.items()))
+
+
+@lru_cache(maxsize=1)
+def _kitchen_table0() -> tuple[float, float, float]:
+    """Table 0 of the default kitchen (x, y, sx): where grip and put are babbled."""
+    t = World.default_state("kitchen").tables[0]
+    return t.x, t.y, t.sx
+
+
+def _kitchen_grip_params(d: float, cx: float, cy: float, q1: float, q2: float) -> list[float]:
+    """grip/put parameters (x, y, phi, tx, ty, q1, q2) of a base facing +x at distance d before
+    table 0's -x edge on the line through its centre, and a target cx behind the edge, cy to the
+    left. The operations are those (in that order) with which the simulator placed base and cup
+    from the old table-frame parameters, so the world built is bit-identical."""
+    tx0, ty0, sx = _kitchen_table0()
+    return [tx0 - 0.5 * sx - d, ty0, 0.0, tx0 - 0.5 * sx + cx, ty0 + cy, q1, q2]
 
 
 def _setup(world: World, action: str, params: list[float]) -> None:

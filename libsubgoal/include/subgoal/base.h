@@ -14,7 +14,7 @@ extern "C" {
 #define SG_VERSION_MINOR 1
 #define SG_VERSION_PATCH 0
 
-/* The real type of all computations. Double today; a float build is a goal (DESIGN.md). */
+/* The real type of all computations. Double today; a float build is a goal. */
 typedef double sg_real;
 
 /* Status codes. Values are stable: new codes are appended within their group. */
@@ -68,6 +68,13 @@ typedef enum sg_status {
     SG_E_MSG_ENUM = 85,        /* an enumerated field (strategy, status, reason) is unknown */
     SG_E_MSG_BUFFER = 86,      /* the output buffer is too small for the encoded message */
     SG_E_MSG_TYPE = 87,        /* the bytes are another LCM type (fingerprint mismatch) */
+    SG_E_MSG_STALE = 88,       /* a message's utime lies outside the accepted age window */
+    /* the executive (100..119): see subgoal/executive.h */
+    SG_E_EXEC_PHASE = 100,        /* the call needs another phase (no chain, or the chain ended) */
+    SG_E_EXEC_STEP = 101,         /* a report about a step that is not the current one */
+    SG_E_EXEC_DURATION = 102,     /* an executed duration is negative or not finite */
+    SG_E_EXEC_NONFINITE_SUM = 103, /* durations add up to a total that is not finite */
+    SG_E_EXEC_STATE = 104,        /* a measured state value is not finite */
     SG_STATUS_END_             /* not a code: one past the largest */
 } sg_status;
 

@@ -3,8 +3,10 @@
  *
  * The feature map of each built-in type is written once, here in C; the harness calls the same
  * function through cffi when it learns models, so training and onboard features cannot drift.
- * Layouts of the built-in types are documented in docs/actions.md. Angles are radians; every
- * angle given to a feature map may be any finite value (it is wrapped). */
+ * Each parameter declares its role once, here (sg_param_info); instantiation, the executive's
+ * binding of measured state, the simulator's decoding of a request and refinement's structure
+ * detection all read it. Layouts of the built-in types: docs/actions.md. Angles are radians;
+ * every angle given to a feature map may be any finite value (it is wrapped). */
 #ifndef SUBGOAL_CATALOGUE_H
 #define SUBGOAL_CATALOGUE_H
 
@@ -18,6 +20,59 @@ extern "C" {
 #define SG_MAX_FEATURES 16u /* features of one action type, at most */
 #define SG_TYPE_NAME_MAX 31u
 
+/* What a parameter is: the value of a state variable when the action starts, the value it must
+ * reach, or a setting of the action (a cruise speed, a target point). The executive binds the
+ * measured state into START and GOAL parameters by their variable (subgoal/executive.h); the
+ * simulator decodes a request by the same roles. */
+typedef enum sg_param_role {
+    SG_ROLE_SETTING = 0,
+    SG_ROLE_START = 1,
+    SG_ROLE_GOAL = 2
+} sg_param_role;
+
+/* The quantities parameters stand for. 1 .. SG_STATE_VAR_END - 1 are state variables (what a
+ * robot measures: sg_state); the rest are settings. Values are stable. */
+typedef enum sg_var {
+    SG_VAR_NONE = 0, /* a setting without a built-in meaning (user and direct types) */
+    SG_VAR_X = 1,    /* base position, m (world frame) */
+    SG_VAR_Y = 2,
+    SG_VAR_PHI = 3,  /* base heading, rad (angle) */
+    SG_VAR_V = 4,    /* base forward speed, m/s */
+    SG_VAR_Q1 = 5,   /* arm joint angles, rad (joints have limits: not angles that wrap) */
+    SG_VAR_Q2 = 6,
+    SG_VAR_DQ1 = 7,  /* arm joint velocities, rad/s */
+    SG_VAR_DQ2 = 8,
+    SG_VAR_VC1 = 9,  /* settings: joint cruise speeds, rad/s */
+    SG_VAR_VC2 = 10,
+    SG_VAR_ACC1 = 11, /* joint accelerations, rad/s^2 */
+    SG_VAR_ACC2 = 12,
+    SG_VAR_TX = 13,  /* a target point of the arm in the world frame, m */
+    SG_VAR_TY = 14,
+    SG_VAR_END_      /* not a variable: one past the largest */
+} sg_var;
+#define SG_STATE_VAR_END 9 /* state variables are 1 .. SG_STATE_VAR_END - 1 */
+
+/* How the default strategy chooses a free parameter (sg_chain_default_x). */
+typedef enum sg_default_rule {
+    SG_DEFAULT_VALUE = 0,    /* default_value (e.g. speed 0 at a way-point) */
+    SG_DEFAULT_MIDPOINT = 1, /* the middle of the free range: no value is better a priori */
+    SG_DEFAULT_HOLD = 2      /* GOAL only: the START value of the same variable (keep still) */
+} sg_default_rule;
+
+/* One parameter of an action type: everything the layers need to know about it, in one row. */
+typedef struct sg_param_info {
+    const char *name;            /* unique in the type, e.g. "xg" */
+    const char *unit;            /* "m", "rad", "m/s", "rad/s", "rad/s^2" or "" */
+    sg_param_role role;
+    sg_var var;                  /* START/GOAL: a state variable; SETTING: a setting or NONE */
+    unsigned char angular;       /* 1 = an angle, wraps at +-pi (exactly the SG_VAR_PHI ones) */
+    sg_default_rule default_rule;
+    sg_real default_value;       /* for SG_DEFAULT_VALUE */
+    sg_real min, max;            /* the parameter's domain (a speed >= 0); a measured value is
+                                    clamped into it before it is bound; -/+SG_UNLIMITED if none */
+} sg_param_info;
+#define SG_UNLIMITED 1e300
+
 typedef struct sg_action_type sg_action_type;
 
 /* Maps `type->n_params` parameters to `type->n_features` features. Returns SG_OK or an error
@@ -28,15 +83,26 @@ typedef sg_status (*sg_feature_fn)(const sg_action_type *type, const sg_real *pa
 struct sg_action_type {
     const char *name;                 /* unique in a registry, at most SG_TYPE_NAME_MAX chars */
     uint32_t n_params;                /* <= SG_MAX_PARAMS */
-    const char *const *param_names;   /* n_params names */
-    const char *const *param_units;   /* n_params units: "m", "rad", "m/s", "rad/s", "rad/s^2" */
-    const sg_real *param_defaults;    /* n_params values used by the default strategy */
-    const unsigned char *param_angular; /* n_params flags: 1 = angle, wraps at +-pi */
+    const sg_param_info *params;      /* n_params rows */
     uint32_t n_features;              /* <= SG_MAX_FEATURES */
     const char *const *feature_names; /* n_features names */
     sg_feature_fn features;
     const void *user;                 /* for user types: anything their feature map needs */
 };
+
+/* The measured state of a robot: value[v] for every state variable v whose bit
+ * SG_STATE_BIT(v) is set in `valid` (a soccer robot measures no joints). */
+typedef struct sg_state {
+    uint32_t valid;
+    sg_real value[SG_STATE_VAR_END];
+} sg_state;
+#define SG_STATE_BIT(v) (1u << (unsigned)(v))
+
+/* The short name of a variable ("x", "phi", "vc1"; "" for SG_VAR_NONE, "?" if unknown). */
+const char *sg_var_name(sg_var var);
+
+/* Index of the parameter with this role and variable, or -1 (SG_VAR_NONE never matches). */
+int sg_action_type_find_param(const sg_action_type *type, sg_param_role role, sg_var var);
 
 /* Built-in types (docs/actions.md has their layouts and feature maps). */
 extern const sg_action_type sg_type_goto_pose;     /* base: pose + speed to pose + speed */
@@ -49,7 +115,10 @@ extern const sg_action_type sg_type_put;           /* kitchen: reach, open, retr
 /* The built-in types, in a fixed order; `*n` receives their count. */
 const sg_action_type *const *sg_builtin_types(size_t *n);
 
-/* Checks a type description: name length, counts within limits, arrays and function present. */
+/* Checks a type description: name length, counts within limits, arrays and function present,
+ * and every parameter row consistent: a role's variable of the right kind, angular exactly for
+ * SG_VAR_PHI, no two parameters of the same role and variable, finite defaults, min <= max,
+ * SG_DEFAULT_HOLD only on a GOAL whose START exists. */
 sg_status sg_action_type_check(const sg_action_type *type);
 
 /* Index of a parameter by name, or -1. */
@@ -78,9 +147,14 @@ sg_status sg_registry_find(const sg_registry *registry, const char *name,
 /* Wraps an angle into [-pi, pi). */
 sg_real sg_wrap_angle(sg_real a);
 
+/* An angle moved by whole turns into [lo, hi] (lo <= hi, both finite): a itself if it lies in
+ * the range, else the representative a + 2 pi k inside it if there is one, else the range end
+ * nearer going either way round. Constant time for any magnitude of a, lo and hi. */
+sg_real sg_angle_into_range(sg_real a, sg_real lo, sg_real hi);
+
 /* Geometry of the kitchen robot's arm, shared by the feature maps and the simulator: a planar
  * two-link arm (shoulder and elbow yaw) whose shoulder sits SG_KITCHEN_SHOULDER_X ahead of the
- * base centre; grip/put reach a point given relative to the base. */
+ * base centre; grip/put reach a target point given in the world frame. */
 #define SG_KITCHEN_SHOULDER_X 0.20
 #define SG_KITCHEN_LINK1 0.50
 #define SG_KITCHEN_LINK2 0.45

@@ -84,9 +84,11 @@ int sg_chain_action_uses_free(const sg_chain *chain, size_t action, size_t k);
 /* Checks everything the cost needs: every action has a model whose feature count matches. */
 sg_status sg_chain_validate(const sg_chain *chain);
 
-/* The default strategy's decision vector: for each free id, the action type's default value of
- * the first parameter that refers to it, mapped through the reference and clamped into the range
- * (angles are first shifted by whole turns towards the range). */
+/* The default strategy's decision vector: for each free id, the default of the first parameter
+ * that refers to it with an SG_DEFAULT_VALUE or SG_DEFAULT_HOLD rule (catalogue.h), mapped
+ * through the reference; else the middle of its range. HOLD reads the start value of the same
+ * variable (an arm that keeps its posture while the base drives). Angles are moved by whole
+ * turns into the range, then every value is clamped into it. */
 sg_status sg_chain_default_x(const sg_chain *chain, sg_real *x, size_t n_x);
 
 /* The parameters of one action for decision vector x (to execute it, or to inspect it). */

@@ -20,7 +20,9 @@
 #include "subgoal/base.h"
 #include "subgoal/catalogue.h"
 #include "subgoal/chain.h"
+#include "subgoal/executive.h"
 #include "subgoal/model.h"
+#include "subgoal/refine.h"
 
 #include "subgoal/lcm/subgoal_action_request_t.h"
 #include "subgoal/lcm/subgoal_action_status_t.h"
@@ -128,34 +130,35 @@ sg_status sg_msg_decode_chain_result(const void *buf, size_t len, subgoal_chain_
 sg_status sg_msg_encode_chain_result(const subgoal_chain_result_t *msg, void *buf, size_t cap,
                                      size_t *len);
 
-/* --- for a controller: requests from chains, results step by step ------------------------ */
+/* --- for a controller: requests and results of the executive ----------------------------- */
 /* The request_id of any subgoal message, read from the bytes even when they fail to decode (a
  * truncated or invalid chain request still gets its answer): every type starts with utime,
  * format_version, request_id. SG_E_MSG_TYPE if the bytes are no subgoal type, SG_E_MSG_DECODE if
  * they end before the id. */
 sg_status sg_msg_peek_request_id(const void *buf, size_t len, int64_t *request_id);
 
-/* An action request for action `step` of a chain at decision vector x (n_x == free count): type
- * name, parameters, the model's predicted duration (SG_E_NO_MODEL without a model), n_steps = the
- * chain's action count (SG_E_MSG_CAPACITY beyond SG_MSG_MAX_ACTIONS). */
-sg_status sg_msg_make_action_request(const sg_chain *chain, size_t step, const sg_real *x,
-                                     size_t n_x, int64_t request_id, int64_t utime,
-                                     subgoal_action_request_t *msg);
+/* The refinement options a chain request asks for, on top of sg_refine_defaults(): strategy,
+ * eval_budget (at least 1), seed (its 64 bits folded into 32), horizon (the message counts the
+ * actions refined together, 0 = all remaining; refine.h counts those after the current one),
+ * max_actions = SG_MSG_MAX_ACTIONS. The controller and the in-process harness both use it. */
+void sg_msg_refine_options(const subgoal_chain_request_t *req, sg_refine_options *o);
 
-/* Starts the result of a (checked) request: request id, strategy, steps and their action types,
- * every step STEP_NOT_RUN, failed_step -1. */
-void sg_msg_result_begin(const subgoal_chain_request_t *req, int64_t utime,
-                         subgoal_chain_result_t *res);
-/* Records a step as sent: its parameters, predicted duration and the refinement's evaluations. */
-sg_status sg_msg_result_sent(subgoal_chain_result_t *res, const subgoal_action_request_t *sent,
-                             int32_t evaluations);
-/* Records the final status of a step (SUCCEEDED or FAILED; SG_E_ARGUMENT for other statuses, or
- * a step outside the result; SG_E_DUPLICATE for a second final status of the same step):
- * executed duration and step status; adds to executed_total; the first failure sets failed_step. */
-sg_status sg_msg_result_done(subgoal_chain_result_t *res, const subgoal_action_status_t *status);
-/* Closes the result: chain status (STATUS_*), the error code and a text (may be NULL). */
-void sg_msg_result_end(subgoal_chain_result_t *res, int8_t status, sg_status error,
-                       const char *text);
+/* The measured state in a robot_state_t: x, y, phi, v always; q1, q2, dq1, dq2 when it has at
+ * least two joints (the arm's first two). */
+void sg_msg_state_of(const subgoal_robot_state_t *msg, sg_state *state);
+
+/* The action request of the executive's current step (SG_E_EXEC_PHASE unless it is READY;
+ * SG_E_MSG_CAPACITY for chains longer than SG_MSG_MAX_ACTIONS). */
+sg_status sg_msg_exec_action_request(const sg_executive *ex, int64_t request_id, int32_t attempt,
+                                     int64_t utime, subgoal_action_request_t *msg);
+
+/* The chain result of the executive so far: STATUS_RUNNING while a step is ready, else how the
+ * chain ended (SUCCEEDED, FAILED, TIMEOUT; ABORTED maps to FAILED), error_code the summary's
+ * code, failed_step, per step what was sent and what it took. error_text is `text` if given
+ * (e.g. the executor's reason), else composed from the code and the step. */
+sg_status sg_msg_exec_result(const sg_executive *ex, int64_t request_id, int8_t strategy,
+                             int64_t utime, const char *text, subgoal_chain_result_t *res);
+
 /* The result for a request that is not accepted: STATUS_REJECTED, error_code = err->status,
  * error_text = "SG_E_NAME field[index][sub]" (err may be NULL: then `error` alone). */
 void sg_msg_result_reject(int64_t request_id, int64_t utime, sg_status error,

@@ -7,5 +7,6 @@
 #include "subgoal/catalogue.h"
 #include "subgoal/chain.h"
 #include "subgoal/refine.h"
+#include "subgoal/executive.h"
 
 #endif

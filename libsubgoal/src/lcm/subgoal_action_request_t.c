@@ -23,10 +23,11 @@ uint64_t __subgoal_action_request_t_hash_recursive(const __lcm_hash_ptr *p)
     cp.v = (void*)__subgoal_action_request_t_get_hash;
     (void) cp;
 
-    uint64_t hash = (uint64_t)0xeec6b19afc0f6c87LL
+    uint64_t hash = (uint64_t)0xe55bc79765a1a483LL
          + __int64_t_hash_recursive(&cp)
          + __int16_t_hash_recursive(&cp)
          + __int64_t_hash_recursive(&cp)
+         + __int32_t_hash_recursive(&cp)
          + __int32_t_hash_recursive(&cp)
          + __int32_t_hash_recursive(&cp)
          + __byte_hash_recursive(&cp)
@@ -65,6 +66,9 @@ int __subgoal_action_request_t_encode_array(void *buf, int offset, int maxlen, c
         if (thislen < 0) return thislen; else pos += thislen;
 
         thislen = __int32_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].step), 1);
+        if (thislen < 0) return thislen; else pos += thislen;
+
+        thislen = __int32_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].attempt), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
         thislen = __int32_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].n_steps), 1);
@@ -113,6 +117,8 @@ int __subgoal_action_request_t_encoded_array_size(const subgoal_action_request_t
 
         size += __int32_t_encoded_array_size(&(p[element].step), 1);
 
+        size += __int32_t_encoded_array_size(&(p[element].attempt), 1);
+
         size += __int32_t_encoded_array_size(&(p[element].n_steps), 1);
 
         size += __byte_encoded_array_size(p[element].action_type, 32);
@@ -150,6 +156,9 @@ int __subgoal_action_request_t_decode_array(const void *buf, int offset, int max
         thislen = __int32_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].step), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
+        thislen = __int32_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].attempt), 1);
+        if (thislen < 0) return thislen; else pos += thislen;
+
         thislen = __int32_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].n_steps), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
@@ -181,6 +190,8 @@ int __subgoal_action_request_t_decode_array_cleanup(subgoal_action_request_t *p,
         __int64_t_decode_array_cleanup(&(p[element].request_id), 1);
 
         __int32_t_decode_array_cleanup(&(p[element].step), 1);
+
+        __int32_t_decode_array_cleanup(&(p[element].attempt), 1);
 
         __int32_t_decode_array_cleanup(&(p[element].n_steps), 1);
 
@@ -229,6 +240,8 @@ int __subgoal_action_request_t_clone_array(const subgoal_action_request_t *p, su
         __int64_t_clone_array(&(p[element].request_id), &(q[element].request_id), 1);
 
         __int32_t_clone_array(&(p[element].step), &(q[element].step), 1);
+
+        __int32_t_clone_array(&(p[element].attempt), &(q[element].attempt), 1);
 
         __int32_t_clone_array(&(p[element].n_steps), &(q[element].n_steps), 1);
 

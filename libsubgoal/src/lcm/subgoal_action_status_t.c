@@ -23,15 +23,17 @@ uint64_t __subgoal_action_status_t_hash_recursive(const __lcm_hash_ptr *p)
     cp.v = (void*)__subgoal_action_status_t_get_hash;
     (void) cp;
 
-    uint64_t hash = (uint64_t)0xedef05da7f9e31bbLL
+    uint64_t hash = (uint64_t)0x57f3c9cfed3aefafLL
          + __int64_t_hash_recursive(&cp)
          + __int16_t_hash_recursive(&cp)
          + __int64_t_hash_recursive(&cp)
+         + __int32_t_hash_recursive(&cp)
          + __int32_t_hash_recursive(&cp)
          + __int8_t_hash_recursive(&cp)
          + __double_hash_recursive(&cp)
          + __int32_t_hash_recursive(&cp)
          + __byte_hash_recursive(&cp)
+         + __subgoal_robot_state_t_hash_recursive(&cp)
         ;
 
     return (hash<<1) + ((hash>>63)&1);
@@ -66,6 +68,9 @@ int __subgoal_action_status_t_encode_array(void *buf, int offset, int maxlen, co
         thislen = __int32_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].step), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
+        thislen = __int32_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].attempt), 1);
+        if (thislen < 0) return thislen; else pos += thislen;
+
         thislen = __int8_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].status), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
@@ -76,6 +81,9 @@ int __subgoal_action_status_t_encode_array(void *buf, int offset, int maxlen, co
         if (thislen < 0) return thislen; else pos += thislen;
 
         thislen = __byte_encode_array(buf, offset + pos, maxlen - pos, p[element].reason_text, 64);
+        if (thislen < 0) return thislen; else pos += thislen;
+
+        thislen = __subgoal_robot_state_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].state), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
     }
@@ -109,6 +117,8 @@ int __subgoal_action_status_t_encoded_array_size(const subgoal_action_status_t *
 
         size += __int32_t_encoded_array_size(&(p[element].step), 1);
 
+        size += __int32_t_encoded_array_size(&(p[element].attempt), 1);
+
         size += __int8_t_encoded_array_size(&(p[element].status), 1);
 
         size += __double_encoded_array_size(&(p[element].duration), 1);
@@ -116,6 +126,8 @@ int __subgoal_action_status_t_encoded_array_size(const subgoal_action_status_t *
         size += __int32_t_encoded_array_size(&(p[element].reason), 1);
 
         size += __byte_encoded_array_size(p[element].reason_text, 64);
+
+        size += __subgoal_robot_state_t_encoded_array_size(&(p[element].state), 1);
 
     }
     return size;
@@ -144,6 +156,9 @@ int __subgoal_action_status_t_decode_array(const void *buf, int offset, int maxl
         thislen = __int32_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].step), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
+        thislen = __int32_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].attempt), 1);
+        if (thislen < 0) return thislen; else pos += thislen;
+
         thislen = __int8_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].status), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
@@ -154,6 +169,9 @@ int __subgoal_action_status_t_decode_array(const void *buf, int offset, int maxl
         if (thislen < 0) return thislen; else pos += thislen;
 
         thislen = __byte_decode_array(buf, offset + pos, maxlen - pos, p[element].reason_text, 64);
+        if (thislen < 0) return thislen; else pos += thislen;
+
+        thislen = __subgoal_robot_state_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].state), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
     }
@@ -173,6 +191,8 @@ int __subgoal_action_status_t_decode_array_cleanup(subgoal_action_status_t *p, i
 
         __int32_t_decode_array_cleanup(&(p[element].step), 1);
 
+        __int32_t_decode_array_cleanup(&(p[element].attempt), 1);
+
         __int8_t_decode_array_cleanup(&(p[element].status), 1);
 
         __double_decode_array_cleanup(&(p[element].duration), 1);
@@ -180,6 +200,8 @@ int __subgoal_action_status_t_decode_array_cleanup(subgoal_action_status_t *p, i
         __int32_t_decode_array_cleanup(&(p[element].reason), 1);
 
         __byte_decode_array_cleanup(p[element].reason_text, 64);
+
+        __subgoal_robot_state_t_decode_array_cleanup(&(p[element].state), 1);
 
     }
     return 0;
@@ -219,6 +241,8 @@ int __subgoal_action_status_t_clone_array(const subgoal_action_status_t *p, subg
 
         __int32_t_clone_array(&(p[element].step), &(q[element].step), 1);
 
+        __int32_t_clone_array(&(p[element].attempt), &(q[element].attempt), 1);
+
         __int8_t_clone_array(&(p[element].status), &(q[element].status), 1);
 
         __double_clone_array(&(p[element].duration), &(q[element].duration), 1);
@@ -226,6 +250,8 @@ int __subgoal_action_status_t_clone_array(const subgoal_action_status_t *p, subg
         __int32_t_clone_array(&(p[element].reason), &(q[element].reason), 1);
 
         __byte_clone_array(p[element].reason_text, q[element].reason_text, 64);
+
+        __subgoal_robot_state_t_clone_array(&(p[element].state), &(q[element].state), 1);
 
     }
     return 0;

@@ -23,11 +23,12 @@ uint64_t __subgoal_robot_state_t_hash_recursive(const __lcm_hash_ptr *p)
     cp.v = (void*)__subgoal_robot_state_t_get_hash;
     (void) cp;
 
-    uint64_t hash = (uint64_t)0x766711a24828dc41LL
+    uint64_t hash = (uint64_t)0x81a3ce4266b7044aLL
          + __int64_t_hash_recursive(&cp)
          + __int16_t_hash_recursive(&cp)
          + __int64_t_hash_recursive(&cp)
          + __int32_t_hash_recursive(&cp)
+         + __int64_t_hash_recursive(&cp)
          + __double_hash_recursive(&cp)
          + __double_hash_recursive(&cp)
          + __double_hash_recursive(&cp)
@@ -71,6 +72,9 @@ int __subgoal_robot_state_t_encode_array(void *buf, int offset, int maxlen, cons
         if (thislen < 0) return thislen; else pos += thislen;
 
         thislen = __int32_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].step), 1);
+        if (thislen < 0) return thislen; else pos += thislen;
+
+        thislen = __int64_t_encode_array(buf, offset + pos, maxlen - pos, &(p[element].seq), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
         thislen = __double_encode_array(buf, offset + pos, maxlen - pos, &(p[element].x), 1);
@@ -145,6 +149,8 @@ int __subgoal_robot_state_t_encoded_array_size(const subgoal_robot_state_t *p, i
 
         size += __int32_t_encoded_array_size(&(p[element].step), 1);
 
+        size += __int64_t_encoded_array_size(&(p[element].seq), 1);
+
         size += __double_encoded_array_size(&(p[element].x), 1);
 
         size += __double_encoded_array_size(&(p[element].y), 1);
@@ -200,6 +206,9 @@ int __subgoal_robot_state_t_decode_array(const void *buf, int offset, int maxlen
         if (thislen < 0) return thislen; else pos += thislen;
 
         thislen = __int32_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].step), 1);
+        if (thislen < 0) return thislen; else pos += thislen;
+
+        thislen = __int64_t_decode_array(buf, offset + pos, maxlen - pos, &(p[element].seq), 1);
         if (thislen < 0) return thislen; else pos += thislen;
 
         thislen = __double_decode_array(buf, offset + pos, maxlen - pos, &(p[element].x), 1);
@@ -259,6 +268,8 @@ int __subgoal_robot_state_t_decode_array_cleanup(subgoal_robot_state_t *p, int e
         __int64_t_decode_array_cleanup(&(p[element].request_id), 1);
 
         __int32_t_decode_array_cleanup(&(p[element].step), 1);
+
+        __int64_t_decode_array_cleanup(&(p[element].seq), 1);
 
         __double_decode_array_cleanup(&(p[element].x), 1);
 
@@ -327,6 +338,8 @@ int __subgoal_robot_state_t_clone_array(const subgoal_robot_state_t *p, subgoal_
         __int64_t_clone_array(&(p[element].request_id), &(q[element].request_id), 1);
 
         __int32_t_clone_array(&(p[element].step), &(q[element].step), 1);
+
+        __int64_t_clone_array(&(p[element].seq), &(q[element].seq), 1);
 
         __double_clone_array(&(p[element].x), &(q[element].x), 1);
 

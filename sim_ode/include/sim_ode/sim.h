@@ -8,7 +8,11 @@
  *   SIM_WORLD_KITCHEN  a B21-like round base with a planar 2-link arm, wrist lift and gripper,
  *                      two axis-aligned tables and cups; actions "goto_pose", "goto_pose_arm",
  *                      "grip", "put".
- * Action parameter layouts are those of the libsubgoal catalogue (subgoal/catalogue.h).
+ * Action parameter layouts are those of the libsubgoal catalogue (subgoal/catalogue.h): the
+ * simulator finds the type among sg_builtin_types() by name and reads each parameter by its role
+ * and variable (the start or goal value of x, y, phi, v, q1, q2, dq1, dq2; settings vc, acc, tx,
+ * ty), never by index. grip and put are world-frame: the base pose (x, y, phi), the target point
+ * (tx, ty) and the arm posture (q1, q2); see docs/sim.md, "Actions".
  *
  * Usage: sim_options_default(); sim_world_create(); then either sim_execute() (one call per
  * action) or sim_action_begin() + sim_action_step() ... + sim_action_result() (step-wise, e.g.
@@ -74,9 +78,11 @@ typedef enum sim_world_kind {
 } sim_world_kind;
 
 /* sim_action_begin/sim_execute flags. */
-#define SIM_FROM_PARAMS 0u  /* set the robot to the start state the parameters describe first */
+#define SIM_FROM_PARAMS 0u  /* set the robot to the start state the parameters describe first
+                             * (grip/put: the base at (x, y, phi) facing a table 0.40-0.80 m
+                             * away; grip: cup 0 at (tx, ty); put: cup 0 in the gripper) */
 #define SIM_FROM_CURRENT 1u /* start from the world's current state (chains); the start
-                              * parameters are then only checked for finiteness */
+                              * parameters are then only checked (finite, in range) */
 
 #define SIM_MAX_TABLES 2
 #define SIM_MAX_CUPS 4
@@ -179,7 +185,8 @@ sim_status sim_world_get_state(const sim_world *world, sim_state *state);
 sim_world_kind sim_world_kind_of(const sim_world *world);
 const sim_options *sim_world_options(const sim_world *world);
 
-/* Number of parameters of an action in this world (0 and SIM_E_* if not available). */
+/* Number of parameters of an action in this world: the catalogue type's (0 and SIM_E_* if the
+ * action is not available here). */
 sim_status sim_action_param_count(sim_world_kind kind, const char *action, size_t *n);
 
 /* Starts an action. traj (may be NULL) receives samples while it runs; it must stay valid until

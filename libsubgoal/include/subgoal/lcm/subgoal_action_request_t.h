@@ -17,14 +17,17 @@
 extern "C" {
 #endif
 
-#define SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION 1
+#define SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION 2
 #define SUBGOAL_ACTION_REQUEST_T_MAX_PARAMS 16
 #define SUBGOAL_ACTION_REQUEST_T_NAME_BYTES 32
 
 /**
  * One fully parameterised action for the executor, on channel SUBGOAL_ACTION_REQUEST
  * (controller -> simulator or robot). The executor answers with action_status_t messages that
- * carry the same request_id and step.
+ * echo request_id, step and attempt. The controller sends the same request again (attempt + 1,
+ * the rest unchanged) until it hears of the step, and whenever it hears nothing for a while: a
+ * copy of a running or finished step is answered with its status, never run twice
+ * (docs/lcm-loop.md, "The protocol").
  */
 typedef struct _subgoal_action_request_t subgoal_action_request_t;
 struct _subgoal_action_request_t
@@ -33,6 +36,7 @@ struct _subgoal_action_request_t
     int16_t    format_version;
     int64_t    request_id;
     int32_t    step;
+    int32_t    attempt;
     int32_t    n_steps;
     uint8_t    action_type[32];
     int32_t    n_params;

@@ -17,7 +17,8 @@
 extern "C" {
 #endif
 
-#define SUBGOAL_ACTION_STATUS_T_FORMAT_VERSION 1
+#include "subgoal/lcm/subgoal_robot_state_t.h"
+#define SUBGOAL_ACTION_STATUS_T_FORMAT_VERSION 2
 #define SUBGOAL_ACTION_STATUS_T_TEXT_BYTES 64
 #define SUBGOAL_ACTION_STATUS_T_STATUS_ACCEPTED 1
 #define SUBGOAL_ACTION_STATUS_T_STATUS_RUNNING 2
@@ -36,8 +37,10 @@ extern "C" {
 
 /**
  * Progress of one action, on channel SUBGOAL_ACTION_STATUS (executor -> controller): ACCEPTED when
- * the request was taken, RUNNING while it executes (optional, any rate), then exactly one of
- * SUCCEEDED or FAILED.
+ * the request was taken, RUNNING while it executes (optional, any rate; also the answer to a copy
+ * of the running request), then SUCCEEDED or FAILED. The final status is sent once when the
+ * action ends and again for every later copy of its request; it carries the state the action
+ * ended in, so the controller binds exactly that state.
  */
 typedef struct _subgoal_action_status_t subgoal_action_status_t;
 struct _subgoal_action_status_t
@@ -46,10 +49,12 @@ struct _subgoal_action_status_t
     int16_t    format_version;
     int64_t    request_id;
     int32_t    step;
+    int32_t    attempt;
     int8_t     status;
     double     duration;
     int32_t    reason;
     uint8_t    reason_text[64];
+    subgoal_robot_state_t state;
 };
 
 /**

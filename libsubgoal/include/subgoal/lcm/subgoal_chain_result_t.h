@@ -17,7 +17,7 @@
 extern "C" {
 #endif
 
-#define SUBGOAL_CHAIN_RESULT_T_FORMAT_VERSION 1
+#define SUBGOAL_CHAIN_RESULT_T_FORMAT_VERSION 2
 #define SUBGOAL_CHAIN_RESULT_T_MAX_STEPS 16
 #define SUBGOAL_CHAIN_RESULT_T_MAX_PARAMS 16
 #define SUBGOAL_CHAIN_RESULT_T_NAME_BYTES 32
@@ -26,6 +26,7 @@ extern "C" {
 #define SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED 2
 #define SUBGOAL_CHAIN_RESULT_T_STATUS_REJECTED 3
 #define SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT 4
+#define SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING 5
 #define SUBGOAL_CHAIN_RESULT_T_STEP_NOT_RUN 0
 #define SUBGOAL_CHAIN_RESULT_T_STEP_SUCCEEDED 1
 #define SUBGOAL_CHAIN_RESULT_T_STEP_FAILED 2
@@ -34,7 +35,9 @@ extern "C" {
  * The outcome of a chain request, on channel SUBGOAL_CHAIN_RESULT (controller -> host): per step
  * what was predicted when the step was sent, what it took, and the parameter values that were
  * refined and executed. Only the first n_steps steps are meaningful; steps that never ran have
- * step_status NOT_RUN and zero durations.
+ * step_status NOT_RUN and zero durations. While the chain runs, the controller publishes it with
+ * STATUS_RUNNING (when the chain is accepted, after each step, and for every copy of the chain
+ * request); the final result is published when the chain ends and again for a later copy.
  */
 typedef struct _subgoal_chain_result_t subgoal_chain_result_t;
 struct _subgoal_chain_result_t

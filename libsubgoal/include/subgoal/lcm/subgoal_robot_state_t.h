@@ -17,16 +17,16 @@
 extern "C" {
 #endif
 
-#define SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION 1
+#define SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION 2
 #define SUBGOAL_ROBOT_STATE_T_MAX_JOINTS 8
 #define SUBGOAL_ROBOT_STATE_T_MAX_OBJECTS 8
 #define SUBGOAL_ROBOT_STATE_T_NAME_BYTES 32
 
 /**
  * The measured state of the robot and the objects it handles, on channel SUBGOAL_STATE
- * (executor -> controller and loggers). The controller binds these values into the chain at an
- * action boundary (receding horizon). Only the first n_joints joints and n_objects objects are
- * meaningful.
+ * (executor -> controller and loggers), and inside every action_status_t. The controller binds
+ * the state of a step's final status into the chain (receding horizon); the stream shows that
+ * the executor is alive. Only the first n_joints joints and n_objects objects are meaningful.
  */
 typedef struct _subgoal_robot_state_t subgoal_robot_state_t;
 struct _subgoal_robot_state_t
@@ -35,6 +35,7 @@ struct _subgoal_robot_state_t
     int16_t    format_version;
     int64_t    request_id;
     int32_t    step;
+    int64_t    seq;
     double     x;
     double     y;
     double     phi;
