@@ -5,8 +5,6 @@
 #include <math.h>
 #include <string.h>
 
-#define SG_PI 3.14159265358979323846
-#define SG_TWO_PI 6.28318530717958647692
 
 sg_real sg_wrap_angle(sg_real a)
 {

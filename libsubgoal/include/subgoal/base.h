@@ -17,6 +17,10 @@ extern "C" {
 /* The real type of all computations. Double today; a float build is a goal. */
 typedef double sg_real;
 
+/* pi and 2 pi, the one definition for the library, its tests and the simulator. */
+#define SG_PI 3.14159265358979323846
+#define SG_TWO_PI 6.28318530717958647692
+
 /* Status codes. Values are stable: new codes are appended within their group. */
 typedef enum sg_status {
     SG_OK = 0,
