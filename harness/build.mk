@@ -15,10 +15,11 @@ bench-execute: build
 	@mkdir -p $(BUILD)/bench
 	@$(PY) -m subgoal.execute_bench $(BUILD)/bench/execute.json
 
-# The cffi declarations of libsubgoal, generated from its public headers (subgoal/_native/).
+# The cffi declarations of libsubgoal, libsim_ode and the shim, generated from their public headers
+# (harness/subgoal/_native/generate.py; a test fails when cdef.py is stale).
 .PHONY: cdef-gen cdef-check
 cdef-gen:
-	$(PY) -m subgoal._native.generate
+	$(PY) harness/subgoal/_native/generate.py
 
 cdef-check:
-	$(PY) -m subgoal._native.generate --check
+	$(PY) harness/subgoal/_native/generate.py --check

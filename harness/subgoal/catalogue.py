@@ -3,6 +3,7 @@ maps. Everything here is read from the library (subgoal/catalogue.h); nothing is
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -135,3 +136,20 @@ def action_type(name: str) -> ActionType:
     if name not in types:
         raise ValueError(f"unknown action type {name!r}; built-in types: {', '.join(types)}")
     return types[name]
+
+
+def direct_type(n_params: int) -> ActionType:
+    """The built-in direct type with n parameters ("direct<n>": the features are the
+    parameters; the refiner exploits their structure, docs/refine.md)."""
+    t = _native.lib().sg_direct_type(int(n_params))
+    if t == ffi.NULL:
+        raise ValueError(f"direct types have 1..16 parameters, not {n_params}")
+    return _from_c(t)
+
+
+def type_by_name(name: str) -> ActionType:
+    """A built-in type or a direct<n> type, by name."""
+    m = re.fullmatch(r"direct(\d+)", name)
+    if m and 1 <= int(m.group(1)) <= 16:
+        return direct_type(int(m.group(1)))
+    return action_type(name)

@@ -15,26 +15,16 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence, Union
+from typing import Any, Sequence, Union
 
 import numpy as np
 
 from subgoal import _native
 from subgoal._native import check, ffi
-from subgoal.catalogue import ActionType, action_type
+from subgoal.catalogue import ActionType, type_by_name
 from subgoal.tables import ModelTable
 
 Ref = Union[int, tuple[int, float, float]]
-
-if TYPE_CHECKING:
-    from subgoal.refine import RefineResult
-
-
-def _type_by_name(name: str) -> ActionType:
-    """A built-in type, or a direct<n> type of subgoal.refine."""
-    from subgoal.refine import type_by_name
-    t = type_by_name(name)
-    return t if t is not None else action_type(name)
 
 
 @dataclass
@@ -56,22 +46,19 @@ class ActionChain:
         self.max_actions = max_actions
         self.max_ids = max_ids
         self.actions: list[ChainAction] = []
-        self._ids: dict[int, tuple[str, float, float, float, bool]] = {}
 
     # --- building ----------------------------------------------------------------------------
     def bind(self, id: int, value: float) -> None:
         check(_native.lib().sg_chain_bind(self._c, id, float(value)), f"bind id {id}")
-        self._ids[id] = ("bound", float(value), math.nan, math.nan, False)
 
     def set_free(self, id: int, lo: float, hi: float, angular: bool = False) -> None:
         check(_native.lib().sg_chain_set_free(self._c, id, float(lo), float(hi), int(angular)),
               f"free id {id} in [{lo}, {hi}]")
-        self._ids[id] = ("free", math.nan, float(lo), float(hi), bool(angular))
 
     def add(self, type_name: str | ActionType, refs: Sequence[Ref],
             model: ModelTable | None = None, label: str = "") -> int:
         """Append an action (a type, or its name: built-in or direct<n>); returns its index."""
-        t = type_name if isinstance(type_name, ActionType) else _type_by_name(type_name)
+        t = type_name if isinstance(type_name, ActionType) else type_by_name(type_name)
         type_name = t.name
         norm = [(r, 1.0, 0.0) if isinstance(r, (int, np.integer)) else
                 (int(r[0]), float(r[1]), float(r[2])) for r in refs]
@@ -118,9 +105,20 @@ class ActionChain:
         return np.array([self.free_info(k)[1:3] for k in range(self.n_free)], dtype=float).reshape(-1, 2)
 
     def id_table(self) -> list[tuple[int, bool, float, float, float, bool]]:
-        """Every defined id in definition order: (id, is_free, value, lo, hi, angular); value is
-        NaN for free ids, lo and hi are NaN for bound ones."""
-        return [(i, kind == "free", v, lo, hi, ang) for i, (kind, v, lo, hi, ang) in self._ids.items()]
+        """Every defined id in definition order, read from the C chain (sg_chain_id_at):
+        (id, is_free, value, lo, hi, angular); value is NaN for free ids, lo and hi are NaN for
+        bound ones."""
+        L = _native.lib()
+        i, f, v = ffi.new("int32_t *"), ffi.new("int *"), ffi.new("double *")
+        lo, hi, ang = ffi.new("double *"), ffi.new("double *"), ffi.new("int *")
+        rows = []
+        for k in range(int(L.sg_chain_n_ids(self._c))):
+            check(L.sg_chain_id_at(self._c, k, i, f, v, lo, hi, ang), f"id {k}")
+            free = bool(f[0])
+            rows.append((int(i[0]), free, math.nan if free else float(v[0]),
+                         float(lo[0]) if free else math.nan, float(hi[0]) if free else math.nan,
+                         bool(ang[0])))
+        return rows
 
     def free_index(self, id: int) -> int:
         return int(_native.lib().sg_chain_free_index(self._c, id))
@@ -165,23 +163,17 @@ class ActionChain:
                                                    self._ptr(out), out.size), f"action {action + 1}")
         return out
 
-    # --- refinement (subgoal.refine, docs/refine.md) -------------------------------------------
-    def refine(self, strategy: str = "refined", budget: int = 4000, seed: int = 1,
-               horizon: int | None = None, **options: Any) -> "RefineResult":
-        """Choose the free values with libsubgoal's sg_refine; options as subgoal.refine.refine
-        (mode="default"|"ga"|"exact", first_action, x0, lower, upper, ...)."""
-        from subgoal.refine import refine
-        return refine(self, strategy=strategy, budget=budget, seed=seed, horizon=horizon, **options)
-
     # --- presentation ------------------------------------------------------------------------
     def listing(self, x: Sequence[float] | np.ndarray | None = None) -> str:
         """The chain as in the paper's listing: id:name=value for bound, id:name=[lo,hi] for free
         (or =value<-[lo,hi] when x gives the chosen value)."""
         lines = []
+        table = {row[0]: row for row in self.id_table()}
         for n, a in enumerate(self.actions, 1):
             parts = []
             for name, (i, s, o) in zip(a.type.param_names, a.refs):
-                kind, value, lo, hi, _ = self._ids[i]
+                _, free, value, lo, hi, _ = table[i]
+                kind = "free" if free else "bound"
                 affine = "" if (s, o) == (1.0, 0.0) else f"{s:+g}*#{i}{o:+g} "
                 if kind == "bound":
                     parts.append(f"{i}:{name}={affine}{s * value + o:.4g}")

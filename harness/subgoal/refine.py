@@ -53,22 +53,6 @@ class RefineResult:
     status: str
 
 
-def direct_type(n_params: int) -> ActionType:
-    """The built-in direct type with n parameters ("direct<n>": features are the parameters)."""
-    t = _native.lib().sg_direct_type(int(n_params))
-    if t == ffi.NULL:
-        raise ValueError(f"direct types have 1..16 parameters, not {n_params}")
-    return _from_c(t)
-
-
-def type_by_name(name: str) -> ActionType | None:
-    """direct<n> by name, or None for other names."""
-    m = re.fullmatch(r"direct(\d+)", name)
-    if not m or not 1 <= int(m.group(1)) <= 16:
-        return None
-    return direct_type(int(m.group(1)))
-
-
 def _array(values: Sequence[float] | np.ndarray | None, n: int, what: str) -> Any:
     if values is None:
         return None
@@ -182,15 +166,10 @@ def commit(chain: "ActionChain", action: int, x: Sequence[float] | np.ndarray) -
     xv = np.ascontiguousarray(x, dtype=np.float64).copy()
     if xv.shape != (chain.n_free,):
         raise ValueError(f"x: expected {chain.n_free} values, got {xv.shape}")
-    before = chain.free_ids
-    values = dict(zip(before, xv))
     n_out = ffi.new("size_t *")
-    check(_native.lib().sg_refine_commit(chain.c_chain, action, ffi.cast("double *", ffi.from_buffer(xv)),
-                                         xv.size, n_out), f"commit action {action + 1}")
-    after = set(chain.free_ids)
-    for i in before:  # keep the Python-side bookkeeping of ActionChain in step
-        if i not in after:
-            chain.bind(i, values[i])
+    check(_native.lib().sg_refine_commit(chain.c_chain, action,
+                                         ffi.cast("double *", ffi.from_buffer(xv)), xv.size,
+                                         n_out), f"commit action {action + 1}")
     return xv[: n_out[0]].copy()
 
 

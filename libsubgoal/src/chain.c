@@ -518,3 +518,21 @@ sg_status sg_chain_action_ref(const sg_chain *c, size_t action, size_t j, sg_par
         *free_index = (int)c->ids[p->slot].free_index;
     return SG_OK;
 }
+
+sg_status sg_chain_id_at(const sg_chain *c, size_t k, int32_t *id, int *is_free, sg_real *value,
+                         sg_real *lo, sg_real *hi, int *angular)
+{
+    const id_slot *s;
+    if (!c || !id || !is_free || !value || !lo || !hi || !angular)
+        return SG_E_NULL;
+    if (k >= c->n_ids)
+        return SG_E_ARGUMENT;
+    s = &c->ids[k];
+    *id = s->id;
+    *is_free = s->is_free ? 1 : 0;
+    *value = s->is_free ? 0.0 : s->value;
+    *lo = s->is_free ? s->lo : 0.0;
+    *hi = s->is_free ? s->hi : 0.0;
+    *angular = s->angular ? 1 : 0;
+    return SG_OK;
+}

@@ -1,6 +1,6 @@
-"""The cffi declarations must agree with the public C headers. libsubgoal's are generated from
-its headers (subgoal/_native/generate.py: the first test fails when the checked-in file is
-stale); the simulator's and the shim's are still typed by hand. For all of them: every function has the header's prototype, every struct cffi lays out has the C
+"""The cffi declarations must agree with the public C headers. They are generated from the
+headers of libsubgoal, the simulator and the shim (subgoal/_native/generate.py: a test fails
+when the checked-in file is stale); this also checks the generator itself: every function has the header's prototype, every struct cffi lays out has the C
 compiler's size and field offsets, every enumerator the header's value, every typedef its size.
 A generated C file of static assertions and typed function-pointer initialisations is compiled
 against the real headers with -Werror, so any drift fails here instead of corrupting memory at
@@ -28,18 +28,13 @@ _PRELUDE = "".join(f"typedef int {t};\n" for t in (
 
 
 def _cdefs() -> list[tuple[str, str, str, list[str]]]:
-    """(label, CDEF text, headers to include (space-separated), include dirs) of every cffi binding."""
-    from subgoal._native import cdef_libsubgoal
-    from subgoal.learn import _shim
-    from subgoal.sim import _ffi as sim_ffi
+    """(label, CDEF text, headers to include (space-separated), include dirs) of the bindings."""
+    from subgoal._native import cdef
 
-    lib_inc = [str(REPO / "libsubgoal" / "include")]
-    return [
-        ("libsubgoal", cdef_libsubgoal.CDEF, "subgoal/subgoal.h subgoal/messages.h subgoal/link.h",
-         lib_inc),
-        ("sim_ode", sim_ffi.CDEF, "sim_ode/sim.h", [str(REPO / "sim_ode" / "include")]),
-        ("shim", _shim.CDEF, "subgoal_shim.h", [str(REPO / "libsubgoal" / "shim" / "include")]),
-    ]
+    includes = [str(REPO / d) for d in ("libsubgoal/include", "sim_ode/include",
+                                        "libsubgoal/shim/include")]
+    return [("native", cdef.CDEF, "subgoal/subgoal.h subgoal/messages.h subgoal/link.h "
+             "sim_ode/sim.h subgoal_shim.h", includes)]
 
 
 def _strip_comments(text: str) -> str:
@@ -143,7 +138,7 @@ def test_cdef_agrees_with_header(tmp_path: Path, label: str, cdef: str, header: 
 
 
 def test_generated_cdef_is_up_to_date() -> None:
-    """cdef_libsubgoal.py is what the generator makes from today's headers."""
+    """cdef.py is what the generator makes from today's headers."""
     from subgoal._native import generate
 
     assert generate.main(["--check"]) == 0, "run `make cdef-gen`"
@@ -151,9 +146,9 @@ def test_generated_cdef_is_up_to_date() -> None:
 
 def test_check_catches_a_wrong_prototype(tmp_path: Path) -> None:
     """The check is not vacuous: a cdef with one parameter type changed does not compile."""
-    from subgoal._native import cdef_libsubgoal
+    from subgoal._native import cdef as generated
 
-    cdef = cdef_libsubgoal.CDEF
+    cdef = generated.CDEF
     right = "uint32_t sg_crc32(const void *bytes, size_t size);"
     assert right in cdef
     wrong = cdef.replace(right, "uint32_t sg_crc32(const void *bytes, uint32_t size);")

@@ -148,7 +148,7 @@ def test_channel_names_agree_with_c_header():
 # --- a realistic chain and its request -------------------------------------------------------
 
 def soccer_chain(models: dict[str, ModelTable] | None = None) -> ActionChain:
-    """approachBall then dribbleBall (DESIGN.md), with an affine reference in the second."""
+    """approachBall then dribbleBall (docs/architecture.md), an affine reference in the second."""
     models = models or {}
     c = ActionChain()
     for i, v in [(1, 0.0), (2, 1.0), (3, 0.0), (4, 0.0), (11, 3.0), (12, 1.0), (21, 1.0), (22, 3.0),

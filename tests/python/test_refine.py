@@ -50,7 +50,7 @@ def test_exact_matches_numpy_brute_force() -> None:
     rng = np.random.default_rng(7)
     for _ in range(20):
         chain, trees = small_problem(rng)
-        r = chain.refine(mode="exact", budget=20000)
+        r = refine(chain, mode="exact", budget=20000)
         assert r.certified and r.status == "SG_OK"
         assert r.total == pytest.approx(brute_force(trees), abs=1e-9)
         assert r.lower_bound <= r.total + 1e-12
@@ -61,30 +61,30 @@ def test_bounds_determinism_and_defaults() -> None:
     lo, hi = chain.bounds().T
     default_total = chain.cost()[0]
     for mode in ("default", "ga", "exact"):
-        a = chain.refine(mode=mode, budget=800, seed=5)
-        b = chain.refine(mode=mode, budget=800, seed=5)
+        a = refine(chain, mode=mode, budget=800, seed=5)
+        b = refine(chain, mode=mode, budget=800, seed=5)
         assert np.array_equal(a.x, b.x) and a.evaluations == b.evaluations
         assert np.all(a.x >= lo) and np.all(a.x <= hi)
         assert a.evaluations <= 800
         assert a.total <= default_total
         assert a.total == pytest.approx(chain.cost(a.x)[0], abs=1e-12)
         assert a.per_action.sum() == pytest.approx(a.total, abs=1e-9)
-    bb = chain.refine(budget=800, seed=5, black_box=True)
+    bb = refine(chain, budget=800, seed=5, black_box=True)
     assert np.all(bb.x >= lo) and np.all(bb.x <= hi) and bb.total <= default_total
 
 
 def test_ga_improves_on_default() -> None:
     chain = random_problem(np.random.default_rng(11))
-    r = chain.refine(mode="ga", budget=2000)
+    r = refine(chain, mode="ga", budget=2000)
     assert r.total < chain.cost()[0] - 1.0
 
 
 def test_strategies_and_receding_horizon() -> None:
     chain = random_problem(np.random.default_rng(5))
-    d = chain.refine(strategy="default")
-    g = chain.refine(strategy="greedy", mode="exact")
-    r = chain.refine(strategy="refined", mode="exact")
-    h1 = chain.refine(strategy="refined", mode="exact", horizon=1)
+    d = refine(chain, strategy="default")
+    g = refine(chain, strategy="greedy", mode="exact")
+    r = refine(chain, strategy="refined", mode="exact")
+    h1 = refine(chain, strategy="refined", mode="exact", horizon=1)
     assert d.evaluations == 0 and np.array_equal(d.x, chain.default_x())
     assert g.objectives == 3 and h1.objectives == 3 and r.objectives == 1
     assert r.total <= min(g.total, h1.total, d.total) + 1e-12
@@ -93,7 +93,7 @@ def test_strategies_and_receding_horizon() -> None:
     plan = r
     x = plan.x
     for c in range(3):
-        step = chain.refine(mode="exact", first_action=c, x0=x)
+        step = refine(chain, mode="exact", first_action=c, x0=x)
         assert step.total == pytest.approx(plan.per_action[c:].sum(), abs=1e-9)
         x = commit(chain, c, step.x)
     assert chain.n_free == 0 and x.size == 0
@@ -102,19 +102,19 @@ def test_strategies_and_receding_horizon() -> None:
 def test_errors() -> None:
     chain = random_problem(np.random.default_rng(1))
     with pytest.raises(SubgoalError, match="SG_E_BUDGET"):
-        chain.refine(budget=0)
+        refine(chain, budget=0)
     with pytest.raises(SubgoalError, match="SG_E_INFEASIBLE"):
-        chain.refine(lower=np.full(10, 0.6), upper=np.full(10, 0.4))
+        refine(chain, lower=np.full(10, 0.6), upper=np.full(10, 0.4))
     with pytest.raises(SubgoalError, match="SG_E_NONFINITE_INPUT"):
-        chain.refine(x0=np.full(10, math.nan))
+        refine(chain, x0=np.full(10, math.nan))
     with pytest.raises(ValueError, match="unknown strategy"):
-        chain.refine(strategy="lazy")
+        refine(chain, strategy="lazy")
     with pytest.raises(ValueError, match="expected 10 values"):
-        chain.refine(x0=[0.5])
-    r = chain.refine(mode="exact", budget=3)
+        refine(chain, x0=[0.5])
+    r = refine(chain, mode="exact", budget=3)
     assert r.status == "SG_E_NOT_CONVERGED" and not r.certified
     # limits narrow the search
-    r = chain.refine(lower=np.full(10, 0.2), upper=np.full(10, 0.3))
+    r = refine(chain, lower=np.full(10, 0.2), upper=np.full(10, 0.3))
     assert np.all(r.x >= 0.2) and np.all(r.x <= 0.3)
     # exact refinement needs direct types
     soccer = ActionChain()
@@ -125,8 +125,8 @@ def test_errors() -> None:
     tree = random_tree(np.random.default_rng(2), 5, 8, (0.0, 3.2), intercept=3.0)
     soccer.add("goto_pose", [1, 2, 3, 4, 11, 12, 13, 14], ModelTable(tree.to_bytes()))
     with pytest.raises(SubgoalError, match="SG_E_STRUCTURE"):
-        soccer.refine(mode="exact")
-    r = soccer.refine(budget=500)
+        refine(soccer, mode="exact")
+    r = refine(soccer, budget=500)
     assert -math.pi <= r.x[0] <= math.pi and 0.0 <= r.x[1] <= 0.3
     assert r.total <= soccer.cost()[0]
 
@@ -164,7 +164,7 @@ def test_random_configurations_hold_the_guarantees() -> None:
         totals = {}
         for mode in ("default", "ga", "exact"):
             strategy = ("refined", "greedy")[trial % 2]
-            r = chain.refine(mode=mode, strategy=strategy, budget=budget, seed=trial,
+            r = refine(chain, mode=mode, strategy=strategy, budget=budget, seed=trial,
                              lower=lower, upper=upper, x0=x0)
             assert np.all(r.x >= lo) and np.all(r.x <= hi), (trial, mode)
             assert r.evaluations <= budget
@@ -219,7 +219,7 @@ def test_exact_on_reach_chain_matches_brute_force() -> None:
                    10 * (k + 1) + 1, 10 * (k + 1) + 2, 10 * (k + 1) + 3, 10 * (k + 1) + 4,
                    200, 201]
             chain.add("reach", ids, ModelTable(tree.to_bytes()), f"r{k + 1}")
-        r = chain.refine(mode="exact", budget=200_000, max_depth=1024)
+        r = refine(chain, mode="exact", budget=200_000, max_depth=1024)
         assert r.certified and r.status == "SG_OK"
         # the grid: range ends and both sides of every threshold of the features that read
         # each variable, mapped back to the variable (feature = sign * x)
@@ -255,5 +255,5 @@ def test_exact_on_reach_chain_matches_brute_force() -> None:
                     P[:, col] = X[:, free.index(i)]
             total += tree.predict(reach_features(P))
         assert r.total == pytest.approx(float(total.min()), abs=1e-9), trial
-        assert chain.refine(budget=4000).certified  # DEFAULT uses the branch and bound too
-        assert not chain.refine(budget=4000, black_box=True).certified
+        assert refine(chain, budget=4000).certified  # DEFAULT uses the branch and bound too
+        assert not refine(chain, budget=4000, black_box=True).certified

@@ -1,9 +1,11 @@
-"""cffi (ABI mode) bindings to libsubgoal.so.
+"""cffi (ABI mode) bindings to the three shared objects: libsubgoal (lib()), the simulator
+libsim_ode (sim_lib()) and the Eigen shim of the learner (shim_lib()).
 
-The declarations are generated from the public headers (cdef_libsubgoal.py, written by
+The declarations are generated from the public headers (cdef.py, written by
 subgoal/_native/generate.py; a test fails when they are stale), so nothing of the C API is
-typed twice. Integer constants and enumerators of the headers are attributes of lib();
-non-integer numeric macros are in FLOAT_CONSTANTS.
+typed twice. One ffi holds them all; each library is loaded on first use, so importing never
+needs a build. Integer constants and enumerators of the headers are attributes of the library
+objects; non-integer numeric macros are in FLOAT_CONSTANTS.
 """
 
 from __future__ import annotations
@@ -16,18 +18,30 @@ import cffi
 from subgoal.errors import SubgoalError
 from subgoal.paths import shared_object
 
-from subgoal._native.cdef_libsubgoal import CDEF, FLOAT_CONSTANTS
+from subgoal._native.cdef import CDEF, FLOAT_CONSTANTS
 
 ffi = cffi.FFI()
 ffi.cdef(CDEF)
 
-__all__ = ["ffi", "lib", "check", "status_text", "FLOAT_CONSTANTS"]
+__all__ = ["ffi", "lib", "sim_lib", "shim_lib", "check", "status_text", "FLOAT_CONSTANTS"]
 
 
 @lru_cache(maxsize=None)
 def lib() -> Any:
-    """The loaded libsubgoal (loaded on first use, so importing never needs a build)."""
+    """The loaded libsubgoal."""
     return ffi.dlopen(str(shared_object("libsubgoal")))
+
+
+@lru_cache(maxsize=None)
+def sim_lib() -> Any:
+    """The loaded libsim_ode (the ODE simulator, sim_ode/include/sim_ode/sim.h)."""
+    return ffi.dlopen(str(shared_object("libsim_ode")))
+
+
+@lru_cache(maxsize=None)
+def shim_lib() -> Any:
+    """The loaded Eigen shim of the learner (libsubgoal/shim/include/subgoal_shim.h)."""
+    return ffi.dlopen(str(shared_object("libsubgoal_shim")))
 
 
 def status_text(code: int) -> tuple[str, str]:

@@ -1,12 +1,13 @@
-"""Generates the cffi declarations of libsubgoal from its public headers, and checks them.
+"""Generates the cffi declarations of the C libraries from their public headers, and checks them.
 
-    python -m subgoal._native.generate           # rewrite cdef_libsubgoal.py (`make cdef-gen`)
-    python -m subgoal._native.generate --check   # exit 1 if it is stale (a pytest test runs this)
+    python harness/subgoal/_native/generate.py           # rewrite cdef.py (`make cdef-gen`)
+    python harness/subgoal/_native/generate.py --check   # exit 1 if stale (a pytest test runs this)
 
-The public headers are the one source of the C declarations: they are preprocessed with the C
-compiler (`cc -E`, the library's own include path, the lcm-gen headers included), parsed with
-pycparser, and written back as declarations only: typedefs, structs, enums, prototypes and
-extern variables. Function bodies (the static inline helpers of lcm/lcm_coretypes.h) and static
+Three shared objects: libsubgoal (subgoal/subgoal.h, messages.h, link.h), libsim_ode
+(sim_ode/sim.h) and the Eigen shim (subgoal_shim.h). Their public headers are the one source of
+the C declarations: they are preprocessed with the C compiler (`cc -E`, the libraries' own
+include paths, the lcm-gen headers included), parsed with pycparser, and written back as
+declarations only: typedefs, structs, enums, prototypes and extern variables. Function bodies (the static inline helpers of lcm/lcm_coretypes.h) and static
 declarations are dropped, because cffi's ABI mode only needs what the shared object exports.
 The standard headers are replaced by stubs that name the fixed-width types, which cffi knows
 natively. Integer macros of the library (SG_*, SUBGOAL_*) become `#define` lines that cffi
@@ -27,22 +28,24 @@ from pathlib import Path
 from pycparser import c_ast, c_generator, c_parser
 
 TOP = Path(__file__).resolve().parents[3]
-INCLUDE = TOP / "libsubgoal" / "include"
-HEADERS = ("subgoal/subgoal.h", "subgoal/messages.h", "subgoal/link.h")
-OUT = Path(__file__).resolve().parent / "cdef_libsubgoal.py"
+INCLUDES = (TOP / "libsubgoal" / "include", TOP / "sim_ode" / "include",
+            TOP / "libsubgoal" / "shim" / "include")
+HEADERS = ("subgoal/subgoal.h", "subgoal/messages.h", "subgoal/link.h", "sim_ode/sim.h",
+           "subgoal_shim.h")
+OUT = Path(__file__).resolve().parent / "cdef.py"
 
 # Standard headers the public headers (and lcm_coretypes.h) include: empty stand-ins.
 STUBS = ("stddef.h", "stdint.h", "stdlib.h", "string.h", "stdio.h", "stdbool.h", "assert.h",
          "inttypes.h")
 FIXED_TYPES = ("size_t", "int8_t", "int16_t", "int32_t", "int64_t", "uint8_t", "uint16_t",
                "uint32_t", "uint64_t", "uintptr_t")
-MACRO_PREFIXES = ("SG_", "SUBGOAL_")
+MACRO_PREFIXES = ("SG_", "SUBGOAL_", "SIM_", "SGS_")
 INT_RE = re.compile(r"^\(?\s*(-?(?:0x[0-9a-fA-F]+|\d+))[uUlL]*\s*\)?$")
 FLOAT_RE = re.compile(r"^\(?\s*(-?\d+\.\d*(?:[eE][-+]?\d+)?|-?\d+[eE][-+]?\d+)\s*\)?$")
 
-HEAD = '''"""cffi declarations of libsubgoal, GENERATED from its public headers by
-subgoal/_native/generate.py (`make cdef-gen`). Do not edit: change the headers and regenerate;
-a test fails when this file is stale."""
+HEAD = '''"""cffi declarations of libsubgoal, libsim_ode and the shim, GENERATED from their public
+headers by subgoal/_native/generate.py (`make cdef-gen`). Do not edit: change the headers and
+regenerate; a test fails when this file is stale."""
 
 '''
 
@@ -53,8 +56,8 @@ def _compiler() -> str:
 
 def _preprocess(args: list[str], stub_dir: Path) -> str:
     src = "".join(f'#include "{h}"\n' for h in HEADERS)
-    cmd = [_compiler(), "-E", "-P", "-nostdinc", f"-I{stub_dir}", f"-I{INCLUDE}",
-           "-idirafter", "/usr/include", *args, "-"]
+    cmd = [_compiler(), "-E", "-P", "-nostdinc", f"-I{stub_dir}",
+           *[f"-I{d}" for d in INCLUDES], "-idirafter", "/usr/include", *args, "-"]
     try:
         out = subprocess.run(cmd, input=src, capture_output=True, text=True, check=True)
     except (OSError, subprocess.CalledProcessError) as exc:

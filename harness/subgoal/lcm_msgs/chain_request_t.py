@@ -15,7 +15,7 @@ class chain_request_t(object):
     actions whose parameters refer to those ids, parameter j of action a being
     param_scale[a][j] * value(param_id[a][j]) + param_offset[a][j]
     (an affine reference; scale 1, offset 0 for a plain id). Ids shared by consecutive actions are
-    the intermediate states (DESIGN.md, "Parameters and chains"). Only the first n_ids entries of
+    the intermediate states (docs/architecture.md, "Parameters and chains"). Only the first n_ids entries of
     the id table and the first n_actions actions (and their first n_params[a] parameters) are read;
     the rest of every fixed-size array is ignored. Names are ASCII, NUL-padded: at most 31
     characters, then zero bytes up to 32. Capacities: lcm_types/README.md.

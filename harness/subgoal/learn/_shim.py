@@ -1,39 +1,16 @@
-"""cffi (ABI mode) bindings to the Eigen shim, build/lib/libsubgoal_shim.so (libsubgoal/shim).
-
-The shim has its own `ffi` object: it is a separate shared object with its own header
-(libsubgoal/shim/include/subgoal_shim.h), not part of libsubgoal."""
+"""The Eigen shim of the learner (build/lib/libsubgoal_shim.so, libsubgoal/shim): its calls with
+their errors raised as ShimError. The declarations are generated from its header with the rest
+(subgoal._native)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
-import cffi
 import numpy as np
 
-from subgoal.paths import shared_object
-
-CDEF = """
-typedef enum sgs_status {
-    SGS_OK = 0, SGS_E_NULL = 1, SGS_E_ARGUMENT = 2, SGS_E_NONFINITE = 3, SGS_E_WEIGHT = 4,
-    SGS_E_CAPACITY = 5, SGS_E_SOLVE = 6, SGS_E_INTERNAL = 7, SGS_STATUS_END_
-} sgs_status;
-const char *sgs_strerror(int status);
-const char *sgs_version(void);
-int sgs_wls(const double *X, size_t n, size_t p, size_t ldx, const double *y, const double *w,
-            double ridge, double *coef);
-int sgs_m5_fit(const double *X, size_t n, size_t p, size_t ldx, const double *y, const double *w,
-               const unsigned char *allowed, double ridge, double *coef, size_t *n_params,
-               double *abs_err_sum, double *est_err);
-int sgs_m5_fit_nodes(const double *X, size_t n_rows, size_t p, size_t ldx, const double *y,
-                     const size_t *index, const size_t *offset, size_t n_nodes,
-                     const unsigned char *allowed, double ridge, double *coef, size_t *n_params,
-                     double *abs_err_sum, size_t *failed_node);
-"""
-
-ffi = cffi.FFI()
-ffi.cdef(CDEF)
+from subgoal._native import ffi
+from subgoal._native import shim_lib as lib
 
 
 class ShimError(RuntimeError):
@@ -42,12 +19,6 @@ class ShimError(RuntimeError):
     def __init__(self, code: int, message: str, context: str) -> None:
         self.code = code
         super().__init__(f"{context}: {message} (shim status {code})")
-
-
-@lru_cache(maxsize=None)
-def lib() -> Any:
-    """The loaded shim (on first use, so importing never needs a build)."""
-    return ffi.dlopen(str(shared_object("libsubgoal_shim")))
 
 
 def version() -> str:

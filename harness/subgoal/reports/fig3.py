@@ -20,14 +20,15 @@ def figure3(episode: int = 0, seed: int = 0, models: str | None = None,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from subgoal.refine import refine
     from subgoal.scenarios import build, load_models
     sc = build("soccer", episode, seed, load_models("soccer", models))
     chain = sc.chain
     ids = chain.free_ids
     if ids != [13, 14]:
         raise ValueError(f"expected the free approach angle 13 and speed 14, got {ids}")
-    g = chain.refine(strategy="greedy", budget=budget, seed=1)
-    r = chain.refine(strategy="refined", budget=budget, seed=1, horizon=1)
+    g = refine(chain, strategy="greedy", budget=budget, seed=1)
+    r = refine(chain, strategy="refined", budget=budget, seed=1, horizon=1)
     angles = np.linspace(-math.pi, math.pi, 721)
     per = np.array([chain.cost(np.array([a, r.x[1]]))[1] for a in angles])
     fig, ax = plt.subplots(figsize=(7.5, 4.6))

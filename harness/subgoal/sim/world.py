@@ -17,7 +17,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from subgoal.sim._ffi import ffi, lib
+from subgoal._native import ffi
+from subgoal._native import sim_lib as lib
 
 WORLDS = ("arm2", "soccer", "kitchen")
 FROM_CURRENT = 1

@@ -78,6 +78,12 @@ int sg_chain_free_index(const sg_chain *chain, int32_t id);
 /* Value and state of an id: *is_free = 1 for free ids (then *value is undefined). */
 sg_status sg_chain_id_info(const sg_chain *chain, int32_t id, int *is_free, sg_real *value);
 
+/* The k-th id in the order the ids were defined (k < sg_chain_n_ids(), else SG_E_ARGUMENT): its
+ * number, state and value or range. Free: *value is 0 and [*lo, *hi] the range; bound: *lo and
+ * *hi are 0. Enumerates the chain (e.g. to encode it as a chain request). */
+sg_status sg_chain_id_at(const sg_chain *chain, size_t k, int32_t *id, int *is_free,
+                         sg_real *value, sg_real *lo, sg_real *hi, int *angular);
+
 /* 1 if action `action` reads free variable k, else 0. */
 int sg_chain_action_uses_free(const sg_chain *chain, size_t action, size_t k);
 

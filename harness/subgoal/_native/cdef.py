@@ -1,8 +1,9 @@
-"""cffi declarations of libsubgoal, GENERATED from its public headers by
-subgoal/_native/generate.py (`make cdef-gen`). Do not edit: change the headers and regenerate;
-a test fails when this file is stale."""
+"""cffi declarations of libsubgoal, libsim_ode and the shim, GENERATED from their public
+headers by subgoal/_native/generate.py (`make cdef-gen`). Do not edit: change the headers and
+regenerate; a test fails when this file is stale."""
 
 CDEF = r'''
+#define SGS_FIXED_MAX_FEATURES 8
 #define SG_ALIGN 8
 #define SG_LINK_RECENT 16
 #define SG_MAX_FEATURES 16
@@ -30,6 +31,12 @@ CDEF = r'''
 #define SG_VERSION_MAJOR 0
 #define SG_VERSION_MINOR 1
 #define SG_VERSION_PATCH 0
+#define SIM_FROM_CURRENT 1
+#define SIM_FROM_PARAMS 0
+#define SIM_MAX_CUPS 4
+#define SIM_MAX_TABLES 2
+#define SIM_VERSION_MAJOR 0
+#define SIM_VERSION_MINOR 1
 #define SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION 2
 #define SUBGOAL_ACTION_REQUEST_T_MAX_PARAMS 16
 #define SUBGOAL_ACTION_REQUEST_T_NAME_BYTES 32
@@ -258,6 +265,7 @@ const sg_action_type *sg_chain_action_type(const sg_chain *chain, size_t action)
 sg_status sg_chain_free_info(const sg_chain *chain, size_t k, int32_t *id, sg_real *lo, sg_real *hi, int *angular);
 int sg_chain_free_index(const sg_chain *chain, int32_t id);
 sg_status sg_chain_id_info(const sg_chain *chain, int32_t id, int *is_free, sg_real *value);
+sg_status sg_chain_id_at(const sg_chain *chain, size_t k, int32_t *id, int *is_free, sg_real *value, sg_real *lo, sg_real *hi, int *angular);
 int sg_chain_action_uses_free(const sg_chain *chain, size_t action, size_t k);
 sg_status sg_chain_validate(const sg_chain *chain);
 sg_status sg_chain_default_x(const sg_chain *chain, sg_real *x, size_t n_x);
@@ -713,6 +721,182 @@ typedef struct sg_rate_limit
 } sg_rate_limit;
 void sg_rate_limit_init(sg_rate_limit *rl, int64_t window_us, uint32_t burst);
 int sg_rate_limit_allow(sg_rate_limit *rl, int64_t now_us, uint32_t *suppressed);
+typedef enum sim_status
+{
+  SIM_OK = 0,
+  SIM_E_NULL = 1,
+  SIM_E_ARGUMENT = 2,
+  SIM_E_UNKNOWN_ACTION = 3,
+  SIM_E_WRONG_WORLD = 4,
+  SIM_E_PARAM_COUNT = 5,
+  SIM_E_PARAM_RANGE = 6,
+  SIM_E_PRECONDITION = 7,
+  SIM_E_STATE = 8,
+  SIM_E_NEEDS_RESET = 9,
+  SIM_E_BUSY = 10,
+  SIM_E_IDLE = 11,
+  SIM_E_NOMEM = 12,
+  SIM_E_TRAJ = 13,
+  SIM_STATUS_END_
+} sim_status;
+typedef enum sim_failure
+{
+  SIM_FAIL_NONE = 0,
+  SIM_FAIL_TIMEOUT = 1,
+  SIM_FAIL_BALL_LOST = 2,
+  SIM_FAIL_COLLISION = 3,
+  SIM_FAIL_BLOWUP = 4,
+  SIM_FAIL_UNREACHABLE = 5,
+  SIM_FAIL_GRASP = 6,
+  SIM_FAIL_JOINT_LIMIT = 7,
+  SIM_FAIL_END_
+} sim_failure;
+typedef enum sim_world_kind
+{
+  SIM_WORLD_ARM2 = 0,
+  SIM_WORLD_SOCCER = 1,
+  SIM_WORLD_KITCHEN = 2,
+  SIM_WORLD_END_
+} sim_world_kind;
+typedef struct sim_options
+{
+  double dt;
+  double time_limit;
+  double noise_scale;
+  double gain_scale;
+  double torque_scale;
+  double dribble_v_max;
+  double dribble_acc;
+  double dribble_lat_acc;
+  double dribble_omega_max;
+  uint32_t solver_iterations;
+  int exact_solver;
+} sim_options;
+sim_status sim_options_default(sim_world_kind kind, sim_options *options);
+typedef struct sim_table
+{
+  double x;
+  double y;
+  double sx;
+  double sy;
+  double h;
+} sim_table;
+typedef struct sim_cup
+{
+  double x;
+  double y;
+  double z;
+} sim_cup;
+typedef struct sim_state
+{
+  double t;
+  double x;
+  double y;
+  double phi;
+  double v;
+  double omega;
+  double q[2];
+  double dq[2];
+  double lift;
+  double grip;
+  int ball_present;
+  double ball[2];
+  double ball_v[2];
+  uint32_t n_tables;
+  sim_table tables[2];
+  uint32_t n_cups;
+  sim_cup cups[4];
+  int held_cup;
+} sim_state;
+typedef struct sim_sample
+{
+  double t;
+  double x;
+  double y;
+  double phi;
+  double v;
+  double omega;
+  double q1;
+  double q2;
+  double dq1;
+  double dq2;
+  double ball_x;
+  double ball_y;
+  double ref1;
+  double ref2;
+} sim_sample;
+typedef struct sim_traj
+{
+  sim_sample *samples;
+  size_t capacity;
+  size_t count;
+  double period;
+  int truncated;
+} sim_traj;
+typedef struct sim_result
+{
+  int success;
+  sim_failure failure;
+  double duration;
+  uint64_t steps;
+  double max_speed;
+  double max_joint_speed[2];
+  sim_state final_state;
+} sim_result;
+typedef struct sim_world sim_world;
+sim_status sim_world_create(sim_world_kind kind, const sim_options *options, uint64_t seed, sim_world **world);
+void sim_world_destroy(sim_world *world);
+sim_status sim_world_reset(sim_world *world, uint64_t seed);
+sim_status sim_world_seed(sim_world *world, uint64_t seed);
+sim_status sim_default_state(sim_world_kind kind, sim_state *state);
+sim_status sim_world_set_state(sim_world *world, const sim_state *state);
+sim_status sim_world_get_state(const sim_world *world, sim_state *state);
+sim_world_kind sim_world_kind_of(const sim_world *world);
+const sim_options *sim_world_options(const sim_world *world);
+sim_status sim_action_param_count(sim_world_kind kind, const char *action, size_t *n);
+sim_status sim_action_begin(sim_world *world, const char *action, const double *params, size_t n_params, unsigned flags, sim_traj *traj);
+sim_status sim_action_step(sim_world *world, uint32_t max_steps, int *running);
+sim_status sim_world_advance(sim_world *world, uint32_t steps);
+sim_status sim_action_abort(sim_world *world);
+sim_status sim_action_result(const sim_world *world, sim_result *result);
+sim_status sim_execute(sim_world *world, const char *action, const double *params, size_t n_params, unsigned flags, sim_traj *traj, sim_result *result);
+double sim_world_dt(const sim_world *world);
+const char *sim_last_error(const sim_world *world);
+const char *sim_strerror(sim_status status);
+const char *sim_failure_name(sim_failure failure);
+const char *sim_world_name(sim_world_kind kind);
+sim_status sim_world_kind_from_name(const char *name, sim_world_kind *kind);
+typedef enum sgs_status
+{
+  SGS_OK = 0,
+  SGS_E_NULL = 1,
+  SGS_E_ARGUMENT = 2,
+  SGS_E_NONFINITE = 3,
+  SGS_E_WEIGHT = 4,
+  SGS_E_CAPACITY = 5,
+  SGS_E_SOLVE = 6,
+  SGS_E_INTERNAL = 7,
+  SGS_STATUS_END_
+} sgs_status;
+const char *sgs_strerror(int status);
+const char *sgs_version(void);
+int sgs_wls(const double *X, size_t n, size_t p, size_t ldx, const double *y, const double *w, double ridge, double *coef);
+int sgs_m5_fit(const double *X, size_t n, size_t p, size_t ldx, const double *y, const double *w, const unsigned char *allowed, double ridge, double *coef, size_t *n_params, double *abs_err_sum, double *est_err);
+int sgs_m5_fit_nodes(const double *X, size_t n_rows, size_t p, size_t ldx, const double *y, const size_t *index, const size_t *offset, size_t n_nodes, const unsigned char *allowed, double ridge, double *coef, size_t *n_params, double *abs_err_sum, size_t *failed_node);
+typedef struct sgs_accum
+{
+  size_t p;
+  size_t n;
+  double wsum;
+  double mean_x[8];
+  double mean_y;
+  double sxx[8 * 8];
+  double sxy[8];
+  double syy;
+} sgs_accum;
+int sgs_accum_init(sgs_accum *acc, size_t p);
+int sgs_accum_add(sgs_accum *acc, const double *x, double y, double w);
+int sgs_accum_solve(const sgs_accum *acc, double ridge, double *coef);
 '''
 
 FLOAT_CONSTANTS: dict[str, float] = {
