@@ -56,10 +56,15 @@ bench-sim: $(SIM_SO)
 	$(PY) -m subgoal.sim.bench $(BUILD)/bench/sim.json
 
 # The LCM node (sim_ode/node/): executes subgoal action requests; links liblcm (pkg-config lcm).
+# Its files are compiled one by one (each object gets its own dependency file).
 SIM_NODE_BIN := $(BUILD)/bin/sim_ode
+SIM_NODE_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard sim_ode/node/*.c)))
 BUILD_TARGETS += $(SIM_NODE_BIN)
 
-$(SIM_NODE_BIN): $(sort $(wildcard sim_ode/node/*.c)) $(SIM_LIB) $(SG_LIB)
+$(BUILD)/obj/sim_ode/node/%.o: sim_ode/node/%.c
 	@mkdir -p $(@D)
-	$(CC) $(SIM_CFLAGS) $$(pkg-config --cflags lcm) $(DEPFLAGS) $(filter %.c,$^) $(SIM_LIB) \
-	  $(SG_LIB) $$(pkg-config --libs lcm) $(SIM_ODE_LIBS) -o $@
+	$(CC) $(SIM_CFLAGS) $$(pkg-config --cflags lcm) $(DEPFLAGS) -c $< -o $@
+
+$(SIM_NODE_BIN): $(SIM_NODE_OBJ) $(SIM_LIB) $(SG_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(SIM_NODE_OBJ) $(SIM_LIB) $(SG_LIB) $$(pkg-config --libs lcm) $(SIM_ODE_LIBS) -o $@

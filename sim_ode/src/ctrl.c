@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-#define PI_ 3.14159265358979323846
+#include "subgoal/catalogue.h" /* sg_wrap_angle */
 
 static uint64_t splitmix64(uint64_t *x)
 {
@@ -59,18 +59,6 @@ double sim_rng_normal(sim_rng *rng)
     return u * s;
 }
 
-double sim_wrap(double a)
-{
-    if (a >= -PI_ && a < PI_)
-        return a;
-    a = fmod(a + PI_, 2.0 * PI_);
-    if (a < 0.0)
-        a += 2.0 * PI_;
-    a -= PI_;
-    return a >= PI_ ? a - 2.0 * PI_ : a;
-}
-
-static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 static double sgn(double x) { return x < 0.0 ? -1.0 : 1.0; }
 
 /* --- trapezoidal profile --------------------------------------------------------------------- */
@@ -108,7 +96,7 @@ void sim_profile_step(sim_profile *pr, double dt)
         /* the speed from which braking at acc ends at |v_target| exactly at the target (a target
          * velocity against the travel direction is reached by overshooting: same braking curve) */
         v_des = s * sqrt(pr->v_target * pr->v_target + 2.0 * pr->acc * fabs(d));
-        v_des = clampd(v_des, -pr->vc, pr->vc);
+        v_des = sim_clamp(v_des, -pr->vc, pr->vc);
     } else {
         /* cruising slower than the target velocity (a synchronised joint with a short travel
          * that must arrive late but fast): cruise at vc, then accelerate at acc so as to reach
@@ -116,7 +104,7 @@ void sim_profile_step(sim_profile *pr, double dt)
         double up = pr->v_target * pr->v_target - 2.0 * pr->acc * fabs(d);
         v_des = s * fmax(pr->vc, sqrt(fmax(0.0, up)));
     }
-    a = clampd((v_des - pr->v) / dt, -pr->acc, pr->acc);
+    a = sim_clamp((v_des - pr->v) / dt, -pr->acc, pr->acc);
     v_new = pr->v + a * dt;
     p_new = pr->p + 0.5 * (pr->v + v_new) * dt;
     d_new = pr->target - p_new;
@@ -143,9 +131,9 @@ void sim_profile_step(sim_profile *pr, double dt)
 double sim_pid_update(sim_pid *pid, double e, double de, double ff, double dt)
 {
     double u;
-    pid->integral = clampd(pid->integral + e * dt, -pid->i_max, pid->i_max);
+    pid->integral = sim_clamp(pid->integral + e * dt, -pid->i_max, pid->i_max);
     u = pid->kp * e + pid->ki * pid->integral + pid->kd * de + ff;
-    return clampd(u, -pid->u_max, pid->u_max);
+    return sim_clamp(u, -pid->u_max, pid->u_max);
 }
 
 /* --- pose controller -------------------------------------------------------------------------- */
@@ -180,13 +168,13 @@ void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double
     double psi, alpha, w_cmd, v_cmd, v_brake, ca, dv, dw;
     if (rho > c->r_near) {
         /* bend the approach so that the line to the goal turns onto the goal heading */
-        double delta = sim_wrap(theta - c->phig);
-        psi = theta + clampd(c->k_line * delta, -1.2, 1.2);
+        double delta = sg_wrap_angle(theta - c->phig);
+        psi = theta + sim_clamp(c->k_line * delta, -1.2, 1.2);
     } else {
         psi = c->phig;
     }
-    alpha = sim_wrap(psi - phi);
-    w_cmd = clampd(c->k_turn * alpha, -L->omega_max, L->omega_max);
+    alpha = sg_wrap_angle(psi - phi);
+    w_cmd = sim_clamp(c->k_turn * alpha, -L->omega_max, L->omega_max);
     v_brake = sqrt(c->vg * c->vg + 2.0 * L->dec * fmax(0.0, rho - 0.5 * c->pos_tol));
     /* the braking curve, and near the goal a speed proportional to the distance (the polar
      * pose-controller's stability needs k_rho < k_turn) */
@@ -199,7 +187,7 @@ void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double
     /* at the goal too slow to pass it at the goal speed: back up along the goal heading far
      * enough for a run-up, then come again */
     if (!c->runup && c->vg > 0.0 && rho < 1.5 * c->pos_tol && c->v_ref < c->vg - 0.5 * c->speed_tol &&
-        fabs(sim_wrap(phi - c->phig)) < 0.6 &&
+        fabs(sg_wrap_angle(phi - c->phig)) < 0.6 &&
         !(c->runup_room && c->v_ref * c->v_ref + 2.0 * L->acc * fmax(0.0, dx * cos(phi) + dy * sin(phi)) >=
                                (c->vg - 0.5 * c->speed_tol) * (c->vg - 0.5 * c->speed_tol))) {
         c->runup = 1;
@@ -208,21 +196,21 @@ void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double
     if (c->runup) {
         double px = c->xg - c->runup_d * cos(c->phig), py = c->yg - c->runup_d * sin(c->phig);
         double along = (px - x) * cos(phi) + (py - y) * sin(phi); /* < 0: behind */
-        if (along > -0.02 || fabs(sim_wrap(phi - c->phig)) > 0.8) {
+        if (along > -0.02 || fabs(sg_wrap_angle(phi - c->phig)) > 0.8) {
             c->runup = 0;
         } else {
-            alpha = sim_wrap(c->phig - phi);
-            w_cmd = clampd(c->k_turn * alpha, -L->omega_max, L->omega_max);
+            alpha = sg_wrap_angle(c->phig - phi);
+            w_cmd = sim_clamp(c->k_turn * alpha, -L->omega_max, L->omega_max);
             v_cmd = -fmin(0.5, sqrt(2.0 * L->dec * (-along)));
             goto limits;
         }
     }
     /* just past the goal with about the right heading: back up slowly instead of looping */
-    if (rho < 0.4 && cos(theta - phi) < 0.0 && fabs(sim_wrap(phi - c->phig)) < 0.6 &&
+    if (rho < 0.4 && cos(theta - phi) < 0.0 && fabs(sg_wrap_angle(phi - c->phig)) < 0.6 &&
         dx * cos(phi) + dy * sin(phi) < -0.5 * c->pos_tol) {
         double along = dx * cos(phi) + dy * sin(phi); /* < 0: the goal is behind */
-        alpha = sim_wrap(c->phig - phi);
-        w_cmd = clampd(c->k_turn * alpha, -L->omega_max, L->omega_max);
+        alpha = sg_wrap_angle(c->phig - phi);
+        w_cmd = sim_clamp(c->k_turn * alpha, -L->omega_max, L->omega_max);
         v_cmd = -fmin(0.3, sqrt(2.0 * L->dec * fmax(0.0, -along - 0.25 * c->pos_tol)));
     }
     /* the turn the heading error asks for (before the turn-rate cap) bounds the speed, so that
@@ -233,9 +221,9 @@ void sim_pose_ctrl_step(sim_pose_ctrl *c, double x, double y, double phi, double
         v_cmd = fmin(v_cmd, L->omega_max * rho / (2.0 * fabs(sin(alpha))));
 limits:
     /* rate limits: the commanded speed changes at most acc/dec, the turn rate at most alpha */
-    dv = clampd(v_cmd - c->v_ref, -L->dec * dt, L->acc * dt);
+    dv = sim_clamp(v_cmd - c->v_ref, -L->dec * dt, L->acc * dt);
     c->v_ref += dv;
-    dw = clampd(w_cmd - c->w_ref, -L->alpha_max * dt, L->alpha_max * dt);
+    dw = sim_clamp(w_cmd - c->w_ref, -L->alpha_max * dt, L->alpha_max * dt);
     c->w_ref += dw;
     /* the turn rate also obeys the lateral acceleration at the current speed */
     if (fabs(c->v_ref) > 1e-9 && fabs(c->w_ref) > L->lat_acc / fabs(c->v_ref))

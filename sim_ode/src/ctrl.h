@@ -1,6 +1,7 @@
 /* sim_ode internal: the controllers of the simulated robots and the noise generator. Plain C99,
  * no ODE: the pose controller of the bases, the online trapezoidal profile generator and the PID
- * of the arm joints. Each is stepped at the physics rate by world.c. */
+ * of the arm joints. Each is stepped at the physics rate by the world (base.c, arm.c). Angles are
+ * wrapped with libsubgoal's sg_wrap_angle (subgoal/catalogue.h), the one definition. */
 #ifndef SIM_ODE_CTRL_H
 #define SIM_ODE_CTRL_H
 
@@ -18,7 +19,10 @@ uint64_t sim_rng_next(sim_rng *rng);
 double sim_rng_uniform(sim_rng *rng); /* [0, 1) */
 double sim_rng_normal(sim_rng *rng);  /* N(0, 1) */
 
-double sim_wrap(double a); /* [-pi, pi) */
+static inline double sim_clamp(double x, double lo, double hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
 
 /* Online trapezoidal velocity profile of one joint: from (p, v) to the target position with the
  * target velocity, cruise speed vc and acceleration acc. Each step it accelerates (by at most
