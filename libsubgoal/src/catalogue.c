@@ -5,17 +5,16 @@
 #include <math.h>
 #include <string.h>
 
-
 sg_real sg_wrap_angle(sg_real a)
 {
     if (a >= -SG_PI && a < SG_PI)
         return a;
-    a = fmod(a + SG_PI, 2.0 * SG_PI);
+    a = fmod(a + SG_PI, SG_TWO_PI);
     if (a < 0.0)
-        a += 2.0 * SG_PI;
+        a += SG_TWO_PI;
     a -= SG_PI;
     /* fmod can land exactly on +pi after the shift by rounding */
-    return a >= SG_PI ? a - 2.0 * SG_PI : a;
+    return a >= SG_PI ? a - SG_TWO_PI : a;
 }
 
 sg_real sg_angle_into_range(sg_real a, sg_real lo, sg_real hi)
@@ -108,10 +107,10 @@ static sg_status goto_pose_features(const sg_action_type *t, const sg_real *p, s
 }
 
 const sg_action_type sg_type_goto_pose = {
-    "goto_pose", 8, k_pose_params, 5, k_pose_features, goto_pose_features, NULL};
+    "goto_pose", 8, k_pose_params, 5, k_pose_features, goto_pose_features, NULL, NULL};
 
 const sg_action_type sg_type_dribble_ball = {
-    "dribble_ball", 8, k_pose_params, 5, k_pose_features, goto_pose_features, NULL};
+    "dribble_ball", 8, k_pose_params, 5, k_pose_features, goto_pose_features, NULL, NULL};
 
 /* --- reach: two joints, each with a ramp (trapezoidal) velocity profile ---------------------- */
 
@@ -149,8 +148,73 @@ static sg_status reach_features(const sg_action_type *t, const sg_real *p, sg_re
     return SG_OK;
 }
 
+/* The affine map of |v| over the box when v keeps its sign there (then |v| = +-v), from the
+ * map m of v; 0 if v changes sign. */
+static int abs_map(const sg_affine *m, const sg_real *lo, const sg_real *hi, sg_affine *out)
+{
+    *out = *m;
+    if (m->var < 0) {
+        out->offset = fabs(m->offset);
+    } else {
+        sg_real a = sg_affine_at(m, lo[m->var]), b = sg_affine_at(m, hi[m->var]);
+        if (a >= 0.0 && b >= 0.0)
+            out->negate = m->negate;
+        else if (a <= 0.0 && b <= 0.0)
+            out->negate = !m->negate;
+        else
+            return 0;
+    }
+    return 1;
+}
+
+/* reach's structure (sg_structure_fn): per joint, when both way-point positions are constants,
+ * dist is the constant |qg - q0|, the signed velocities are +-dq0 and +-dqg (the sign of the
+ * direction of travel), and |vc|, |acc| are affine while vc and acc keep their sign over the
+ * box. The parameters are found by role, as the executive finds them. */
+static int reach_structure(const sg_action_type *t, const sg_affine *pm, const sg_real *lo,
+                           const sg_real *hi, size_t n_var, sg_affine *out)
+{
+    static const sg_var k_q[2] = {SG_VAR_Q1, SG_VAR_Q2}, k_dq[2] = {SG_VAR_DQ1, SG_VAR_DQ2};
+    static const sg_var k_vc[2] = {SG_VAR_VC1, SG_VAR_VC2};
+    static const sg_var k_acc[2] = {SG_VAR_ACC1, SG_VAR_ACC2};
+    uint32_t j;
+    (void)n_var;
+    for (j = 0; j < 2u; ++j) {
+        int iq0 = sg_action_type_find_param(t, SG_ROLE_START, k_q[j]);
+        int iqg = sg_action_type_find_param(t, SG_ROLE_GOAL, k_q[j]);
+        int idq0 = sg_action_type_find_param(t, SG_ROLE_START, k_dq[j]);
+        int idqg = sg_action_type_find_param(t, SG_ROLE_GOAL, k_dq[j]);
+        int ivc = sg_action_type_find_param(t, SG_ROLE_SETTING, k_vc[j]);
+        int iacc = sg_action_type_find_param(t, SG_ROLE_SETTING, k_acc[j]);
+        sg_affine *f = &out[5u * j];
+        sg_real d;
+        int neg, k;
+        if (iq0 < 0 || iqg < 0 || idq0 < 0 || idqg < 0 || ivc < 0 || iacc < 0)
+            return 0;
+        if (pm[iq0].var >= 0 || pm[iqg].var >= 0)
+            return 0; /* moving positions: |d| and the direction are not affine */
+        d = pm[iqg].offset - pm[iq0].offset;
+        neg = d < 0.0;
+        f[0].var = -1;
+        f[0].negate = 0;
+        f[0].scale = 1.0;
+        f[0].offset = fabs(d);
+        f[1] = pm[idq0]; /* s * dq */
+        f[2] = pm[idqg]; /* s * dqg */
+        for (k = 1; k <= 2; ++k) {
+            if (f[k].var < 0)
+                f[k].offset = neg ? -f[k].offset : f[k].offset;
+            else
+                f[k].negate = f[k].negate != neg;
+        }
+        if (!abs_map(&pm[ivc], lo, hi, &f[3]) || !abs_map(&pm[iacc], lo, hi, &f[4]))
+            return 0;
+    }
+    return 1;
+}
+
 const sg_action_type sg_type_reach = {
-    "reach", 12, k_reach_params, 10, k_reach_features, reach_features, NULL};
+    "reach", 12, k_reach_params, 10, k_reach_features, reach_features, NULL, reach_structure};
 
 /* --- goto_pose_arm: the kitchen base drives while the arm moves to its next posture ---------- */
 
@@ -174,7 +238,7 @@ static sg_status goto_pose_arm_features(const sg_action_type *t, const sg_real *
 }
 
 const sg_action_type sg_type_goto_pose_arm = {
-    "goto_pose_arm", 12, k_gpa_params, 7, k_gpa_features, goto_pose_arm_features, NULL};
+    "goto_pose_arm", 12, k_gpa_params, 7, k_gpa_features, goto_pose_arm_features, NULL, NULL};
 
 /* --- grip and put: the base stands at a table; the arm works at a target point ------------- */
 
@@ -235,10 +299,10 @@ static sg_status arm_target_features(const sg_action_type *t, const sg_real *p, 
 }
 
 const sg_action_type sg_type_grip = {
-    "grip", 7, k_arm_target_params, 3, k_arm_target_features, arm_target_features, NULL};
+    "grip", 7, k_arm_target_params, 3, k_arm_target_features, arm_target_features, NULL, NULL};
 
 const sg_action_type sg_type_put = {
-    "put", 7, k_arm_target_params, 3, k_arm_target_features, arm_target_features, NULL};
+    "put", 7, k_arm_target_params, 3, k_arm_target_features, arm_target_features, NULL, NULL};
 
 #undef POSE_PARAMS
 #undef START

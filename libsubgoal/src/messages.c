@@ -1,9 +1,15 @@
 /* Decode, check, build and encode the LCM messages (subgoal/messages.h). No heap, no stdio; the
- * wire format is lcm-gen's (libsubgoal/src/lcm/, compiled through lcm_types.c). */
+ * wire format is lcm-gen's (libsubgoal/src/lcm/, compiled through lcm_types.c).
+ *
+ * One codec: every message type has one descriptor (msg_type: its lcm-gen functions, its
+ * check, its format version, its name), and one generic path frames, decodes, checks and
+ * encodes over descriptors; the typed functions of messages.h are one-line calls into it. The
+ * executive's messages for a controller are in messages_exec.c. */
 #include "subgoal/messages.h"
 
 #include <limits.h>
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 /* The message capacities and the library's limits must agree (C99 static assertions). */
@@ -100,54 +106,114 @@ sg_status sg_msg_get_name(const uint8_t *src, size_t n, char *out, size_t out_si
     return SG_OK;
 }
 
-/* --- init --------------------------------------------------------------------------------- */
+/* --- the message types: one descriptor each ----------------------------------------------- */
 
-void sg_msg_init_chain_request(subgoal_chain_request_t *m)
+/* One LCM message type: lcm-gen's functions behind untyped pointers, the library's check, the
+ * format version this library speaks and where the struct keeps it. */
+typedef struct msg_type {
+    const char *name;                  /* the LCM type, e.g. "subgoal_chain_request_t" */
+    int64_t (*hash)(void);             /* the 8-byte fingerprint that starts the encoding */
+    int (*decode)(const void *buf, int offset, int maxlen, void *msg);
+    int (*encode)(void *buf, int offset, int maxlen, const void *msg);
+    int (*encoded_size)(const void *msg);
+    /* messages.h's check (the registry is read only by chain requests) */
+    sg_status (*check)(const void *msg, const sg_registry *registry, sg_msg_error *err);
+    int16_t format_version;            /* the expected format_version */
+    size_t size, version_at;           /* sizeof the struct, offsetof its format_version */
+    int needs_registry;                /* decoding requires a registry */
+} msg_type;
+
+/* The typed adapters of lcm-gen's functions for type T (a function must not be called through a
+ * pointer of another type, so the descriptor holds these rather than cast pointers). */
+#define MSG_ADAPTERS(T)                                                                        \
+    SG_MSG_STATIC_ASSERT(T##_version, sizeof(((T *)0)->format_version) == sizeof(int16_t));    \
+    static int T##_dec(const void *b, int off, int max, void *m)                               \
+    {                                                                                          \
+        return T##_decode(b, off, max, (T *)m);                                                \
+    }                                                                                          \
+    static int T##_enc(void *b, int off, int max, const void *m)                               \
+    {                                                                                          \
+        return T##_encode(b, off, max, (const T *)m);                                          \
+    }                                                                                          \
+    static int T##_size(const void *m) { return T##_encoded_size((const T *)m); }
+
+/* The check of type T (messages.h's sg_msg_check_<name>, without a registry). */
+#define MSG_CHECK(T, name)                                                                     \
+    static sg_status T##_check(const void *m, const sg_registry *registry, sg_msg_error *err) \
+    {                                                                                          \
+        (void)registry;                                                                        \
+        return sg_msg_check_##name((const T *)m, err);                                         \
+    }
+
+#define MSG_TYPE(T, version, needs_registry)                                                   \
+    {#T, __##T##_get_hash, T##_dec, T##_enc, T##_size, T##_check, version, sizeof(T),           \
+     offsetof(T, format_version), needs_registry}
+
+MSG_ADAPTERS(subgoal_chain_request_t)
+MSG_ADAPTERS(subgoal_action_request_t)
+MSG_ADAPTERS(subgoal_action_status_t)
+MSG_ADAPTERS(subgoal_robot_state_t)
+MSG_ADAPTERS(subgoal_chain_result_t)
+
+static sg_status subgoal_chain_request_t_check(const void *m, const sg_registry *registry,
+                                               sg_msg_error *err)
 {
-    if (!m)
-        return;
-    memset(m, 0, sizeof *m);
-    m->format_version = SUBGOAL_CHAIN_REQUEST_T_FORMAT_VERSION;
+    return sg_msg_check_chain_request((const subgoal_chain_request_t *)m, registry, err);
+}
+MSG_CHECK(subgoal_action_request_t, action_request)
+MSG_CHECK(subgoal_action_status_t, action_status)
+MSG_CHECK(subgoal_robot_state_t, robot_state)
+MSG_CHECK(subgoal_chain_result_t, chain_result)
+
+static const msg_type k_chain_request =
+    MSG_TYPE(subgoal_chain_request_t, SUBGOAL_CHAIN_REQUEST_T_FORMAT_VERSION, 1);
+static const msg_type k_action_request =
+    MSG_TYPE(subgoal_action_request_t, SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION, 0);
+static const msg_type k_action_status =
+    MSG_TYPE(subgoal_action_status_t, SUBGOAL_ACTION_STATUS_T_FORMAT_VERSION, 0);
+static const msg_type k_robot_state =
+    MSG_TYPE(subgoal_robot_state_t, SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION, 0);
+static const msg_type k_chain_result =
+    MSG_TYPE(subgoal_chain_result_t, SUBGOAL_CHAIN_RESULT_T_FORMAT_VERSION, 0);
+
+static const msg_type *const k_types[] = {&k_chain_request, &k_action_request, &k_action_status,
+                                          &k_robot_state, &k_chain_result};
+
+#undef MSG_ADAPTERS
+#undef MSG_CHECK
+#undef MSG_TYPE
+
+/* --- over descriptors: version, init, the head of every check ----------------------------- */
+
+static int16_t version_of(const msg_type *t, const void *msg)
+{
+    int16_t v;
+    memcpy(&v, (const unsigned char *)msg + t->version_at, sizeof v);
+    return v;
 }
 
-void sg_msg_init_action_request(subgoal_action_request_t *m)
+/* Zeroes a message and sets its format_version; 0 for NULL. */
+static int init_msg(const msg_type *t, void *msg)
 {
-    if (!m)
-        return;
-    memset(m, 0, sizeof *m);
-    m->format_version = SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION;
+    if (!msg)
+        return 0;
+    memset(msg, 0, t->size);
+    memcpy((unsigned char *)msg + t->version_at, &t->format_version, sizeof t->format_version);
+    return 1;
 }
 
-void sg_msg_init_action_status(subgoal_action_status_t *m)
+/* What every check starts with: the error record reset, the message present, its version. */
+static sg_status check_head(const msg_type *t, const void *msg, sg_msg_error *err)
 {
-    if (!m)
-        return;
-    memset(m, 0, sizeof *m);
-    m->format_version = SUBGOAL_ACTION_STATUS_T_FORMAT_VERSION;
-    /* the embedded state too: an initialised status passes its own check */
-    m->state.format_version = SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION;
-    m->state.step = -1;
+    ok(err);
+    if (!msg)
+        return fail(err, SG_E_NULL, "", -1, -1);
+    if (version_of(t, msg) != t->format_version)
+        return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
+    return SG_OK;
 }
 
-void sg_msg_init_robot_state(subgoal_robot_state_t *m)
-{
-    if (!m)
-        return;
-    memset(m, 0, sizeof *m);
-    m->format_version = SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION;
-    m->step = -1;
-}
-
-void sg_msg_init_chain_result(subgoal_chain_result_t *m)
-{
-    if (!m)
-        return;
-    memset(m, 0, sizeof *m);
-    m->format_version = SUBGOAL_CHAIN_RESULT_T_FORMAT_VERSION;
-    m->failed_step = -1;
-}
-
-/* --- decode / encode frames --------------------------------------------------------------- */
+/* --- the generic codec: frames, decode, encode -------------------------------------------- */
 
 /* Length and LCM fingerprint (8 bytes, big-endian) before the generated decoder runs. */
 static sg_status pre_decode(const void *buf, size_t len, int64_t hash, sg_msg_error *err)
@@ -196,6 +262,66 @@ static sg_status post_encode(int n, int size, size_t *len)
 }
 
 #define CAP_INT(cap) ((int)((cap) > (size_t)INT_MAX ? (size_t)INT_MAX : (cap)))
+
+/* Decodes len bytes (exactly one message of type t) into msg and checks it. */
+static sg_status decode(const msg_type *t, const void *buf, size_t len,
+                        const sg_registry *registry, void *msg, sg_msg_error *err)
+{
+    sg_status st;
+    int n;
+    ok(err);
+    if (!msg || (t->needs_registry && !registry))
+        return fail(err, SG_E_NULL, "", -1, -1);
+    if ((st = pre_decode(buf, len, t->hash(), err)) != SG_OK)
+        return st;
+    n = t->decode(buf, 0, (int)len, msg); /* before reading msg */
+    st = post_decode(n, len, version_of(t, msg), t->format_version, err);
+    return st != SG_OK ? st : t->check(msg, registry, err);
+}
+
+/* Checks msg (without a registry) and encodes it into buf; *len the encoded size. */
+static sg_status encode(const msg_type *t, const void *msg, void *buf, size_t cap, size_t *len)
+{
+    sg_status st;
+    int size;
+    if (len)
+        *len = 0;
+    if ((st = t->check(msg, NULL, NULL)) != SG_OK)
+        return st;
+    size = t->encoded_size(msg);
+    if ((st = pre_encode(size, buf, cap, len)) != SG_OK)
+        return st;
+    return post_encode(t->encode(buf, 0, CAP_INT(cap), msg), size, len);
+}
+
+#undef CAP_INT
+
+/* --- init --------------------------------------------------------------------------------- */
+
+void sg_msg_init_chain_request(subgoal_chain_request_t *m) { (void)init_msg(&k_chain_request, m); }
+
+void sg_msg_init_action_request(subgoal_action_request_t *m)
+{
+    (void)init_msg(&k_action_request, m);
+}
+
+void sg_msg_init_action_status(subgoal_action_status_t *m)
+{
+    if (init_msg(&k_action_status, m)) /* the embedded state too: it passes its own check */
+        sg_msg_init_robot_state(&m->state);
+}
+
+void sg_msg_init_robot_state(subgoal_robot_state_t *m)
+{
+    if (init_msg(&k_robot_state, m))
+        m->step = -1;
+}
+
+void sg_msg_init_chain_result(subgoal_chain_result_t *m)
+{
+    if (init_msg(&k_chain_result, m))
+        m->failed_step = -1;
+}
 
 /* --- field checks ------------------------------------------------------------------------- */
 
@@ -312,11 +438,8 @@ sg_status sg_msg_check_chain_request(const subgoal_chain_request_t *m,
 {
     sg_status st;
     int32_t a;
-    ok(err);
-    if (!m)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if (m->format_version != SUBGOAL_CHAIN_REQUEST_T_FORMAT_VERSION)
-        return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
+    if ((st = check_head(&k_chain_request, m, err)) != SG_OK)
+        return st;
     if (m->strategy < SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT ||
         m->strategy > SUBGOAL_CHAIN_REQUEST_T_STRATEGY_REFINED)
         return fail(err, SG_E_MSG_ENUM, "strategy", -1, -1);
@@ -336,23 +459,6 @@ sg_status sg_msg_check_chain_request(const subgoal_chain_request_t *m,
         if ((st = check_action(m, a, registry, err)) != SG_OK)
             return st;
     return SG_OK;
-}
-
-sg_status sg_msg_decode_chain_request(const void *buf, size_t len, const sg_registry *registry,
-                                      subgoal_chain_request_t *msg, sg_msg_error *err)
-{
-    sg_status st;
-    int n;
-    ok(err);
-    if (!msg || !registry)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if ((st = pre_decode(buf, len, __subgoal_chain_request_t_get_hash(), err)) != SG_OK)
-        return st;
-    n = subgoal_chain_request_t_decode(buf, 0, (int)len, msg); /* before reading msg */
-    st = post_decode(n, len, msg->format_version, SUBGOAL_CHAIN_REQUEST_T_FORMAT_VERSION, err);
-    if (st != SG_OK)
-        return st;
-    return sg_msg_check_chain_request(msg, registry, err);
 }
 
 static const sg_model *find_model(const sg_model_entry *models, size_t n_models,
@@ -420,19 +526,16 @@ sg_status sg_msg_build_chain(const subgoal_chain_request_t *msg, const sg_regist
     return st;
 }
 
+sg_status sg_msg_decode_chain_request(const void *buf, size_t len, const sg_registry *registry,
+                                      subgoal_chain_request_t *msg, sg_msg_error *err)
+{
+    return decode(&k_chain_request, buf, len, registry, msg, err);
+}
+
 sg_status sg_msg_encode_chain_request(const subgoal_chain_request_t *msg, void *buf, size_t cap,
                                       size_t *len)
 {
-    sg_status st;
-    int size;
-    if (len)
-        *len = 0;
-    if ((st = sg_msg_check_chain_request(msg, NULL, NULL)) != SG_OK)
-        return st;
-    size = subgoal_chain_request_t_encoded_size(msg);
-    if ((st = pre_encode(size, buf, cap, len)) != SG_OK)
-        return st;
-    return post_encode(subgoal_chain_request_t_encode(buf, 0, CAP_INT(cap), msg), size, len);
+    return encode(&k_chain_request, msg, buf, cap, len);
 }
 
 /* --- action requests ---------------------------------------------------------------------- */
@@ -440,11 +543,8 @@ sg_status sg_msg_encode_chain_request(const subgoal_chain_request_t *msg, void *
 sg_status sg_msg_check_action_request(const subgoal_action_request_t *m, sg_msg_error *err)
 {
     sg_status st;
-    ok(err);
-    if (!m)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if (m->format_version != SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION)
-        return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
+    if ((st = check_head(&k_action_request, m, err)) != SG_OK)
+        return st;
     if ((st = count_ok(m->n_steps, 1, SG_MSG_MAX_ACTIONS, "n_steps", err)) != SG_OK)
         return st;
     if (m->step < 0 || m->step >= m->n_steps)
@@ -463,31 +563,13 @@ sg_status sg_msg_check_action_request(const subgoal_action_request_t *m, sg_msg_
 sg_status sg_msg_decode_action_request(const void *buf, size_t len, subgoal_action_request_t *msg,
                                        sg_msg_error *err)
 {
-    sg_status st;
-    int n;
-    ok(err);
-    if (!msg)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if ((st = pre_decode(buf, len, __subgoal_action_request_t_get_hash(), err)) != SG_OK)
-        return st;
-    n = subgoal_action_request_t_decode(buf, 0, (int)len, msg); /* before reading msg */
-    st = post_decode(n, len, msg->format_version, SUBGOAL_ACTION_REQUEST_T_FORMAT_VERSION, err);
-    return st != SG_OK ? st : sg_msg_check_action_request(msg, err);
+    return decode(&k_action_request, buf, len, NULL, msg, err);
 }
 
 sg_status sg_msg_encode_action_request(const subgoal_action_request_t *msg, void *buf, size_t cap,
                                        size_t *len)
 {
-    sg_status st;
-    int size;
-    if (len)
-        *len = 0;
-    if ((st = sg_msg_check_action_request(msg, NULL)) != SG_OK)
-        return st;
-    size = subgoal_action_request_t_encoded_size(msg);
-    if ((st = pre_encode(size, buf, cap, len)) != SG_OK)
-        return st;
-    return post_encode(subgoal_action_request_t_encode(buf, 0, CAP_INT(cap), msg), size, len);
+    return encode(&k_action_request, msg, buf, cap, len);
 }
 
 /* --- action status ------------------------------------------------------------------------ */
@@ -502,11 +584,8 @@ static int reason_known(int32_t r)
 sg_status sg_msg_check_action_status(const subgoal_action_status_t *m, sg_msg_error *err)
 {
     sg_status st;
-    ok(err);
-    if (!m)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if (m->format_version != SUBGOAL_ACTION_STATUS_T_FORMAT_VERSION)
-        return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
+    if ((st = check_head(&k_action_status, m, err)) != SG_OK)
+        return st;
     if (m->step < 0 || (uint32_t)m->step >= SG_MSG_MAX_ACTIONS)
         return fail(err, SG_E_MSG_INVALID, "step", -1, -1);
     if (m->attempt < 0)
@@ -535,31 +614,13 @@ sg_status sg_msg_check_action_status(const subgoal_action_status_t *m, sg_msg_er
 sg_status sg_msg_decode_action_status(const void *buf, size_t len, subgoal_action_status_t *msg,
                                       sg_msg_error *err)
 {
-    sg_status st;
-    int n;
-    ok(err);
-    if (!msg)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if ((st = pre_decode(buf, len, __subgoal_action_status_t_get_hash(), err)) != SG_OK)
-        return st;
-    n = subgoal_action_status_t_decode(buf, 0, (int)len, msg); /* before reading msg */
-    st = post_decode(n, len, msg->format_version, SUBGOAL_ACTION_STATUS_T_FORMAT_VERSION, err);
-    return st != SG_OK ? st : sg_msg_check_action_status(msg, err);
+    return decode(&k_action_status, buf, len, NULL, msg, err);
 }
 
 sg_status sg_msg_encode_action_status(const subgoal_action_status_t *msg, void *buf, size_t cap,
                                       size_t *len)
 {
-    sg_status st;
-    int size;
-    if (len)
-        *len = 0;
-    if ((st = sg_msg_check_action_status(msg, NULL)) != SG_OK)
-        return st;
-    size = subgoal_action_status_t_encoded_size(msg);
-    if ((st = pre_encode(size, buf, cap, len)) != SG_OK)
-        return st;
-    return post_encode(subgoal_action_status_t_encode(buf, 0, CAP_INT(cap), msg), size, len);
+    return encode(&k_action_status, msg, buf, cap, len);
 }
 
 /* --- robot state -------------------------------------------------------------------------- */
@@ -568,11 +629,8 @@ sg_status sg_msg_check_robot_state(const subgoal_robot_state_t *m, sg_msg_error 
 {
     sg_status st;
     int32_t i;
-    ok(err);
-    if (!m)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if (m->format_version != SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION)
-        return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
+    if ((st = check_head(&k_robot_state, m, err)) != SG_OK)
+        return st;
     if (m->step < -1 || m->step >= (int32_t)SG_MSG_MAX_ACTIONS)
         return fail(err, SG_E_MSG_INVALID, "step", -1, -1);
     if (m->seq < 0)
@@ -599,31 +657,13 @@ sg_status sg_msg_check_robot_state(const subgoal_robot_state_t *m, sg_msg_error 
 sg_status sg_msg_decode_robot_state(const void *buf, size_t len, subgoal_robot_state_t *msg,
                                     sg_msg_error *err)
 {
-    sg_status st;
-    int n;
-    ok(err);
-    if (!msg)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if ((st = pre_decode(buf, len, __subgoal_robot_state_t_get_hash(), err)) != SG_OK)
-        return st;
-    n = subgoal_robot_state_t_decode(buf, 0, (int)len, msg); /* before reading msg */
-    st = post_decode(n, len, msg->format_version, SUBGOAL_ROBOT_STATE_T_FORMAT_VERSION, err);
-    return st != SG_OK ? st : sg_msg_check_robot_state(msg, err);
+    return decode(&k_robot_state, buf, len, NULL, msg, err);
 }
 
 sg_status sg_msg_encode_robot_state(const subgoal_robot_state_t *msg, void *buf, size_t cap,
                                     size_t *len)
 {
-    sg_status st;
-    int size;
-    if (len)
-        *len = 0;
-    if ((st = sg_msg_check_robot_state(msg, NULL)) != SG_OK)
-        return st;
-    size = subgoal_robot_state_t_encoded_size(msg);
-    if ((st = pre_encode(size, buf, cap, len)) != SG_OK)
-        return st;
-    return post_encode(subgoal_robot_state_t_encode(buf, 0, CAP_INT(cap), msg), size, len);
+    return encode(&k_robot_state, msg, buf, cap, len);
 }
 
 /* --- chain results ------------------------------------------------------------------------ */
@@ -632,11 +672,8 @@ sg_status sg_msg_check_chain_result(const subgoal_chain_result_t *m, sg_msg_erro
 {
     sg_status st;
     int32_t s;
-    ok(err);
-    if (!m)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if (m->format_version != SUBGOAL_CHAIN_RESULT_T_FORMAT_VERSION)
-        return fail(err, SG_E_MSG_VERSION, "format_version", -1, -1);
+    if ((st = check_head(&k_chain_result, m, err)) != SG_OK)
+        return st;
     if (m->status < SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED ||
         m->status > SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING)
         return fail(err, SG_E_MSG_ENUM, "status", -1, -1);
@@ -675,31 +712,13 @@ sg_status sg_msg_check_chain_result(const subgoal_chain_result_t *m, sg_msg_erro
 sg_status sg_msg_decode_chain_result(const void *buf, size_t len, subgoal_chain_result_t *msg,
                                      sg_msg_error *err)
 {
-    sg_status st;
-    int n;
-    ok(err);
-    if (!msg)
-        return fail(err, SG_E_NULL, "", -1, -1);
-    if ((st = pre_decode(buf, len, __subgoal_chain_result_t_get_hash(), err)) != SG_OK)
-        return st;
-    n = subgoal_chain_result_t_decode(buf, 0, (int)len, msg); /* before reading msg */
-    st = post_decode(n, len, msg->format_version, SUBGOAL_CHAIN_RESULT_T_FORMAT_VERSION, err);
-    return st != SG_OK ? st : sg_msg_check_chain_result(msg, err);
+    return decode(&k_chain_result, buf, len, NULL, msg, err);
 }
 
 sg_status sg_msg_encode_chain_result(const subgoal_chain_result_t *msg, void *buf, size_t cap,
                                      size_t *len)
 {
-    sg_status st;
-    int size;
-    if (len)
-        *len = 0;
-    if ((st = sg_msg_check_chain_result(msg, NULL)) != SG_OK)
-        return st;
-    size = subgoal_chain_result_t_encoded_size(msg);
-    if ((st = pre_encode(size, buf, cap, len)) != SG_OK)
-        return st;
-    return post_encode(subgoal_chain_result_t_encode(buf, 0, CAP_INT(cap), msg), size, len);
+    return encode(&k_chain_result, msg, buf, cap, len);
 }
 
 /* --- for a controller --------------------------------------------------------------------- */
@@ -707,11 +726,8 @@ sg_status sg_msg_encode_chain_result(const subgoal_chain_result_t *msg, void *bu
 sg_status sg_msg_peek_request_id(const void *buf, size_t len, int64_t *request_id)
 {
     const unsigned char *b = (const unsigned char *)buf;
-    int64_t (*const hashes[5])(void) = {
-        __subgoal_chain_request_t_get_hash, __subgoal_action_request_t_get_hash,
-        __subgoal_action_status_t_get_hash, __subgoal_robot_state_t_get_hash,
-        __subgoal_chain_result_t_get_hash};
     uint64_t h = 0, id = 0;
+    size_t t;
     int i, known = 0;
     if (!buf || !request_id)
         return SG_E_NULL;
@@ -719,8 +735,8 @@ sg_status sg_msg_peek_request_id(const void *buf, size_t len, int64_t *request_i
         return SG_E_MSG_DECODE;
     for (i = 0; i < 8; ++i)
         h = (h << 8) | b[i];
-    for (i = 0; i < 5; ++i)
-        known |= (h == (uint64_t)hashes[i]());
+    for (t = 0; t < sizeof k_types / sizeof k_types[0]; ++t)
+        known |= (h == (uint64_t)k_types[t]->hash());
     if (!known)
         return SG_E_MSG_TYPE;
     if (len < 8u + 8u + 2u + 8u)
@@ -729,204 +745,4 @@ sg_status sg_msg_peek_request_id(const void *buf, size_t len, int64_t *request_i
         id = (id << 8) | b[18 + i];
     memcpy(request_id, &id, sizeof id);
     return SG_OK;
-}
-
-void sg_msg_refine_options(const subgoal_chain_request_t *req, sg_refine_options *o)
-{
-    if (!o)
-        return;
-    sg_refine_defaults(o);
-    o->max_actions = SG_MSG_MAX_ACTIONS;
-    if (!req)
-        return;
-    o->strategy = req->strategy == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_GREEDY    ? SG_STRATEGY_GREEDY
-                  : req->strategy == SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT ? SG_STRATEGY_DEFAULT
-                                                                               : SG_STRATEGY_REFINED;
-    o->budget = req->eval_budget > 0 ? (uint32_t)req->eval_budget : 1u;
-    o->seed = (uint32_t)((uint64_t)req->seed ^ ((uint64_t)req->seed >> 32));
-    o->horizon = req->horizon <= 0 ? SG_REFINE_HORIZON_ALL : (uint32_t)(req->horizon - 1);
-}
-
-void sg_msg_state_of(const subgoal_robot_state_t *m, sg_state *s)
-{
-    if (!s)
-        return;
-    memset(s, 0, sizeof *s);
-    if (!m)
-        return;
-    s->value[SG_VAR_X] = m->x;
-    s->value[SG_VAR_Y] = m->y;
-    s->value[SG_VAR_PHI] = m->phi;
-    s->value[SG_VAR_V] = m->v;
-    s->valid = SG_STATE_BIT(SG_VAR_X) | SG_STATE_BIT(SG_VAR_Y) | SG_STATE_BIT(SG_VAR_PHI) |
-               SG_STATE_BIT(SG_VAR_V);
-    if (m->n_joints >= 2) {
-        s->value[SG_VAR_Q1] = m->q[0];
-        s->value[SG_VAR_Q2] = m->q[1];
-        s->value[SG_VAR_DQ1] = m->dq[0];
-        s->value[SG_VAR_DQ2] = m->dq[1];
-        s->valid |= SG_STATE_BIT(SG_VAR_Q1) | SG_STATE_BIT(SG_VAR_Q2) |
-                    SG_STATE_BIT(SG_VAR_DQ1) | SG_STATE_BIT(SG_VAR_DQ2);
-    }
-}
-
-sg_status sg_msg_exec_action_request(const sg_executive *ex, int64_t request_id, int32_t attempt,
-                                     int64_t utime, subgoal_action_request_t *msg)
-{
-    sg_exec_summary sum;
-    sg_exec_step step;
-    uint32_t k;
-    sg_status st;
-    if (!ex || !msg)
-        return SG_E_NULL;
-    if (attempt < 0)
-        return SG_E_ARGUMENT;
-    if ((st = sg_exec_current(ex, &step, &k)) != SG_OK ||
-        (st = sg_exec_get_summary(ex, &sum)) != SG_OK)
-        return st;
-    if (sum.n_steps > SG_MSG_MAX_ACTIONS)
-        return SG_E_MSG_CAPACITY;
-    sg_msg_init_action_request(msg);
-    msg->utime = utime;
-    msg->request_id = request_id;
-    msg->step = (int32_t)k;
-    msg->attempt = attempt;
-    msg->n_steps = (int32_t)sum.n_steps;
-    msg->n_params = (int32_t)step.n_params;
-    if ((st = sg_msg_set_name(msg->action_type, SG_MSG_NAME_BYTES, step.type->name)) != SG_OK)
-        return st;
-    memcpy(msg->params, step.params, step.n_params * sizeof msg->params[0]);
-    msg->predicted_duration = step.predicted < 0.0 ? 0.0 : step.predicted; /* never negative */
-    return SG_OK;
-}
-
-static int8_t result_status(sg_exec_end end)
-{
-    switch (end) {
-    case SG_EXEC_SUCCEEDED: return SUBGOAL_CHAIN_RESULT_T_STATUS_SUCCEEDED;
-    case SG_EXEC_TIMEOUT: return SUBGOAL_CHAIN_RESULT_T_STATUS_TIMEOUT;
-    case SG_EXEC_NOT_ENDED: return SUBGOAL_CHAIN_RESULT_T_STATUS_RUNNING;
-    default: return SUBGOAL_CHAIN_RESULT_T_STATUS_FAILED;
-    }
-}
-
-static int8_t result_step_status(sg_step_status s)
-{
-    return s == SG_STEP_SUCCEEDED ? SUBGOAL_CHAIN_RESULT_T_STEP_SUCCEEDED
-           : s == SG_STEP_FAILED  ? SUBGOAL_CHAIN_RESULT_T_STEP_FAILED
-                                  : SUBGOAL_CHAIN_RESULT_T_STEP_NOT_RUN;
-}
-
-static void text_append(uint8_t *t, size_t n, size_t *pos, const char *s);
-static void text_append_index(uint8_t *t, size_t n, size_t *pos, int32_t v);
-
-sg_status sg_msg_exec_result(const sg_executive *ex, int64_t request_id, int8_t strategy,
-                             int64_t utime, const char *text, subgoal_chain_result_t *res)
-{
-    sg_exec_summary sum;
-    uint32_t k;
-    sg_status st;
-    if (!ex || !res)
-        return SG_E_NULL;
-    if ((st = sg_exec_get_summary(ex, &sum)) != SG_OK)
-        return st;
-    if (sum.n_steps > SG_MSG_MAX_ACTIONS)
-        return SG_E_MSG_CAPACITY;
-    sg_msg_init_chain_result(res);
-    res->utime = utime;
-    res->request_id = request_id;
-    res->strategy = strategy;
-    res->status = result_status(sum.end);
-    res->error_code = (int32_t)sum.code;
-    res->failed_step = sum.end == SG_EXEC_SUCCEEDED || sum.end == SG_EXEC_NOT_ENDED
-                           ? -1 : sum.failed_step;
-    res->n_steps = (int32_t)sum.n_steps;
-    for (k = 0; k < sum.n_steps; ++k) {
-        sg_exec_step s;
-        if ((st = sg_exec_step_info(ex, k, &s)) != SG_OK)
-            return st;
-        if ((st = sg_msg_set_name(res->action_type[k], SG_MSG_NAME_BYTES, s.type->name)) != SG_OK)
-            return st;
-        res->step_status[k] = result_step_status(s.status);
-        if (s.status == SG_STEP_NOT_RUN)
-            continue;
-        res->predicted_duration[k] = s.predicted < 0.0 ? 0.0 : s.predicted;
-        res->executed_duration[k] = s.executed;
-        res->n_params[k] = (int32_t)s.n_params;
-        memcpy(res->params[k], s.params, s.n_params * sizeof res->params[k][0]);
-        res->evaluations[k] = (int32_t)s.evaluations;
-    }
-    res->predicted_total = sum.predicted_total < 0.0 ? 0.0 : sum.predicted_total;
-    res->executed_total = sum.executed_total;
-    if (text && text[0]) {
-        sg_msg_set_text(res->error_text, SG_MSG_TEXT_BYTES, text);
-    } else if (sum.code != SG_OK) {
-        size_t pos = 0;
-        text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, sg_status_name(sum.code));
-        if (sum.failed_step >= 0) { /* 1-based, as the other texts of a result */
-            char num[12];
-            int n = 0;
-            uint32_t u = (uint32_t)sum.failed_step + 1u;
-            do {
-                num[n++] = (char)('0' + (int)(u % 10u));
-                u /= 10u;
-            } while (u && n < 11);
-            text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, " at step ");
-            while (n > 0) {
-                char c[2];
-                c[0] = num[--n];
-                c[1] = '\0';
-                text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, c);
-            }
-        }
-    }
-    return SG_OK;
-}
-
-/* Appends to a NUL-padded text field; stops at the end (the last byte stays NUL). */
-static void text_append(uint8_t *t, size_t n, size_t *pos, const char *s)
-{
-    while (*s && *pos + 1u < n)
-        t[(*pos)++] = (uint8_t)*s++;
-}
-
-static void text_append_index(uint8_t *t, size_t n, size_t *pos, int32_t v)
-{
-    char digits[16];
-    int k = 0;
-    uint32_t u = v < 0 ? 0u : (uint32_t)v;
-    do {
-        digits[k++] = (char)('0' + (int)(u % 10u));
-        u /= 10u;
-    } while (u && k < 15);
-    text_append(t, n, pos, "[");
-    while (k > 0) {
-        char c[2];
-        c[0] = digits[--k];
-        c[1] = '\0';
-        text_append(t, n, pos, c);
-    }
-    text_append(t, n, pos, "]");
-}
-
-void sg_msg_result_reject(int64_t request_id, int64_t utime, sg_status error,
-                          const sg_msg_error *err, subgoal_chain_result_t *res)
-{
-    size_t pos = 0;
-    if (!res)
-        return;
-    sg_msg_init_chain_result(res);
-    res->utime = utime;
-    res->request_id = request_id;
-    res->status = SUBGOAL_CHAIN_RESULT_T_STATUS_REJECTED;
-    res->error_code = (int32_t)error;
-    text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, sg_status_name(error));
-    if (err && err->field && err->field[0]) {
-        text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, " ");
-        text_append(res->error_text, SG_MSG_TEXT_BYTES, &pos, err->field);
-        if (err->index >= 0)
-            text_append_index(res->error_text, SG_MSG_TEXT_BYTES, &pos, err->index);
-        if (err->sub >= 0)
-            text_append_index(res->error_text, SG_MSG_TEXT_BYTES, &pos, err->sub);
-    }
 }

@@ -1,5 +1,5 @@
-/* Direct action types: the features are the parameters (subgoal/refine.h). The refiner
- * recognises them by their feature map and exploits the piecewise-linear structure. */
+/* Direct action types: the features are the parameters (subgoal/refine.h). Their structure
+ * hook (the identity) lets the refiner exploit the piecewise-linear structure. */
 #include "subgoal/refine.h"
 
 sg_status sg_direct_features(const sg_action_type *type, const sg_real *params, sg_real *features)
@@ -12,6 +12,21 @@ sg_status sg_direct_features(const sg_action_type *type, const sg_real *params, 
     for (i = 0; i < type->n_params; ++i)
         features[i] = params[i];
     return SG_OK;
+}
+
+int sg_direct_structure(const sg_action_type *type, const sg_affine *params, const sg_real *lo,
+                        const sg_real *hi, size_t n_var, sg_affine *features)
+{
+    uint32_t j;
+    (void)lo;
+    (void)hi;
+    (void)n_var;
+    if (!type || !params || !features || type->n_features != type->n_params ||
+        type->n_params > SG_MAX_PARAMS)
+        return 0;
+    for (j = 0; j < type->n_params; ++j)
+        features[j] = params[j];
+    return 1;
 }
 
 int sg_is_direct_type(const sg_action_type *type)
@@ -31,7 +46,8 @@ static const sg_param_info k_params[SG_MAX_PARAMS] = {
     P(p8), P(p9), P(p10), P(p11), P(p12), P(p13), P(p14), P(p15)};
 #undef P
 
-#define DIRECT(n) {"direct" #n, n, k_params, n, k_names, sg_direct_features, NULL}
+#define DIRECT(n) \
+    {"direct" #n, n, k_params, n, k_names, sg_direct_features, NULL, sg_direct_structure}
 
 static const sg_action_type k_direct[SG_MAX_PARAMS] = {
     DIRECT(1),  DIRECT(2),  DIRECT(3),  DIRECT(4),  DIRECT(5),  DIRECT(6),

@@ -103,10 +103,10 @@ int main(int argc, char **argv)
     sg_chain_bind(chain, 1, 0.0); sg_chain_bind(chain, 2, 1.0);
     sg_chain_bind(chain, 3, 0.0); sg_chain_bind(chain, 4, 0.0);
     sg_chain_bind(chain, 11, 3.0); sg_chain_bind(chain, 12, 1.0);
-    sg_chain_set_free(chain, 13, -3.14159265, 3.14159265, 1);
+    sg_chain_set_free(chain, 13, -SG_PI, SG_PI, 1);
     sg_chain_set_free(chain, 14, 0.0, 0.3, 0);
     sg_chain_bind(chain, 21, 1.0); sg_chain_bind(chain, 22, 3.0);
-    sg_chain_set_free(chain, 23, -3.14159265, 3.14159265, 1);
+    sg_chain_set_free(chain, 23, -SG_PI, SG_PI, 1);
     sg_chain_bind(chain, 24, 0.0);
     sg_chain_bind(chain, 31, 4.0); sg_chain_bind(chain, 32, 2.0);
     sg_chain_bind(chain, 33, 0.0); sg_chain_bind(chain, 34, 0.0);

@@ -19,7 +19,6 @@
 
 #include "subgoal/subgoal.h"
 
-#define PI 3.14159265358979323846
 #define RUNS 300
 #define MAX_SAMPLES (RUNS * 4)
 
@@ -121,7 +120,7 @@ static sg_chain *soccer_chain(void)
          sg_chain_bind(c, 3, -2.471621303512495) == SG_OK && sg_chain_bind(c, 4, 0.0) == SG_OK &&
          sg_chain_bind(c, 11, 2.490314584713995) == SG_OK &&
          sg_chain_bind(c, 12, -0.7246830263911384) == SG_OK &&
-         sg_chain_set_free(c, 13, -PI, PI, 1) == SG_OK &&
+         sg_chain_set_free(c, 13, -SG_PI, SG_PI, 1) == SG_OK &&
          sg_chain_set_free(c, 14, 0.0, 0.3, 0) == SG_OK && sg_chain_bind(c, 21, 4.5) == SG_OK &&
          sg_chain_bind(c, 22, 0.0) == SG_OK && sg_chain_bind(c, 23, 0.0) == SG_OK &&
          sg_chain_bind(c, 24, 0.0) == SG_OK &&

@@ -11,8 +11,11 @@
 #include "subgoal/subgoal.h"
 #include "table_builder.h"
 
-#define PI 3.14159265358979323846
-#define TWO_PI (2.0 * PI)
+/* SG_TWO_PI as a long double literal (its digits, suffixed L), for the long-double references. */
+#define LONG_DOUBLE_(x) x##L
+#define LONG_DOUBLE(x) LONG_DOUBLE_(x)
+#define TWO_PI_L LONG_DOUBLE(SG_TWO_PI)
+
 
 /* --- a deterministic generator ------------------------------------------------------------ */
 
@@ -31,7 +34,7 @@ static double uni(double lo, double hi)
 static double ref_angle(double x, double y)
 {
     double a = atan2(y, x);
-    return a >= PI ? -PI : a;
+    return a >= SG_PI ? -SG_PI : a;
 }
 
 /* goto_pose / dribble_ball / the first five of goto_pose_arm, from vectors: the goal seen in the
@@ -50,8 +53,8 @@ static void ref_pose(const double *p, double *f)
         a = -a;
         b = -b;
     }
-    if (b >= PI)
-        b = -PI;
+    if (b >= SG_PI)
+        b = -SG_PI;
     f[0] = dist;
     f[1] = a;
     f[2] = b;
@@ -99,7 +102,7 @@ static int ref_ik(double fwd, double left, double *q1, double *q2)
     cs = (l1 * l1 + r * r - l2 * l2) / (2.0 * l1 * r);  /* the shoulder's offset */
     ce = ce > 1.0 ? 1.0 : (ce < -1.0 ? -1.0 : ce);
     cs = cs > 1.0 ? 1.0 : (cs < -1.0 ? -1.0 : cs);
-    *q2 = -(PI - acos(ce));
+    *q2 = -(SG_PI - acos(ce));
     *q1 = th + acos(cs);
     return ok;
 }
@@ -118,7 +121,7 @@ static void ref_arm_target(const double *p, double *f)
     (void)ref_ik(fwd, left, &q1, &q2);
     f[0] = fabs(q1 - p[5]);
     g_arm_on_cut = fabs(left) < 1e-12 && fwd < 0.20;
-    g_arm_alt_f0 = fabs(q1 + (q1 > 0.0 ? -TWO_PI : TWO_PI) - p[5]);
+    g_arm_alt_f0 = fabs(q1 + (q1 > 0.0 ? -SG_TWO_PI : SG_TWO_PI) - p[5]);
     f[1] = fabs(q2 - p[6]);
     f[2] = sqrt((fwd - 0.20) * (fwd - 0.20) + left * left);
 }
@@ -143,9 +146,9 @@ static double deviation(const sg_action_type *t, ref_fn ref, const double *p)
         g[0] = g_arm_alt_f0;
     if (pose) {
         const double eps = 1e-9;
-        int mirror_cut = fabs(g[1]) < eps || fabs(g[1] - PI) < eps;
+        int mirror_cut = fabs(g[1]) < eps || fabs(g[1] - SG_PI) < eps;
         double d1 = fabs(f[1] - g[1]), d2 = fabs(f[2] - g[2]);
-        if (fabs(fabs(g[2]) - PI) < eps && fabs(fabs(f[2]) - PI) < eps)
+        if (fabs(fabs(g[2]) - SG_PI) < eps && fabs(fabs(f[2]) - SG_PI) < eps)
             d2 = fabs(fabs(f[2]) - fabs(g[2]));
         if (mirror_cut && fabs(f[2] + g[2]) < d2)
             d2 = fabs(f[2] + g[2]);
@@ -162,8 +165,9 @@ static double deviation(const sg_action_type *t, ref_fn ref, const double *p)
 
 /* --- feature maps ---------------------------------------------------------------------------- */
 
-static const double k_angles[] = {-PI, PI, 0.0, PI / 2, -PI / 2, 3 * PI, -3 * PI, 1e-300,
-                                  -1e-300, 2.9, -2.9};
+static const double k_angles[] = {-SG_PI,     SG_PI,      0.0,     SG_PI / 2, -SG_PI / 2,
+                                  3 * SG_PI,  -3 * SG_PI, 1e-300,  -1e-300,   2.9,
+                                  -2.9};
 #define N_ANGLES ((double)(sizeof k_angles / sizeof k_angles[0]))
 
 static void random_pose(double *p, int boundary)
@@ -234,26 +238,26 @@ static void test_goto_pose(void)
         const double q[8] = {0, 0, 0, 0, -2, 0, 0, 0};
         CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, q, 8, f, 5), SG_OK);
         CHECK_NEAR(f[0], 2.0, 0.0);
-        CHECK_NEAR(f[1], PI, 1e-15);
-        CHECK_NEAR(f[2], -PI, 1e-15); /* heading 0 against a line at pi: -pi, never +pi */
+        CHECK_NEAR(f[1], SG_PI, 1e-15);
+        CHECK_NEAR(f[2], -SG_PI, 1e-15); /* heading 0 against a line at pi: -pi, never +pi */
     }
     {
         /* heading pi at a goal straight ahead: relative heading is -pi (never +pi) */
-        const double q[8] = {1, 1, 0.5, 0, 1 + 2 * cos(0.5), 1 + 2 * sin(0.5), 0.5 + PI, 0};
+        const double q[8] = {1, 1, 0.5, 0, 1 + 2 * cos(0.5), 1 + 2 * sin(0.5), 0.5 + SG_PI, 0};
         CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, q, 8, f, 5), SG_OK);
         CHECK_NEAR(f[1], 0.0, 1e-12);
-        CHECK(fabs(f[2] + PI) < 1e-12 || fabs(f[2] - PI) < 1e-12);
-        CHECK(f[2] < PI);
+        CHECK(fabs(f[2] + SG_PI) < 1e-12 || fabs(f[2] - SG_PI) < 1e-12);
+        CHECK(f[2] < SG_PI);
     }
     {
         /* the goal straight ahead (bearing exactly 0): not mirrored, the heading keeps its
          * sign */
-        const double r[8] = {0, 0, 0, 0, 2, 0, -0.5, 0}, q[8] = {0, 0, PI / 2, 0, 0, 3, 0.5, 0};
+        const double r[8] = {0, 0, 0, 0, 2, 0, -0.5, 0}, q[8] = {0, 0, SG_PI / 2, 0, 0, 3, 0.5, 0};
         CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, r, 8, f, 5), SG_OK);
         CHECK(f[1] == 0.0 && f[2] == -0.5);
         CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, q, 8, f, 5), SG_OK);
-        CHECK(f[1] == 0.0); /* atan2(3, 0) is PI / 2 exactly */
-        CHECK_NEAR(f[2], 0.5 - PI / 2, 1e-15);
+        CHECK(f[1] == 0.0); /* atan2(3, 0) is pi / 2 exactly */
+        CHECK_NEAR(f[2], 0.5 - SG_PI / 2, 1e-15);
     }
     {
         /* zero distance: the line points along +x, the bearing is -phi mirrored */
@@ -265,8 +269,8 @@ static void test_goto_pose(void)
     }
     {
         /* a heading given as phi + 2 pi k is the same heading */
-        const double q[8] = {0, 0, 0.3, 0, 1, 2, -1.0, 0}, r[8] = {0, 0, 0.3 - 4 * PI, 0, 1, 2,
-                                                                   -1.0 + 6 * PI, 0};
+        const double q[8] = {0, 0, 0.3, 0, 1, 2, -1.0, 0}, r[8] = {0, 0, 0.3 - 4 * SG_PI, 0, 1, 2,
+                                                                   -1.0 + 6 * SG_PI, 0};
         double g[5];
         CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, q, 8, f, 5), SG_OK);
         CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, r, 8, g, 5), SG_OK);
@@ -378,7 +382,7 @@ static void test_arm_ik(void)
     CHECK_EQ_INT(ref_ik(0.2, 0.0, &r1, &r2), 0);
     CHECK_NEAR(q1, r1, 1e-9);
     CHECK_NEAR(q2, r2, 1e-9);
-    CHECK(q2 < -PI + 0.2); /* folded */
+    CHECK(q2 < -SG_PI + 0.2); /* folded */
     CHECK_EQ_INT(sg_kitchen_arm_ik(0.2 + 0.05, 0.0, &q1, &q2), 0); /* exactly |l1 - l2| */
     CHECK_EQ_INT(sg_kitchen_arm_ik(-0.5, 0.0, &q1, &q2), 1);        /* behind the base */
     CHECK_EQ_INT(ref_ik(-0.5, 0.0, &r1, &r2), 1);
@@ -393,7 +397,7 @@ static void random_arm_target(double *p, int boundary)
     p[2] = boundary ? k_angles[(int)uni(0, N_ANGLES - 0.001)] : uni(-7, 7);
     {
         /* the target somewhere around the base, out of reach sometimes */
-        double d = uni(0, 1.5), b = uni(-PI, PI);
+        double d = uni(0, 1.5), b = uni(-SG_PI, SG_PI);
         if (boundary && uni(0, 1) < 0.2)
             d = 0.0;
         p[3] = p[0] + d * cos(b);
@@ -425,15 +429,15 @@ static void test_grip_put(void)
     {
         /* the same situation with the base at (2, 1) facing +y: the cup 0.6 along +y and 0.1
          * to its left, i.e. at (1.9, 1.6) */
-        const double q[7] = {2, 1, PI / 2, 1.9, 1.6, 0.3, -0.8};
+        const double q[7] = {2, 1, SG_PI / 2, 1.9, 1.6, 0.3, -0.8};
         CHECK_EQ_INT(sg_action_features(&sg_type_grip, q, 7, g, 3), SG_OK);
         for (k = 0; k < 3; ++k)
             CHECK_NEAR(g[k], f[k], 1e-12);
     }
     {
         /* a heading of -pi and +pi is the same base */
-        const double a[7] = {0, 0, PI, -0.7, 0.2, 0.1, -1.0}, b[7] = {0, 0, -PI, -0.7, 0.2, 0.1,
-                                                                      -1.0};
+        const double a[7] = {0, 0, SG_PI, -0.7, 0.2, 0.1, -1.0};
+        const double b[7] = {0, 0, -SG_PI, -0.7, 0.2, 0.1, -1.0};
         CHECK_EQ_INT(sg_action_features(&sg_type_put, a, 7, f, 3), SG_OK);
         CHECK_EQ_INT(sg_action_features(&sg_type_put, b, 7, g, 3), SG_OK);
         for (k = 0; k < 3; ++k)
@@ -486,7 +490,7 @@ static void test_grip_put(void)
  * double if that lies in [lo, hi], else the end nearer on the circle. */
 static double ref_into_range(double a, double lo, double hi)
 {
-    const long double tp = 6.283185307179586476925286766559L;
+    const long double tp = TWO_PI_L;
     long double w = (long double)lo + fmodl((long double)a - (long double)lo, tp);
     if (a >= lo && a <= hi)
         return a; /* already inside: itself */
@@ -500,8 +504,8 @@ static double ref_into_range(double a, double lo, double hi)
 /* 1 if b is a + 2 pi k within tol (a and b of moderate size). */
 static int same_angle(double a, double b, double tol)
 {
-    double d = fmod(fabs(a - b), TWO_PI);
-    return d <= tol || TWO_PI - d <= tol;
+    double d = fmod(fabs(a - b), SG_TWO_PI);
+    return d <= tol || SG_TWO_PI - d <= tol;
 }
 
 static void test_angles(void)
@@ -509,32 +513,32 @@ static void test_angles(void)
     double r;
     int i;
     /* sg_wrap_angle: [-pi, pi) */
-    CHECK(sg_wrap_angle(PI) == -PI);
-    CHECK(sg_wrap_angle(-PI) == -PI);
-    CHECK(sg_wrap_angle(3 * PI) == -PI);
-    CHECK(sg_wrap_angle(-3 * PI) == -PI);
-    CHECK(sg_wrap_angle(nextafter(PI, 0.0)) == nextafter(PI, 0.0));
-    CHECK(sg_wrap_angle(nextafter(-PI, 0.0)) == nextafter(-PI, 0.0));
+    CHECK(sg_wrap_angle(SG_PI) == -SG_PI);
+    CHECK(sg_wrap_angle(-SG_PI) == -SG_PI);
+    CHECK(sg_wrap_angle(3 * SG_PI) == -SG_PI);
+    CHECK(sg_wrap_angle(-3 * SG_PI) == -SG_PI);
+    CHECK(sg_wrap_angle(nextafter(SG_PI, 0.0)) == nextafter(SG_PI, 0.0));
+    CHECK(sg_wrap_angle(nextafter(-SG_PI, 0.0)) == nextafter(-SG_PI, 0.0));
     CHECK(sg_wrap_angle(0.0) == 0.0);
-    CHECK_NEAR(sg_wrap_angle(3.5), 3.5 - TWO_PI, 1e-12);
-    CHECK_NEAR(sg_wrap_angle(-7.0), -7.0 + TWO_PI, 1e-12);
-    CHECK_NEAR(sg_wrap_angle(nextafter(PI, 4.0)), -PI, 1e-15);
+    CHECK_NEAR(sg_wrap_angle(3.5), 3.5 - SG_TWO_PI, 1e-12);
+    CHECK_NEAR(sg_wrap_angle(-7.0), -7.0 + SG_TWO_PI, 1e-12);
+    CHECK_NEAR(sg_wrap_angle(nextafter(SG_PI, 4.0)), -SG_PI, 1e-15);
     for (i = 0; i < 2000; ++i) {
         double a = uni(-1e6, 1e6), w = sg_wrap_angle(a);
-        CHECK(w >= -PI && w < PI);
+        CHECK(w >= -SG_PI && w < SG_PI);
         if (!same_angle(w, a, 1e-9))
             CHECK(same_angle(w, a, 1e-9));
     }
     r = sg_wrap_angle(1e300);
-    CHECK(r >= -PI && r < PI);
+    CHECK(r >= -SG_PI && r < SG_PI);
     r = sg_wrap_angle(-1e300);
-    CHECK(r >= -PI && r < PI);
+    CHECK(r >= -SG_PI && r < SG_PI);
 
     /* sg_angle_into_range */
-    CHECK_NEAR(sg_angle_into_range(0.0, 5.0, 7.0), TWO_PI, 1e-12);
-    CHECK_NEAR(sg_angle_into_range(0.1, -PI, PI), 0.1, 1e-15);
-    CHECK_NEAR(sg_angle_into_range(-3.0, 2.5, 3.8), -3.0 + TWO_PI, 1e-12); /* across +pi */
-    CHECK_NEAR(sg_angle_into_range(3.0, -3.8, -2.5), 3.0 - TWO_PI, 1e-12); /* across -pi */
+    CHECK_NEAR(sg_angle_into_range(0.0, 5.0, 7.0), SG_TWO_PI, 1e-12);
+    CHECK_NEAR(sg_angle_into_range(0.1, -SG_PI, SG_PI), 0.1, 1e-15);
+    CHECK_NEAR(sg_angle_into_range(-3.0, 2.5, 3.8), -3.0 + SG_TWO_PI, 1e-12); /* across +pi */
+    CHECK_NEAR(sg_angle_into_range(3.0, -3.8, -2.5), 3.0 - SG_TWO_PI, 1e-12); /* across -pi */
     CHECK_NEAR(sg_angle_into_range(-2.4, 2.5, 3.8), 3.8, 0.0); /* just beyond hi: hi */
     CHECK_NEAR(sg_angle_into_range(2.4, 2.5, 3.8), 2.5, 0.0);  /* just before lo: lo */
     CHECK_NEAR(sg_angle_into_range(0.0, 2.5, 3.8), 3.8, 0.0);  /* 2.483 past hi, 2.5 before lo */
@@ -543,22 +547,22 @@ static void test_angles(void)
     /* the range ends themselves, and their whole-turn images */
     CHECK_NEAR(sg_angle_into_range(2.5, 2.5, 3.8), 2.5, 0.0);
     CHECK_NEAR(sg_angle_into_range(3.8, 2.5, 3.8), 3.8, 1e-15);
-    CHECK_NEAR(sg_angle_into_range(3.8 - TWO_PI, 2.5, 3.8), 3.8, 1e-12);
-    CHECK_NEAR(sg_angle_into_range(2.5 + 3 * TWO_PI, 2.5, 3.8), 2.5, 1e-12);
+    CHECK_NEAR(sg_angle_into_range(3.8 - SG_TWO_PI, 2.5, 3.8), 3.8, 1e-12);
+    CHECK_NEAR(sg_angle_into_range(2.5 + 3 * SG_TWO_PI, 2.5, 3.8), 2.5, 1e-12);
     /* +-pi on a full circle: either end is the same angle */
-    r = sg_angle_into_range(PI, -PI, PI);
-    CHECK(r >= -PI && r <= PI && same_angle(r, PI, 1e-12));
-    r = sg_angle_into_range(-PI, 0.0, TWO_PI);
-    CHECK_NEAR(r, PI, 1e-12);
-    r = sg_angle_into_range(-PI, -PI, PI);
-    CHECK(r >= -PI && r <= PI && same_angle(r, PI, 1e-12));
+    r = sg_angle_into_range(SG_PI, -SG_PI, SG_PI);
+    CHECK(r >= -SG_PI && r <= SG_PI && same_angle(r, SG_PI, 1e-12));
+    r = sg_angle_into_range(-SG_PI, 0.0, SG_TWO_PI);
+    CHECK_NEAR(r, SG_PI, 1e-12);
+    r = sg_angle_into_range(-SG_PI, -SG_PI, SG_PI);
+    CHECK(r >= -SG_PI && r <= SG_PI && same_angle(r, SG_PI, 1e-12));
     /* ranges wider than a turn always contain a representative */
     r = sg_angle_into_range(100.0, -10.0, 10.0);
     CHECK(r >= -10.0 && r <= 10.0 && same_angle(r, 100.0, 1e-9));
-    CHECK_NEAR(r, 100.0 - 34 * PI, 1e-9); /* the one in [lo, lo + 2 pi) */
+    CHECK_NEAR(r, 100.0 - 34 * SG_PI, 1e-9); /* the one in [lo, lo + 2 pi) */
     /* a point range */
     CHECK_NEAR(sg_angle_into_range(1.0, 1.0, 1.0), 1.0, 0.0);
-    CHECK_NEAR(sg_angle_into_range(1.0 + TWO_PI, 1.0, 1.0), 1.0, 1e-12);
+    CHECK_NEAR(sg_angle_into_range(1.0 + SG_TWO_PI, 1.0, 1.0), 1.0, 1e-12);
     CHECK_NEAR(sg_angle_into_range(1.5, 1.0, 1.0), 1.0, 0.0);
     /* random against the long-double reference */
     for (i = 0; i < 4000; ++i) {
@@ -589,9 +593,8 @@ static void test_angles(void)
             }
         r = sg_angle_into_range(0.3, 1e13, 1e13 + 10.0); /* wider than a turn: contains one */
         CHECK(r >= 1e13 && r <= 1e13 + 10.0);
-        CHECK(same_angle(fmodl(r, 6.283185307179586476925286766559L) - 0.3, 0.0, 1e-2) ||
-              same_angle((double)fmodl((long double)r - 0.3L,
-                                       6.283185307179586476925286766559L), 0.0, 1e-2));
+        CHECK(same_angle(fmodl(r, TWO_PI_L) - 0.3, 0.0, 1e-2) ||
+              same_angle((double)fmodl((long double)r - 0.3L, TWO_PI_L), 0.0, 1e-2));
         r = sg_angle_into_range(DBL_MAX, -1.0, 1.0);
         CHECK(r >= -1.0 && r <= 1.0);
         r = sg_angle_into_range(-DBL_MAX, -DBL_MAX, DBL_MAX);
@@ -635,6 +638,7 @@ static sg_action_type user_type(void)
     t.feature_names = k_feat2;
     t.features = feat2;
     t.user = NULL;
+    t.structure = NULL;
     return t;
 }
 
@@ -1014,7 +1018,7 @@ static void test_default_rules(void)
         CHECK_EQ_INT(sg_chain_set_free(c, 13, 5.0, 7.0, 1), SG_OK);
         CHECK_EQ_INT(sg_chain_add_action(c, &sg_type_goto_pose, NULL, ids, 8), SG_OK);
         CHECK_EQ_INT(sg_chain_default_x(c, x, 1), SG_OK);
-        CHECK_NEAR(x[0], TWO_PI, 1e-12);
+        CHECK_NEAR(x[0], SG_TWO_PI, 1e-12);
         CHECK_EQ_INT(sg_chain_set_free(c, 13, 2.5, 3.8, 1), SG_OK); /* 0 is 2.483 past 3.8 */
         CHECK_EQ_INT(sg_chain_default_x(c, x, 1), SG_OK);
         CHECK_NEAR(x[0], 3.8, 0.0);

@@ -19,7 +19,7 @@ static sg_status lift_features(const sg_action_type *t, const sg_real *p, sg_rea
 }
 static const sg_real k_gain = 2.0;
 static const sg_action_type k_lift = {"lift", 2, k_lift_params, 2, k_lift_features,
-                                      lift_features, &k_gain};
+                                      lift_features, &k_gain, NULL};
 
 static double g_mem[2048];
 
@@ -59,8 +59,8 @@ static void test_catalogue(void)
         bad.n_features = 0;
         CHECK_EQ_INT(sg_registry_add(&reg, &bad), SG_E_BAD_TYPE);
     }
-    CHECK_NEAR(sg_wrap_angle(3.5), 3.5 - 2 * 3.14159265358979323846, 1e-12);
-    CHECK_NEAR(sg_wrap_angle(-7.0), -7.0 + 2 * 3.14159265358979323846, 1e-12);
+    CHECK_NEAR(sg_wrap_angle(3.5), 3.5 - SG_TWO_PI, 1e-12);
+    CHECK_NEAR(sg_wrap_angle(-7.0), -7.0 + SG_TWO_PI, 1e-12);
     {
         sg_real q1, q2;
         CHECK_EQ_INT(sg_kitchen_arm_ik(0.2 + 0.5 + 0.45 - 0.01, 0.0, &q1, &q2), 1);
@@ -178,7 +178,7 @@ static void test_free_order_and_angles(void)
     CHECK_NEAR(d[1], 0.0, 0.0);
     CHECK_EQ_INT(sg_chain_set_free(c, 13, 5.0, 7.0, 1), SG_OK);
     CHECK_EQ_INT(sg_chain_default_x(c, d, 2), SG_OK);
-    CHECK_NEAR(d[0], 2.0 * 3.14159265358979323846, 1e-12); /* 0 + 2 pi lies in [5, 7] */
+    CHECK_NEAR(d[0], SG_TWO_PI, 1e-12); /* 0 + 2 pi lies in [5, 7] */
     /* huge angular bounds: whole turns in one step (a loop adding 2 pi never got there) */
     CHECK_EQ_INT(sg_chain_set_free(c, 13, 1e300, 2e300, 1), SG_OK);
     CHECK_EQ_INT(sg_chain_default_x(c, d, 2), SG_OK);

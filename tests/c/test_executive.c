@@ -10,7 +10,6 @@
 #include "subgoal/subgoal.h"
 #include "table_builder.h"
 
-#define PI 3.14159265358979323846
 
 /* A table with nf features: nodes (feature or -1, left or leaf row, right, threshold), nl
  * leaves of 1 + nf coefficients, no clamp. Returns its size. */
@@ -169,7 +168,7 @@ static sg_chain *chain_a(void)
         sg_chain_bind(c, i, 0.0);
     sg_chain_bind(c, 11, 3.0);
     CHECK_EQ_INT(sg_chain_set_free(c, 12, 0.0, 2.0, 0), SG_OK);
-    CHECK_EQ_INT(sg_chain_set_free(c, 13, -PI, PI, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, -SG_PI, SG_PI, 1), SG_OK);
     CHECK_EQ_INT(sg_chain_set_free(c, 14, 0.0, 0.3, 0), SG_OK);
     sg_chain_bind(c, 40, 9.0);
     CHECK_EQ_INT(sg_chain_set_free(c, 41, 0.0, 1.0, 0), SG_OK);
@@ -212,7 +211,7 @@ static void test_binding_by_role(void)
     CHECK(s0.type == &sg_type_goto_pose && s0.status == SG_STEP_SENT && s0.n_params == 8);
     CHECK(s0.params[0] == 0.0 && s0.params[4] == 3.0);
     CHECK(s0.params[5] >= 0.0 && s0.params[5] <= 2.0);
-    CHECK(s0.params[6] >= -PI && s0.params[6] <= PI);
+    CHECK(s0.params[6] >= -SG_PI && s0.params[6] <= SG_PI);
     CHECK(s0.params[7] >= 0.0 && s0.params[7] <= 0.3);
     CHECK_NEAR(s0.predicted, predicted_here(&s0), 1e-12);
     CHECK(s0.predicted_rest >= s0.predicted);
@@ -336,7 +335,7 @@ static void test_affine_and_clamps(void)
      * goal's) wins over step 1's start (which would give (3.45 - 5) / -2) */
     m = pose_state(3.45, 1.0, 0.3, 0.0);
     {
-        sg_chain *c = chain_b(0.0, 2.0, -PI, PI);
+        sg_chain *c = chain_b(0.0, 2.0, -SG_PI, SG_PI);
         run_b(c, &m, &rec, &s1);
         CHECK_EQ_INT(sg_chain_id_info(c, 50, &is_free, &v), SG_OK);
         CHECK_NEAR(v, 0.55, 1e-15);
@@ -348,7 +347,7 @@ static void test_affine_and_clamps(void)
     }
     /* x = 3.0 -> d = 1.0, clamped into d's range [0.5, 0.75]; y = 2.5 clamped into [0, 2] */
     {
-        sg_chain *c = chain_b(0.0, 2.0, -PI, PI);
+        sg_chain *c = chain_b(0.0, 2.0, -SG_PI, SG_PI);
         m = pose_state(3.0, 2.5, 0.3, 0.0);
         run_b(c, &m, &rec, &s1);
         CHECK_EQ_INT(sg_chain_id_info(c, 50, &is_free, &v), SG_OK);
@@ -359,19 +358,19 @@ static void test_affine_and_clamps(void)
         CHECK_EQ_INT(rec.n_clamped, 2);
         /* the range ends themselves are no clamp; just beyond is one */
         m = pose_state(3.5, 0.0, 0.3, 0.0);
-        c = chain_b(0.0, 2.0, -PI, PI);
+        c = chain_b(0.0, 2.0, -SG_PI, SG_PI);
         run_b(c, &m, &rec, &s1);
         CHECK_EQ_INT(sg_chain_id_info(c, 50, &is_free, &v), SG_OK);
         CHECK(v == 0.5 && s1.params[1] == 0.0);
         CHECK_EQ_INT(rec.n_clamped, 0);
         m = pose_state(3.25, 2.0, 0.3, 0.0);
-        c = chain_b(0.0, 2.0, -PI, PI);
+        c = chain_b(0.0, 2.0, -SG_PI, SG_PI);
         run_b(c, &m, &rec, &s1);
         CHECK_EQ_INT(sg_chain_id_info(c, 50, &is_free, &v), SG_OK);
         CHECK(v == 0.75 && s1.params[1] == 2.0);
         CHECK_EQ_INT(rec.n_clamped, 0);
         m = pose_state(nextafter(3.25, 0.0), -1e-300, 0.3, 0.0);
-        c = chain_b(0.0, 2.0, -PI, PI);
+        c = chain_b(0.0, 2.0, -SG_PI, SG_PI);
         run_b(c, &m, &rec, &s1);
         CHECK_EQ_INT(sg_chain_id_info(c, 50, &is_free, &v), SG_OK);
         CHECK(v == 0.75 && s1.params[1] == 0.0);
@@ -383,7 +382,7 @@ static void test_affine_and_clamps(void)
         sg_chain *c = chain_b(0.0, 2.0, 2.5, 3.8);
         m = pose_state(3.45, 1.0, -3.0, 0.0);
         run_b(c, &m, &rec, &s1);
-        CHECK_NEAR(s1.params[2], -3.0 + 2.0 * PI, 1e-12);
+        CHECK_NEAR(s1.params[2], -3.0 + SG_TWO_PI, 1e-12);
         CHECK_EQ_INT(rec.n_clamped, 0);
         c = chain_b(0.0, 2.0, 2.5, 3.8);
         m = pose_state(3.45, 1.0, -2.0, 0.0);
@@ -395,14 +394,14 @@ static void test_affine_and_clamps(void)
         run_b(c, &m, &rec, &s1);
         CHECK(s1.params[2] == 3.0);
         c = chain_b(0.0, 2.0, 2.5, 3.8);
-        m = pose_state(3.45, 1.0, 3.0 + 6.0 * PI, 0.0); /* three turns later */
+        m = pose_state(3.45, 1.0, 3.0 + 6.0 * SG_PI, 0.0); /* three turns later */
         run_b(c, &m, &rec, &s1);
         CHECK_NEAR(s1.params[2], 3.0, 1e-12);
         CHECK_EQ_INT(rec.n_clamped, 0);
         c = chain_b(0.0, 2.0, -3.8, -2.5); /* across -pi */
         m = pose_state(3.45, 1.0, 3.0, 0.0);
         run_b(c, &m, &rec, &s1);
-        CHECK_NEAR(s1.params[2], 3.0 - 2.0 * PI, 1e-12);
+        CHECK_NEAR(s1.params[2], 3.0 - SG_TWO_PI, 1e-12);
     }
     /* issue 11: a free heading in [1e13, 1e13 + 1] binds in bounded time */
     {
@@ -484,11 +483,11 @@ static sg_chain *chain_c(void *mem, size_t bytes)
         sg_chain_bind(c, i, 0.0);
     sg_chain_bind(c, 11, 2.0);
     sg_chain_bind(c, 12, 1.0);
-    CHECK_EQ_INT(sg_chain_set_free(c, 13, -PI, PI, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, -SG_PI, SG_PI, 1), SG_OK);
     CHECK_EQ_INT(sg_chain_set_free(c, 14, 0.0, 0.3, 0), SG_OK);
     sg_chain_bind(c, 21, 4.0);
     sg_chain_bind(c, 22, -1.0);
-    CHECK_EQ_INT(sg_chain_set_free(c, 23, -PI, PI, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 23, -SG_PI, SG_PI, 1), SG_OK);
     CHECK_EQ_INT(sg_chain_set_free(c, 24, 0.0, 0.5, 0), SG_OK);
     sg_chain_bind(c, 31, 6.0);
     sg_chain_bind(c, 32, 0.0);
@@ -553,7 +552,7 @@ static void test_rerefine_reference(void)
         CHECK_EQ_INT(n2, 2); /* ids 23, 24 stay free */
         sg_chain_bind(d, 11, 2.05);
         sg_chain_bind(d, 12, 0.97);
-        sg_chain_bind(d, 13, phi > PI ? phi - 2.0 * PI : phi);
+        sg_chain_bind(d, 13, phi > SG_PI ? phi - SG_TWO_PI : phi);
         sg_chain_bind(d, 14, p[7] - 0.01 < 0.0 ? 0.0 : p[7] - 0.01);
         /* refine from step 1 with seed + 1, warm-started with the rest of the plan */
         ro.first_action = 1;
@@ -580,7 +579,7 @@ static void test_rerefine_reference(void)
         CHECK_EQ_INT(n2, 0);
         sg_chain_bind(d, 21, 3.9);
         sg_chain_bind(d, 22, -1.05);
-        sg_chain_bind(d, 23, sg_angle_into_range(p[6] - 0.03, -PI, PI));
+        sg_chain_bind(d, 23, sg_angle_into_range(p[6] - 0.03, -SG_PI, SG_PI));
         sg_chain_bind(d, 24, p[7] + 0.02 > 0.5 ? 0.5 : p[7] + 0.02);
         ro.first_action = 2;
         ro.seed = o.seed + 2u;
@@ -943,7 +942,7 @@ static void test_refine_outcomes(void)
             sg_chain_bind(c, i, 0.0);
         sg_chain_bind(c, 11, 3.0);
         sg_chain_bind(c, 12, 0.0);
-        CHECK_EQ_INT(sg_chain_set_free(c, 13, -PI, PI, 1), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c, 13, -SG_PI, SG_PI, 1), SG_OK);
         sg_chain_bind(c, 14, 0.0);
         sg_chain_bind(c, 21, 6.0);
         sg_chain_bind(c, 22, 0.0);

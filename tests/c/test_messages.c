@@ -10,7 +10,6 @@
 #include "subgoal/messages.h"
 #include "subgoal/subgoal.h"
 
-#define PI 3.14159265358979323846
 
 static unsigned char g_buf[SG_MSG_MAX_BYTES + 16];
 static subgoal_chain_request_t g_req, g_out;
@@ -97,7 +96,7 @@ static void soccer_request(subgoal_chain_request_t *m)
     set_id(m, 4, 0, 0.0, 0, 0);
     set_id(m, 11, 0, 3.0, 0, 0);
     set_id(m, 12, 0, 1.0, 0, 0);
-    set_id(m, 13, 1, -PI, PI, 1);
+    set_id(m, 13, 1, -SG_PI, SG_PI, 1);
     set_id(m, 14, 1, 0.0, 0.3, 0);
     set_id(m, 21, 0, 1.0, 0, 0);
     set_id(m, 22, 0, 3.0, 0, 0);
@@ -283,7 +282,7 @@ static void test_build_chain(void)
     CHECK_EQ_INT(sg_chain_n_free(c), 2);
     CHECK_EQ_INT(sg_chain_free_info(c, 0, &id, &lo, &hi, &ang), SG_OK);
     CHECK_EQ_INT(id, 13);
-    CHECK(ang == 1 && lo == -PI && hi == PI);
+    CHECK(ang == 1 && lo == -SG_PI && hi == SG_PI);
     CHECK_EQ_INT(sg_chain_free_info(c, 1, &id, &lo, &hi, &ang), SG_OK);
     CHECK(id == 14 && ang == 0 && lo == 0.0 && hi == 0.3);
     CHECK_EQ_INT(sg_chain_validate(c), SG_OK);
@@ -296,7 +295,7 @@ static void test_build_chain(void)
     CHECK_EQ_INT(sg_chain_bind(d, 4, 0.0), SG_OK);
     CHECK_EQ_INT(sg_chain_bind(d, 11, 3.0), SG_OK);
     CHECK_EQ_INT(sg_chain_bind(d, 12, 1.0), SG_OK);
-    CHECK_EQ_INT(sg_chain_set_free(d, 13, -PI, PI, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(d, 13, -SG_PI, SG_PI, 1), SG_OK);
     CHECK_EQ_INT(sg_chain_set_free(d, 14, 0.0, 0.3, 0), SG_OK);
     CHECK_EQ_INT(sg_chain_bind(d, 21, 1.0), SG_OK);
     CHECK_EQ_INT(sg_chain_bind(d, 22, 3.0), SG_OK);
@@ -558,7 +557,8 @@ static void test_controller_helpers(void)
     /* the bound start and goal position of the request, the free heading and speed in range */
     CHECK(ar.params[0] == 0.0 && ar.params[1] == 1.0 && ar.params[2] == 0.0 && ar.params[3] == 0.0);
     CHECK(ar.params[4] == 3.0 && ar.params[5] == 1.0);
-    CHECK(ar.params[6] >= -PI && ar.params[6] <= PI && ar.params[7] >= 0.0 && ar.params[7] <= 0.3);
+    CHECK(ar.params[6] >= -SG_PI && ar.params[6] <= SG_PI && ar.params[7] >= 0.0 &&
+          ar.params[7] <= 0.3);
     /* the prediction is the one-leaf model at these parameters' features */
     CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, ar.params, 8, feat, 5), SG_OK);
     CHECK_NEAR(ar.predicted_duration,
@@ -605,7 +605,7 @@ static void test_controller_helpers(void)
     CHECK(ar.params[0] == 3.05 && ar.params[1] == 0.98 && ar.params[3] == 0.2);
     /* the heading id was free in [-pi, pi]: the measured heading, moved by a whole turn if it
      * lies beyond +pi */
-    CHECK_NEAR(ar.params[2], s0.params[6] + 0.01 > PI ? s0.params[6] + 0.01 - 2.0 * PI
+    CHECK_NEAR(ar.params[2], s0.params[6] + 0.01 > SG_PI ? s0.params[6] + 0.01 - SG_TWO_PI
                                                        : s0.params[6] + 0.01, 1e-12);
     CHECK(ar.params[4] == 1.0 && ar.params[5] == 3.0 && ar.params[6] == 2.6 && ar.params[7] == 0.0);
     CHECK(ar.predicted_duration == s1.predicted);

@@ -7,7 +7,6 @@
 #include "subgoal/subgoal.h"
 #include "table_builder.h"
 
-#define PI 3.14159265358979323846
 
 /* A table with nf features: nodes given as (feature or -1, left or leaf row, right, threshold),
  * nl leaves of 1 + nf coefficients, optional clamp (2 * nf values). Returns its size. */
@@ -279,7 +278,7 @@ static sg_chain *soccer_chain(sg_model *m1, sg_model *m2, sg_chain *mem_owner)
     CHECK_EQ_INT(sg_chain_bind(c, 4, 0.0), SG_OK);
     CHECK_EQ_INT(sg_chain_bind(c, 11, 3.0), SG_OK);
     CHECK_EQ_INT(sg_chain_bind(c, 12, 1.0), SG_OK);
-    CHECK_EQ_INT(sg_chain_set_free(c, 13, -PI, PI, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, -SG_PI, SG_PI, 1), SG_OK);
     CHECK_EQ_INT(sg_chain_set_free(c, 14, 0.0, 0.3, 0), SG_OK);
     CHECK_EQ_INT(sg_chain_bind(c, 21, 0.0), SG_OK);
     CHECK_EQ_INT(sg_chain_bind(c, 22, 1.2), SG_OK);
@@ -304,7 +303,7 @@ static void test_soccer_and_receding_horizon(void)
     CHECK_EQ_INT(sg_chain_cost(c, def, 2, &def_total, NULL, 0), SG_OK);
     for (i = 0; i <= 720; ++i)
         for (j = 0; j <= 30; ++j) {
-            sg_real y[2] = {-PI + 2.0 * PI * i / 720.0, 0.01 * j}, v;
+            sg_real y[2] = {-SG_PI + SG_TWO_PI * i / 720.0, 0.01 * j}, v;
             (void)sg_chain_cost(c, y, 2, &v, NULL, 0);
             best = v < best ? v : best;
         }
@@ -313,7 +312,7 @@ static void test_soccer_and_receding_horizon(void)
         o.mode = (sg_refine_mode)mode;
         o.budget = 3000;
         CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
-        CHECK(x[0] >= -PI && x[0] <= PI && x[1] >= 0.0 && x[1] <= 0.3);
+        CHECK(x[0] >= -SG_PI && x[0] <= SG_PI && x[1] >= 0.0 && x[1] <= 0.3);
         CHECK(r.total < def_total);
         CHECK(r.total <= best + 1e-3 * fabs(best)); /* black box: near the grid optimum */
     }
@@ -531,6 +530,158 @@ static void test_errors(void)
     CHECK(strcmp(sg_strerror(SG_E_STRUCTURE), "unknown status code") != 0);
 }
 
+/* --- structure hooks (subgoal/catalogue.h, sg_structure_fn) ------------------------------ */
+
+/* The belt of docs/actions.md: features (distance, |speed|), with its structure hook. */
+static const sg_param_info k_belt_params[2] = {
+    {"d", "m", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_MIDPOINT, 0.0, -SG_UNLIMITED,
+     SG_UNLIMITED},
+    {"s", "m/s", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_MIDPOINT, 0.0, -SG_UNLIMITED,
+     SG_UNLIMITED}};
+static const char *const k_belt_features[2] = {"d", "abs_s"};
+
+static sg_status belt_features(const sg_action_type *t, const sg_real *p, sg_real *f)
+{
+    (void)t;
+    f[0] = p[0];
+    f[1] = fabs(p[1]);
+    return SG_OK;
+}
+
+static int belt_structure(const sg_action_type *t, const sg_affine *p, const sg_real *lo,
+                          const sg_real *hi, size_t n_var, sg_affine *f)
+{
+    sg_real a, b;
+    (void)t;
+    (void)n_var;
+    f[0] = p[0];
+    f[1] = p[1];
+    if (p[1].var < 0) {
+        f[1].offset = fabs(p[1].offset);
+        return 1;
+    }
+    a = sg_affine_at(&p[1], lo[p[1].var]);
+    b = sg_affine_at(&p[1], hi[p[1].var]);
+    if (a <= 0.0 && b <= 0.0)
+        f[1].negate = !p[1].negate;
+    return (a >= 0.0 && b >= 0.0) || (a <= 0.0 && b <= 0.0);
+}
+
+/* A wrong hook: claims |speed| = speed. */
+static int belt_wrong_structure(const sg_action_type *t, const sg_affine *p, const sg_real *lo,
+                                const sg_real *hi, size_t n_var, sg_affine *f)
+{
+    (void)t;
+    (void)lo;
+    (void)hi;
+    (void)n_var;
+    f[0] = p[0];
+    f[1] = p[1];
+    return 1;
+}
+
+static const sg_action_type k_belt = {"belt", 2, k_belt_params, 2, k_belt_features,
+                                      belt_features, NULL, belt_structure};
+static const sg_action_type k_belt_wrong = {"belt_wrong", 2, k_belt_params, 2, k_belt_features,
+                                            belt_features, NULL, belt_wrong_structure};
+/* the direct feature map without a hook: structured as a direct type */
+static const sg_action_type k_plain_direct = {"plain_direct", 2, k_belt_params, 2,
+                                              k_belt_features, sg_direct_features, NULL, NULL};
+
+/* Two actions sharing id 2 over the small table: T(d1, s) + T(d2, s) with the speed s (id 2)
+ * in [slo, shi]; the distances in [0, 10]. refs_scale is the speed's reference scale. */
+static sg_chain *belt_chain(const sg_action_type *t, sg_model *m, sg_real slo, sg_real shi,
+                            sg_real speed_scale)
+{
+    sg_chain *c = NULL;
+    sg_param_ref a1[2] = {{1, 1.0, 0.0}, {2, 1.0, 0.0}}, a2[2] = {{3, 1.0, 0.0}, {2, 1.0, 0.0}};
+    size_t size = tb_small_table(g_t1);
+    a1[1].scale = a2[1].scale = speed_scale;
+    CHECK_EQ_INT(sg_model_view(g_t1, size, m), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, slo, shi, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 3, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action_refs(c, t, m, a1, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action_refs(c, t, m, a2, 2), SG_OK);
+    return c;
+}
+
+static void test_structure_hooks(void)
+{
+    sg_model m;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[3], xd[3], total;
+    sg_affine pm[SG_MAX_PARAMS], f[SG_MAX_FEATURES];
+    const sg_real lo[2] = {-1.0, 0.5}, hi[2] = {1.0, 2.0}, lo2[2] = {-1.0, -1.0};
+    int j;
+
+    /* the built-in hooks */
+    CHECK(sg_direct_type(3)->structure == sg_direct_structure);
+    CHECK(sg_type_reach.structure != NULL);
+    CHECK(sg_type_goto_pose.structure == NULL && sg_type_grip.structure == NULL);
+    for (j = 0; j < (int)SG_MAX_PARAMS; ++j) {
+        pm[j].var = -1;
+        pm[j].negate = 0;
+        pm[j].scale = 1.0;
+        pm[j].offset = 0.1 * j;
+    }
+    pm[1].var = 1;
+    CHECK_EQ_INT(sg_direct_structure(sg_direct_type(3), pm, lo, hi, 2, f), 1);
+    CHECK(f[1].var == 1 && f[2].var == -1 && f[2].offset == pm[2].offset);
+    CHECK_EQ_INT(sg_direct_structure(&sg_type_goto_pose, pm, lo, hi, 2, f), 0);
+    /* reach: q 0.0 -> 0.6 (joint 1) and 0.1 -> 0.7 (joint 2) bound, dq1 free (var 0), vc1 free
+     * (var 1, [0.5, 2]): dist constant, v0_along = dq1, vc = |vc1| = vc1 */
+    pm[1].var = -1;
+    pm[2].var = 0;
+    pm[4].var = 1;
+    CHECK_EQ_INT(sg_type_reach.structure(&sg_type_reach, pm, lo, hi, 2, f), 1);
+    CHECK(f[0].var == -1 && f[0].offset == fabs(pm[6].offset - pm[0].offset));
+    CHECK(f[1].var == 0 && f[1].negate == 0 && f[3].var == 1 && f[3].negate == 0);
+    pm[0].offset = 1.0; /* joint 1 now moves backwards: the signed velocities flip */
+    CHECK_EQ_INT(sg_type_reach.structure(&sg_type_reach, pm, lo, hi, 2, f), 1);
+    CHECK(f[1].var == 0 && f[1].negate == 1 && f[2].var == -1 && f[2].offset == -pm[8].offset);
+    CHECK_EQ_INT(sg_type_reach.structure(&sg_type_reach, pm, lo2, hi, 2, f), 0); /* vc1 +- */
+    pm[6].var = 0; /* a moving goal position */
+    CHECK_EQ_INT(sg_type_reach.structure(&sg_type_reach, pm, lo, hi, 2, f), 0);
+
+    /* a user type with a hook: the same results, bit for bit, as the direct type with the speed
+     * referenced with scale -1 (the same cost function, the same feature maps up to the sign
+     * convention), and certified */
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(belt_chain(&k_belt, &m, -10.0, -0.5, 1.0), &o, x, 3, &r), SG_OK);
+    CHECK(r.certified == 1);
+    total = r.total;
+    CHECK_EQ_INT(run(belt_chain(sg_direct_type(2), &m, -10.0, -0.5, -1.0), &o, xd, 3, &r), SG_OK);
+    CHECK(r.certified == 1);
+    CHECK(memcmp(x, xd, sizeof x) == 0 && total == r.total);
+    o.mode = SG_REFINE_DEFAULT;
+    CHECK_EQ_INT(run(belt_chain(&k_belt, &m, -10.0, -0.5, 1.0), &o, x, 3, &r), SG_OK);
+    CHECK(r.certified == 1 && r.total == total);
+    /* a speed range with both signs: not structured */
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(belt_chain(&k_belt, &m, -1.0, 2.0, 1.0), &o, x, 3, &r), SG_E_STRUCTURE);
+    o.mode = SG_REFINE_DEFAULT;
+    CHECK_EQ_INT(run(belt_chain(&k_belt, &m, -1.0, 2.0, 1.0), &o, x, 3, &r), SG_OK);
+    CHECK(r.certified == 0);
+    /* a wrong hook is caught by the check against the feature map */
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(belt_chain(&k_belt_wrong, &m, -10.0, -0.5, 1.0), &o, x, 3, &r),
+                 SG_E_STRUCTURE);
+    CHECK_EQ_INT(run(belt_chain(&k_belt_wrong, &m, 0.5, 10.0, 1.0), &o, x, 3, &r), SG_OK);
+    /* black box: no hook is used */
+    o.flags = SG_REFINE_FLAG_BLACK_BOX;
+    CHECK_EQ_INT(run(belt_chain(&k_belt, &m, -10.0, -0.5, 1.0), &o, x, 3, &r), SG_E_STRUCTURE);
+    /* the direct feature map without a hook is structured like the direct types */
+    o.flags = 0;
+    CHECK_EQ_INT(run(belt_chain(&k_plain_direct, &m, 0.5, 10.0, 1.0), &o, x, 3, &r), SG_OK);
+    CHECK(r.certified == 1);
+    CHECK_EQ_INT(run(belt_chain(sg_direct_type(2), &m, 0.5, 10.0, 1.0), &o, xd, 3, &r), SG_OK);
+    CHECK(memcmp(x, xd, sizeof x) == 0);
+}
+
 int main(void)
 {
     test_modes_on_direct_chain();
@@ -539,5 +690,6 @@ int main(void)
     test_commit_compacts();
     test_firmware_loop();
     test_errors();
+    test_structure_hooks();
     return check_summary("test_refine");
 }

@@ -27,7 +27,6 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-#define PI 3.14159265358979323846
 #define MAX_ACTIONS 8u
 #define MAX_IDS 64u
 #define MAX_REPORTS 48
@@ -134,7 +133,7 @@ static int soccer(sg_chain *c, double phig_lo, double phig_hi)
     ok &= sg_chain_set_free(c, 13, phig_lo, phig_hi, 1) == SG_OK;
     ok &= sg_chain_set_free(c, 14, 0.0, 2.0, 0) == SG_OK;
     ok &= sg_chain_bind(c, 21, 1.0) == SG_OK && sg_chain_bind(c, 22, 3.0) == SG_OK;
-    ok &= sg_chain_set_free(c, 23, -PI, PI, 1) == SG_OK;
+    ok &= sg_chain_set_free(c, 23, -SG_PI, SG_PI, 1) == SG_OK;
     ok &= sg_chain_set_free(c, 24, 0.0, 0.3, 0) == SG_OK;
     ok &= sg_chain_bind(c, 31, 4.0) == SG_OK && sg_chain_bind(c, 32, 0.0) == SG_OK;
     ok &= sg_chain_bind(c, 33, 0.0) == SG_OK && sg_chain_bind(c, 34, 0.0) == SG_OK;
@@ -166,7 +165,7 @@ static int kitchen(sg_chain *c)
     ok &= sg_chain_bind(c, 25, 0.1) == SG_OK && sg_chain_bind(c, 26, -1.5) == SG_OK;
     ok &= sg_chain_set_free(c, 61, 0.43, 0.77, 0) == SG_OK;
     ok &= sg_chain_set_free(c, 22, -0.3, 0.3, 0) == SG_OK;
-    ok &= sg_chain_bind(c, 23, PI) == SG_OK && sg_chain_bind(c, 24, 0.0) == SG_OK;
+    ok &= sg_chain_bind(c, 23, SG_PI) == SG_OK && sg_chain_bind(c, 24, 0.0) == SG_OK;
     ok &= sg_chain_set_free(c, 35, -1.5, 1.5, 0) == SG_OK;
     ok &= sg_chain_set_free(c, 36, -2.6, 0.0, 0) == SG_OK;
     ok &= sg_chain_bind(c, 72, -1.2) == SG_OK && sg_chain_bind(c, 73, 0.0) == SG_OK;
@@ -218,7 +217,7 @@ static double raw64(reader *r)
     return d;
 }
 
-static const double k_special[16] = {0.0, -0.0, 1.0, -1.0, PI, -PI, 3 * PI, 1e13, -1e13,
+static const double k_special[16] = {0.0, -0.0, 1.0, -1.0, SG_PI, -SG_PI, 3 * SG_PI, 1e13, -1e13,
                                      1e308, -1e308, 1.7e308, 4.9e-324, 1e-9, 0.5, 2.0};
 
 /* A value: the plan's value plus a little noise, a special value, or raw bits (NaN, inf). */
@@ -386,7 +385,7 @@ static void run(const uint8_t *data, size_t size, unsigned char fill, run_out *o
         sg_exec_phase ph = sg_exec_phase_of(ex);
         if (ph != SG_EXEC_READY) {
             /* (re)start while input is left; a chain variant from the input */
-            static const double los[4] = {-PI, 2.5, 1e13, -1e300}, his[4] = {PI, 3.8, 1e13 + 1.0,
+            static const double los[4] = {-SG_PI, 2.5, 1e13, -1e300}, his[4] = {SG_PI, 3.8, 1e13 + 1.0,
                                                                               -0.5e300};
             uint8_t v;
             if (rd.n == 0 && out->chains > 0)

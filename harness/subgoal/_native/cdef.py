@@ -202,6 +202,14 @@ typedef struct sg_param_info
 } sg_param_info;
 typedef struct sg_action_type sg_action_type;
 typedef sg_status (*sg_feature_fn)(const sg_action_type *type, const sg_real *params, sg_real *features);
+typedef struct sg_affine
+{
+  int32_t var;
+  int32_t negate;
+  sg_real scale;
+  sg_real offset;
+} sg_affine;
+typedef int (*sg_structure_fn)(const sg_action_type *type, const sg_affine *params, const sg_real *lo, const sg_real *hi, size_t n_var, sg_affine *features);
 struct sg_action_type
 {
   const char *name;
@@ -211,6 +219,7 @@ struct sg_action_type
   const char * const *feature_names;
   sg_feature_fn features;
   const void *user;
+  sg_structure_fn structure;
 };
 typedef struct sg_state
 {
@@ -323,6 +332,7 @@ size_t sg_refine_workspace_size(size_t n_free, const sg_refine_options *options)
 sg_status sg_refine(const sg_chain *chain, const sg_refine_options *options, void *workspace, size_t workspace_bytes, sg_refine_result *result);
 sg_status sg_refine_commit(sg_chain *chain, size_t action, sg_real *x, size_t n_x, size_t *n_x_out);
 sg_status sg_direct_features(const sg_action_type *type, const sg_real *params, sg_real *features);
+int sg_direct_structure(const sg_action_type *type, const sg_affine *params, const sg_real *lo, const sg_real *hi, size_t n_var, sg_affine *features);
 const sg_action_type *sg_direct_type(uint32_t n_params);
 int sg_is_direct_type(const sg_action_type *type);
 typedef struct sg_executive sg_executive;

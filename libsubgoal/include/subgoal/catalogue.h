@@ -80,6 +80,36 @@ typedef struct sg_action_type sg_action_type;
 typedef sg_status (*sg_feature_fn)(const sg_action_type *type, const sg_real *params,
                                    sg_real *features);
 
+/* A value as an affine function of one active variable of a refinement objective (the free
+ * parameters the objective chooses, numbered 0 .. n_var - 1), computed exactly as the chain
+ * and the feature map compute it: negate ? -(scale * x[var] + offset) : scale * x[var] + offset
+ * (negation is exact), or the constant `offset` when var < 0 (then scale and negate are not
+ * read). docs/refine.md, "Structured actions". */
+typedef struct sg_affine {
+    int32_t var;    /* the active variable, or -1: a constant */
+    int32_t negate; /* 0 or 1 */
+    sg_real scale;  /* non-zero when var >= 0 */
+    sg_real offset;
+} sg_affine;
+
+/* The value of an affine map at x (for var >= 0; a constant map is its offset). */
+static inline sg_real sg_affine_at(const sg_affine *m, sg_real x)
+{
+    sg_real v = m->scale * x + m->offset;
+    return m->negate ? -v : v;
+}
+
+/* The structure of a feature map, for refinement's exact methods (branch and bound, exact line
+ * searches). Given the affine map of every parameter, params[0 .. n_params), and the box
+ * lo[v] <= x[v] <= hi[v] of the active variables v in [0, n_var), it writes the affine map of
+ * every feature, features[0 .. n_features), and returns 1 if every feature is of that form
+ * over the whole box, bit for bit as `type->features` computes it from the parameters; else it
+ * returns 0 (features may then hold anything). The refiner checks a derived map against the
+ * feature map at three points of the box and ignores it on any difference. */
+typedef int (*sg_structure_fn)(const sg_action_type *type, const sg_affine *params,
+                               const sg_real *lo, const sg_real *hi, size_t n_var,
+                               sg_affine *features);
+
 struct sg_action_type {
     const char *name;                 /* unique in a registry, at most SG_TYPE_NAME_MAX chars */
     uint32_t n_params;                /* <= SG_MAX_PARAMS */
@@ -88,6 +118,8 @@ struct sg_action_type {
     const char *const *feature_names; /* n_features names */
     sg_feature_fn features;
     const void *user;                 /* for user types: anything their feature map needs */
+    sg_structure_fn structure;        /* optional (NULL: none; docs/actions.md): features as
+                                         affine maps of the parameters' maps, for refinement */
 };
 
 /* The measured state of a robot: value[v] for every state variable v whose bit

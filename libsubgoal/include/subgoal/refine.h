@@ -8,11 +8,12 @@
  *   st = sg_refine(chain, &o, ws, ws_bytes, &r);
  *
  * Modes (how one objective is minimised):
- *   SG_REFINE_DEFAULT  when every action of the objective is structured (its features are
- *                      affine functions of single free parameters: direct types, i.e. feature
- *                      map sg_direct_features, with any affine parameter references; and reach
- *                      whose way-point positions are bound and whose cruise speed and
- *                      acceleration keep their sign over their ranges): the
+ *   SG_REFINE_DEFAULT  when every action of the objective is structured (its type's structure
+ *                      hook, subgoal/catalogue.h, shows its features to be affine functions of
+ *                      single free parameters over the box: direct types, i.e. feature map
+ *                      sg_direct_features, with any affine parameter references; reach whose
+ *                      way-point positions are bound and whose cruise speed and acceleration
+ *                      keep their sign over their ranges; user types with a hook): the
  *                      branch and bound of SG_REFINE_EXACT within the budget, status SG_OK
  *                      whether or not it finished (result.certified tells). Otherwise: iterated
  *                      local search from the warm start / default values: coordinate descent,
@@ -63,7 +64,7 @@ extern "C" {
 #define SG_REFINE_HORIZON_ALL 0xFFFFFFFFu
 #define SG_REFINE_MAX_ACTIONS 64u  /* actions in one objective window, at most */
 #define SG_REFINE_MAX_FREE 1024u   /* free parameters, at most */
-#define SG_REFINE_FLAG_BLACK_BOX 1u /* ignore the structure of direct types (for comparisons) */
+#define SG_REFINE_FLAG_BLACK_BOX 1u /* ignore the types' structure (for comparisons) */
 
 typedef enum sg_refine_mode {
     SG_REFINE_DEFAULT = 0,
@@ -127,7 +128,7 @@ size_t sg_refine_workspace_size(size_t n_free, const sg_refine_options *options)
  * result), or an error: SG_E_NULL, SG_E_ARGUMENT (options), SG_E_BUDGET, SG_E_WORKSPACE,
  * SG_E_ALIGNMENT, SG_E_CAPACITY (n_x or n_per_action too small, or an objective with more than
  * max_actions actions), SG_E_INFEASIBLE (limits leave nothing), SG_E_STRUCTURE (EXACT on
- * non-direct types), SG_E_NONFINITE_INPUT (x0 or limits), or the chain's own errors such as
+ * unstructured actions), SG_E_NONFINITE_INPUT (x0 or limits), or the chain's own errors such as
  * SG_E_NO_MODEL or SG_E_MODEL_NONFINITE_OUT. */
 sg_status sg_refine(const sg_chain *chain, const sg_refine_options *options, void *workspace,
                     size_t workspace_bytes, sg_refine_result *result);
@@ -139,11 +140,17 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *options, voi
 sg_status sg_refine_commit(sg_chain *chain, size_t action, sg_real *x, size_t n_x,
                            size_t *n_x_out);
 
-/* Direct action types: feature i is parameter i. The refiner recognises types whose feature
- * map is sg_direct_features (and n_features == n_params) and exploits their structure (exact
- * line searches, branch and bound). Users may define their own types with this feature map.
- * The refiner also knows the structure of the built-in reach type (refine.c). */
+/* Direct action types: feature i is parameter i. Their structure hook (subgoal/catalogue.h,
+ * sg_structure_fn) is sg_direct_structure, the identity, which the refiner exploits (exact line
+ * searches, branch and bound). Users may define their own types with this feature map; one
+ * without a structure hook gets sg_direct_structure too. The built-in reach type has its own
+ * hook (catalogue.c); user types may bring theirs (docs/actions.md). */
 sg_status sg_direct_features(const sg_action_type *type, const sg_real *params, sg_real *features);
+
+/* The structure of sg_direct_features: feature i is the map of parameter i (0 unless the type
+ * has as many features as parameters). */
+int sg_direct_structure(const sg_action_type *type, const sg_affine *params, const sg_real *lo,
+                        const sg_real *hi, size_t n_var, sg_affine *features);
 
 /* Built-in direct types "direct1" .. "direct16": n parameters p0..p{n-1}, unitless, default 0.
  * Returns NULL for n outside 1..SG_MAX_PARAMS. */

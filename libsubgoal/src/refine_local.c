@@ -1,19 +1,12 @@
-/* Search methods of subgoal refinement: coordinate descent with exact (direct types) or sampled
- * line searches, iterated local search around it (SG_REFINE_DEFAULT), and the paper's
- * real-coded elitist GA (SG_REFINE_GA). */
-#include "refine_internal.h"
+/* Iterated local search of subgoal refinement (SG_REFINE_DEFAULT on objectives that are not all
+ * structured): cyclic coordinate descent with exact line searches (variables only structured
+ * actions read) or sampled ones, kicks of the best point and restarts, a final polish. */
+#include "refine_search.h"
 
 #include <math.h>
 #include <string.h>
 
 #include "bytes.h"
-
-/* Node record layout of model.h / docs/model-format.md. */
-#define NODE_FEATURE 0
-#define NODE_LEFT 4
-#define NODE_RIGHT 8
-#define NODE_VALUE 16
-#define NODE_IS_LEAF (-1)
 
 /* Relative improvement below which a move does not count (rounding noise). */
 #define RF_EPS 1e-13
@@ -55,13 +48,13 @@ static void try_value(line_state *ls, sg_real v)
 /* The feature value of parameter j of window action a at the current point. */
 static sg_real feature_at(const rf_problem *p, size_t a, size_t j)
 {
-    const rf_pmap *m = &p->pmap[a * SG_MAX_PARAMS + j];
-    return m->var >= 0 ? rf_feat(m, p->x[p->var[m->var]]) : m->o;
+    const sg_affine *m = &p->pmap[a * SG_MAX_PARAMS + j];
+    return m->var >= 0 ? sg_affine_at(m, p->x[p->var[m->var]]) : m->offset;
 }
 
 /* Candidates where a feature (affine in x_i) crosses value t: the last point on the "<= t"
  * side and the first one past it. */
-static void try_crossing(line_state *ls, const rf_pmap *m, sg_real t)
+static void try_crossing(line_state *ls, const sg_affine *m, sg_real t)
 {
     sg_real v = rf_inverse(m, t);
     if (!isfinite(v))
@@ -96,7 +89,7 @@ static int line_direct(rf_problem *p, size_t i)
         m = sg_chain_action_model(p->chain, p->first + a);
         nf = m->n_features;
         for (j = 0; j < nf; ++j) {
-            const rf_pmap *pm = &p->pmap[a * SG_MAX_PARAMS + j];
+            const sg_affine *pm = &p->pmap[a * SG_MAX_PARAMS + j];
             sg_real v = feature_at(p, a, j);
             if (m->clamp) {
                 sg_real lo = sg_rd_f64(m->clamp + 16u * j), hi = sg_rd_f64(m->clamp + 16u * j + 8u);
@@ -111,20 +104,20 @@ static int line_direct(rf_problem *p, size_t i)
         stack[top++] = 0u;
         while (top > 0u) {
             const unsigned char *node = m->nodes + (size_t)stack[--top] * SG_MODEL_NODE_BYTES;
-            int32_t f = sg_rd_i32(node + NODE_FEATURE);
+            int32_t f = sg_rd_i32(node + RF_NODE_FEATURE);
             sg_real t;
-            if (f == NODE_IS_LEAF)
+            if (f == RF_NODE_IS_LEAF)
                 continue;
-            t = sg_rd_f64(node + NODE_VALUE);
+            t = sg_rd_f64(node + RF_NODE_VALUE);
             if (p->pmap[a * SG_MAX_PARAMS + (size_t)f].var == (int32_t)i) {
                 try_crossing(&ls, &p->pmap[a * SG_MAX_PARAMS + (size_t)f], t);
                 if (top + 2u <= sizeof stack / sizeof stack[0]) {
-                    stack[top++] = sg_rd_u32(node + NODE_RIGHT);
-                    stack[top++] = sg_rd_u32(node + NODE_LEFT);
+                    stack[top++] = sg_rd_u32(node + RF_NODE_RIGHT);
+                    stack[top++] = sg_rd_u32(node + RF_NODE_LEFT);
                 }
             } else {
-                stack[top++] = feat[f] <= t ? sg_rd_u32(node + NODE_LEFT)
-                                            : sg_rd_u32(node + NODE_RIGHT);
+                stack[top++] = feat[f] <= t ? sg_rd_u32(node + RF_NODE_LEFT)
+                                            : sg_rd_u32(node + RF_NODE_RIGHT);
             }
         }
     }
@@ -186,7 +179,7 @@ static int needs_search(const rf_problem *p, size_t i)
 }
 
 /* Cyclic coordinate descent in a random order per sweep, until no variable needs a search. */
-void rf_local(rf_problem *p)
+static void local_descent(rf_problem *p)
 {
     size_t i, n = p->n_var;
     for (i = 0; i < n; ++i)
@@ -214,6 +207,63 @@ void rf_local(rf_problem *p)
     }
 }
 
+/* A kick of the best point into p->xt: a full restart (probability RF_RESTART), or a redraw of
+ * the variables of one action (RF_ACTION_KICK of the rest: its tree couples them), or of 1 to
+ * RF_KICK random variables. Returns the window actions whose inputs changed. */
+static uint64_t kick(rf_problem *p)
+{
+    size_t i, n = p->n_var;
+    uint64_t kicked = 0;
+    for (i = 0; i < n; ++i)
+        p->xt[p->var[i]] = p->xb[p->var[i]];
+    if (rf_unit(&p->rng) < RF_RESTART || n == 1u) {
+        for (i = 0; i < n; ++i) {
+            p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
+            kicked |= p->mask[i];
+        }
+    } else if (p->count > 1u && rf_unit(&p->rng) < RF_ACTION_KICK) {
+        size_t a = rf_below(&p->rng, (uint32_t)p->count);
+        for (i = 0; i < n; ++i)
+            if ((p->mask[i] >> a) & 1u) {
+                p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
+                kicked |= p->mask[i];
+            }
+    } else {
+        uint32_t nk = 1u + rf_below(&p->rng, n < RF_KICK ? (uint32_t)n : RF_KICK), q;
+        for (q = 0; q < nk; ++q) {
+            size_t v = rf_below(&p->rng, (uint32_t)n);
+            p->xt[p->var[v]] = p->lo[v] + (p->hi[v] - p->lo[v]) * rf_unit(&p->rng);
+            kicked |= p->mask[v];
+        }
+    }
+    return kicked;
+}
+
+/* Polishes the best point with fine pattern steps (sampled variables only). */
+static void polish(rf_problem *p)
+{
+    size_t i;
+    int any = 0;
+    sg_real ft;
+    for (i = 0; i < p->n_var; ++i) {
+        p->xt[p->var[i]] = p->xb[p->var[i]];
+        if (!p->vdirect[i]) {
+            p->step[i] = 2e-3 * (p->hi[i] - p->lo[i]);
+            any = 1;
+        }
+    }
+    if (!any)
+        return;
+    ft = rf_eval_trial(p);
+    if (p->err != SG_OK)
+        return;
+    rf_accept_trial(p, ft);
+    p->min_step = 1e-7;
+    local_descent(p);
+    p->min_step = RF_MIN_STEP;
+    rf_update_best(p);
+}
+
 /* Iterated local search: descend from the start, then repeatedly kick the best point (redraw
  * one action's variables, or one to three variables, or all of them now and then) and descend
  * again; at the end, polish the best point with fine pattern steps. */
@@ -223,34 +273,11 @@ void rf_search_ils(rf_problem *p)
     size_t i, n = p->n_var;
     sg_real ft;
     p->min_step = RF_MIN_STEP;
-    rf_local(p);
+    local_descent(p);
     rf_update_best(p);
     while (rf_can_eval(p)) {
         sg_real before = p->fb;
-        uint64_t kicked = 0;
-        for (i = 0; i < n; ++i)
-            p->xt[p->var[i]] = p->xb[p->var[i]];
-        if (rf_unit(&p->rng) < RF_RESTART || n == 1u) {
-            for (i = 0; i < n; ++i) {
-                p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
-                kicked |= p->mask[i];
-            }
-        } else if (p->count > 1u && rf_unit(&p->rng) < RF_ACTION_KICK) {
-            /* redraw the variables of one action: its tree couples them */
-            size_t a = rf_below(&p->rng, (uint32_t)p->count);
-            for (i = 0; i < n; ++i)
-                if ((p->mask[i] >> a) & 1u) {
-                    p->xt[p->var[i]] = p->lo[i] + (p->hi[i] - p->lo[i]) * rf_unit(&p->rng);
-                    kicked |= p->mask[i];
-                }
-        } else {
-            uint32_t nk = 1u + rf_below(&p->rng, n < RF_KICK ? (uint32_t)n : RF_KICK), q;
-            for (q = 0; q < nk; ++q) {
-                size_t v = rf_below(&p->rng, (uint32_t)n);
-                p->xt[p->var[v]] = p->lo[v] + (p->hi[v] - p->lo[v]) * rf_unit(&p->rng);
-                kicked |= p->mask[v];
-            }
-        }
+        uint64_t kicked = kick(p);
         for (i = 0; i < n; ++i) /* restart the pattern steps where the kick changed things */
             if (p->mask[i] & kicked)
                 p->step[i] = 0.1 * (p->hi[i] - p->lo[i]);
@@ -258,138 +285,13 @@ void rf_search_ils(rf_problem *p)
         if (p->err != SG_OK)
             return;
         rf_accept_trial(p, ft);
-        rf_local(p);
+        local_descent(p);
         rf_update_best(p);
         if (p->fb < before - RF_EPS * fabs(before))
             stall = 0;
         else if (p->opt->stall > 0u && ++stall >= p->opt->stall)
             break;
     }
-    /* polish the best point with fine pattern steps (sampled variables only) */
-    if (p->err == SG_OK && rf_can_eval(p)) {
-        int any = 0;
-        for (i = 0; i < n; ++i) {
-            p->xt[p->var[i]] = p->xb[p->var[i]];
-            if (!p->vdirect[i]) {
-                p->step[i] = 2e-3 * (p->hi[i] - p->lo[i]);
-                any = 1;
-            }
-        }
-        if (!any)
-            return;
-        ft = rf_eval_trial(p);
-        if (p->err != SG_OK)
-            return;
-        rf_accept_trial(p, ft);
-        p->min_step = 1e-7;
-        rf_local(p);
-        p->min_step = RF_MIN_STEP;
-        rf_update_best(p);
-    }
-}
-
-/* --- the paper's GA ---------------------------------------------------------------------------- */
-
-static sg_real eval_genes(rf_problem *p, const sg_real *g)
-{
-    size_t i;
-    sg_real ft;
-    for (i = 0; i < p->n_var; ++i)
-        p->xt[p->var[i]] = g[i];
-    ft = rf_eval_trial(p);
-    if (p->err == SG_OK && ft < p->fb) {
-        for (i = 0; i < p->n_var; ++i)
-            p->xb[p->var[i]] = g[i];
-        memcpy(p->act_b, p->act_t, p->count * sizeof(sg_real));
-        p->fb = ft;
-    }
-    for (i = 0; i < p->n_var; ++i)
-        p->xt[p->var[i]] = p->x[p->var[i]];
-    return p->err == SG_OK ? ft : INFINITY;
-}
-
-static size_t tournament(rf_problem *p, const sg_real *fit, size_t n)
-{
-    size_t a = rf_below(&p->rng, (uint32_t)n), b = rf_below(&p->rng, (uint32_t)n);
-    return fit[b] < fit[a] ? b : a;
-}
-
-/* Real-coded elitist GA: the two best survive; the others are children of tournament-selected
- * parents by BLX-0.5 crossover (probability 0.9) and Gaussian mutation (each gene with
- * probability 1/n, sigma a tenth of its range). Genes outside a range are clamped to it, or
- * wrapped around a full circle. The first individual is the start point (elitism then makes the
- * GA never worse than the default). */
-void rf_search_ga(rf_problem *p)
-{
-    size_t P = p->pop_n, n = p->n_var, i, g, c;
-    const size_t elite = 2u;
-    sg_real *pop = p->pop, *fit = p->fit, *kid = p->kid, *kfit = p->kfit;
-    for (c = 0; c < P; ++c) {
-        for (g = 0; g < n; ++g)
-            pop[c * n + g] = c == 0u ? p->x[p->var[g]]
-                                     : p->lo[g] + (p->hi[g] - p->lo[g]) * rf_unit(&p->rng);
-        fit[c] = c == 0u ? p->f : (rf_can_eval(p) ? eval_genes(p, pop + c * n) : INFINITY);
-    }
-    while (rf_can_eval(p)) {
-        sg_real *t;
-        /* elites: the best two survive unchanged */
-        {
-            size_t b1 = 0, b2 = P > 1u ? 1u : 0u;
-            if (fit[b2] < fit[b1]) {
-                b1 = 1u;
-                b2 = 0u;
-            }
-            for (i = 2; i < P; ++i) {
-                if (fit[i] < fit[b1]) {
-                    b2 = b1;
-                    b1 = i;
-                } else if (fit[i] < fit[b2]) {
-                    b2 = i;
-                }
-            }
-            memcpy(kid, pop + b1 * n, n * sizeof(sg_real));
-            memcpy(kid + n, pop + b2 * n, n * sizeof(sg_real));
-            kfit[0] = fit[b1];
-            kfit[1] = fit[b2];
-        }
-        for (c = elite; c < P && rf_can_eval(p); ++c) {
-            const sg_real *a = pop + tournament(p, fit, P) * n;
-            const sg_real *b = pop + tournament(p, fit, P) * n;
-            int cross = rf_unit(&p->rng) < 0.9;
-            for (g = 0; g < n; ++g) {
-                sg_real v = a[g];
-                if (cross) {
-                    sg_real u = a[g], w = b[g], lo, hi, d;
-                    if (p->periodic[g]) { /* crossover along the shorter arc */
-                        d = fmod(w - u, RF_TWO_PI);
-                        if (d >= 0.5 * RF_TWO_PI)
-                            d -= RF_TWO_PI;
-                        else if (d < -0.5 * RF_TWO_PI)
-                            d += RF_TWO_PI;
-                        w = u + d;
-                    }
-                    lo = u < w ? u : w;
-                    hi = u < w ? w : u;
-                    d = hi - lo; /* BLX-0.5: uniform over the parents' interval, widened by half */
-                    v = lo - 0.5 * d + 2.0 * d * rf_unit(&p->rng);
-                }
-                if (rf_unit(&p->rng) * (sg_real)n < 1.0)
-                    v += 0.1 * (p->hi[g] - p->lo[g]) * rf_normal(&p->rng);
-                kid[c * n + g] = rf_fix(p, g, v);
-            }
-            kfit[c] = eval_genes(p, kid + c * n);
-        }
-        if (p->err != SG_OK)
-            return;
-        for (; c < P; ++c) { /* budget ran out mid-generation: keep the parents there */
-            memcpy(kid + c * n, pop + c * n, n * sizeof(sg_real));
-            kfit[c] = fit[c];
-        }
-        t = pop;
-        pop = kid;
-        kid = t;
-        t = fit;
-        fit = kfit;
-        kfit = t;
-    }
+    if (p->err == SG_OK && rf_can_eval(p))
+        polish(p);
 }
