@@ -56,7 +56,7 @@ bench: setup
 	@$(MAKE) --no-print-directory build
 	@rm -rf $(BUILD)/bench && mkdir -p $(BUILD)/bench
 	@$(MAKE) --no-print-directory $(BENCH_STEPS)
-	@$(PY) -m subgoal.bench_report $(BUILD)/bench $(BUILD)/bench.json
+	@$(PY) tests/bench/bench_report.py $(BUILD)/bench $(BUILD)/bench.json
 
 # The seed corpora are written by the harness, which needs the built library.
 fuzz: setup

@@ -5,7 +5,7 @@
 BENCH_STEPS += bench-planning
 bench-planning: build
 	@mkdir -p $(BUILD)/bench
-	@$(PY) -m subgoal.planning.bench $(BUILD)/bench/planning.json
+	@$(PY) tests/bench/bench_planning.py $(BUILD)/bench/planning.json
 
 # Execution: wall time of an episode (plan + refine at every action + simulate) and sg_refine per
 # action in the receding-horizon loop, greedy and refined side by side.
@@ -13,13 +13,13 @@ bench-planning: build
 BENCH_STEPS += bench-execute
 bench-execute: build
 	@mkdir -p $(BUILD)/bench
-	@$(PY) -m subgoal.execute_bench $(BUILD)/bench/execute.json
+	@$(PY) tests/bench/bench_execute.py $(BUILD)/bench/execute.json
 
 # The cffi declarations of libsubgoal, libsim_ode and the shim, generated from their public headers
-# (harness/subgoal/_native/generate.py; a test fails when cdef.py is stale).
+# (harness/subgoal/core/_native/generate.py; a test fails when cdef.py is stale).
 .PHONY: cdef-gen cdef-check
 cdef-gen:
-	$(PY) harness/subgoal/_native/generate.py
+	$(PY) harness/subgoal/core/_native/generate.py
 
 cdef-check:
-	$(PY) harness/subgoal/_native/generate.py --check
+	$(PY) harness/subgoal/core/_native/generate.py --check

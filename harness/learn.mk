@@ -5,4 +5,4 @@
 BENCH_STEPS += bench-learn
 bench-learn: $(SHIM_SO) $(SG_SO)
 	@mkdir -p $(BUILD)/bench
-	$(PY) -m subgoal.learn.bench $(BUILD)/bench/learn.json
+	$(PY) tests/bench/bench_learn.py $(BUILD)/bench/learn.json

@@ -1,6 +1,6 @@
 # lcm_types: the LCM message definitions and their generated code (checked in).
 #   make lcm-gen       regenerate libsubgoal/src/lcm/*.c, libsubgoal/include/subgoal/lcm/*.h and
-#                      harness/subgoal/lcm_msgs/*.py from lcm_types/*.lcm (lcm_types/generate.py)
+#                      harness/subgoal/core/lcm_msgs/*.py from lcm_types/*.lcm (lcm_types/generate.py)
 #   make lcm-gen-check fail if the checked-in code is stale (also a pytest test)
 # The generated C is compiled into libsubgoal through libsubgoal/src/lcm_types.c (one translation
 # unit that relaxes two warnings for generated code only), so libsubgoal/build.mk needs no change.

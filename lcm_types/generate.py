@@ -12,14 +12,14 @@ the heap at all, so this script removes exactly those two functions (definitions
 prototypes) and says so in each file. Nothing else is changed.
 
 Python: the lcm-gen 1.5.3 of the PyPI `lcm` wheel (pinned in harness/pyproject.toml, the same
-release as the Python runtime that decodes the messages) into harness/subgoal/lcm_msgs/. It is
+release as the Python runtime that decodes the messages) into harness/subgoal/core/lcm_msgs/. It is
 chosen over Debian's 1.3.1 because 1.3.1's Python output is Python 2 era: byte arrays default to
 the str "" (which bytearray() refuses in Python 3, so a fresh message cannot even be encoded), and
 it lacks the __typenames__/__dimensions__ metadata that the tests use to fill every field. The
 wire format and the type fingerprints do not depend on the lcm-gen version; the byte-identity
 tests (tests/python/test_lcm_messages.py) prove it for these types. One line of the Python is
 rewritten: `import subgoal` (the LCM package, which a type needs for the types it nests) becomes
-an import of subgoal.lcm_msgs under that name, since the harness package owns `subgoal`.
+an import of subgoal.core.lcm_msgs under that name, since the harness package owns `subgoal`.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ TOP = Path(__file__).resolve().parent.parent
 LCM_DIR = TOP / "lcm_types"
 C_SRC_DIR = TOP / "libsubgoal" / "src" / "lcm"
 C_INC_DIR = TOP / "libsubgoal" / "include" / "subgoal" / "lcm"
-PY_DIR = TOP / "harness" / "subgoal" / "lcm_msgs"
+PY_DIR = TOP / "harness" / "subgoal" / "core" / "lcm_msgs"
 
 C_LCM_GEN = "/usr/bin/lcm-gen"
 C_LCM_GEN_VERSION = "lcm-gen 1.3.1"
@@ -83,9 +83,9 @@ def strip_heap_h(text: str, fn: str) -> str:
 
 def rename_py_package(text: str) -> str:
     """A type that nests another refers to it as `subgoal.<type>` after `import subgoal`, the LCM
-    package; here that package is subgoal.lcm_msgs (the harness owns the name subgoal), so the
+    package; here that package is subgoal.core.lcm_msgs (the harness owns the name subgoal), so the
     import line alone is rewritten to bind the name `subgoal` to it."""
-    return re.sub(r"^import subgoal$", "from subgoal import lcm_msgs as subgoal  # the LCM package",
+    return re.sub(r"^import subgoal$", "from subgoal.core import lcm_msgs as subgoal  # the LCM package",
                   text, count=1, flags=re.M)
 
 

@@ -1,5 +1,5 @@
 # Learned action models (issue 5). `make models` relearns every table in models/ from fresh
-# babbling data with the fixed seeds of subgoal/actionmodels/specs.py; the worker count does not
+# babbling data with the fixed seeds of subgoal/learn/specs.py; the worker count does not
 # change the results (each episode depends only on its seed and index). Data: build/models-data/.
 MODEL_KEYS := soccer-goto_pose soccer-dribble_ball kitchen-goto_pose_arm kitchen-grip \
               kitchen-put arm2-reach
@@ -20,4 +20,4 @@ $(addprefix model-,$(MODEL_KEYS)): model-%: build
 BENCH_STEPS += bench-models
 bench-models: build
 	@mkdir -p $(BUILD)/bench
-	$(PY) -m subgoal.actionmodels.bench $(BUILD)/bench/models.json
+	$(PY) tests/bench/bench_models.py $(BUILD)/bench/models.json

@@ -53,7 +53,7 @@ BENCH_STEPS += bench-sim
 .PHONY: bench-sim
 bench-sim: $(SIM_SO)
 	@mkdir -p $(BUILD)/bench
-	$(PY) -m subgoal.sim.bench $(BUILD)/bench/sim.json
+	$(PY) tests/bench/bench_sim.py $(BUILD)/bench/sim.json
 
 # The LCM node (sim_ode/node/): executes subgoal action requests; links liblcm (pkg-config lcm).
 # Its files are compiled one by one (each object gets its own dependency file).

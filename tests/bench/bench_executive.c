@@ -1,7 +1,7 @@
 /* make bench-executive: the time of one executive step (sg_exec_report of a succeeded step:
  * binding the measured state, then re-refining the rest of the chain) on real chains with the
  * committed models, at the default budget (sg_refine_defaults). The chains are the ones the
- * planner makes for episode 0 of seed 0 (subgoal.scenarios.build, harness/subgoal/planning/
+ * planner makes for episode 0 of seed 0 (subgoal.run.scenarios.build, harness/subgoal/planning/
  * instantiate.py):
  *   soccer   approachBall (goto_pose) + dribbleBall (dribble_ball), the approach's goal heading
  *            and speed free;

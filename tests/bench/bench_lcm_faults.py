@@ -57,8 +57,8 @@ def main() -> None:
     from chain_audit import contradictions, outcome
     from loop_fixture import FaultyLoop
 
-    from subgoal import lcm_run
-    from subgoal.lcm_msgs import chain_result_t
+    from subgoal.run import lcm_run
+    from subgoal.core.lcm_msgs import chain_result_t
 
     episodes = {"soccer": [lcm_run.prepare("soccer", k, seed=0) for k in range(args.soccer)],
                 "kitchen": [lcm_run.prepare("kitchen1", k, seed=0) for k in range(args.kitchen)]}

@@ -1,7 +1,7 @@
 """make bench: lcm_loop_overhead_us, the time sg_controller takes from receiving an action's final
 status to having published the next action request (commit, binding the measured state,
 re-refinement, encoding, publish), measured inside sg_controller with CLOCK_MONOTONIC, over the
-full loop (sim_ode node + sg_controller + episodes from subgoal.lcm_run) on udpm:// loopback in a
+full loop (sim_ode node + sg_controller + episodes from subgoal.run.lcm_run) on udpm:// loopback in a
 private network namespace.
 
     python tests/bench/bench_lcm_loop.py OUT.json [--episodes N]
@@ -10,7 +10,7 @@ Runs kitchen1 episodes (4 actions, 8 free) with the refined strategy (budget 100
 lcm-run) and, side by side in the same run, with the default strategy (no search: the messaging
 and binding share of the overhead); kitchen2 (8 actions, 16 free) refined; and soccer episodes
 (refined and default). Models:
-models/<world>-*.sgmt when present, else quick tables (subgoal.quick_models) under
+models/<world>-*.sgmt when present, else quick tables (subgoal.learn.quick) under
 build/bench-bin/models (the JSON notes which)."""
 
 from __future__ import annotations
@@ -48,12 +48,12 @@ def _models(world: str) -> tuple[Path, str]:
     real = sorted((ROOT / "models").glob(f"{world}-*.sgmt"))
     if real:
         return ROOT / "models", "models/ (learned tables)"
-    from subgoal.quick_models import write_quick_models
+    from subgoal.learn.quick import write_quick_models
 
     out = ROOT / "build" / "bench-bin" / "models"
     if not sorted(out.glob(f"{world}-*.sgmt")):
         write_quick_models(world, out, n=300, seed=1, processes=2)
-    return out, "quick tables (subgoal.quick_models: M5' on 300 episodes per action)"
+    return out, "quick tables (subgoal.learn.quick: M5' on 300 episodes per action)"
 
 
 def _wait_for(path: Path, text: str, proc: subprocess.Popen) -> None:
@@ -68,8 +68,9 @@ def run_world(world: str, scenario: str, episodes: int, strategies: list[str], p
               work: Path) -> tuple[dict[str, list[float]], str, int]:
     import lcm
 
-    from subgoal import lcm_io, lcm_run
-    from subgoal.lcm_msgs import chain_result_t
+    from subgoal.core import lcm_io
+    from subgoal.run import lcm_run
+    from subgoal.core.lcm_msgs import chain_result_t
 
     models, source = _models(world)
     url = f"udpm://239.255.76.67:{port}?ttl=0"

@@ -1,6 +1,6 @@
 """make bench: subgoal refinement on 100 random 10-D problems (build/bench/refine.json).
 
-Problems: subgoal.refine.random_problem with a fixed seed: 3 direct5 actions, 10 free
+Problems: tests/python/refine_problems.py random_problem with a fixed seed: 3 direct5 actions, 10 free
 parameters in [0, 1], random model trees of 16..32 leaves. Reference optimum: the exact mode
 (branch and bound, certified) with a very large budget, cross-checked against a 200 000
 evaluation black-box multi-start search and against every DE / CMA-ES run (a lower value than
@@ -27,8 +27,11 @@ from typing import Any, Callable
 import numpy as np
 from tqdm import tqdm as _tqdm
 
-from subgoal import _native
-from subgoal.refine import Refiner, options, random_problem, relative_gap
+from subgoal.core import _native
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+from refine_problems import random_problem, relative_gap  # noqa: E402
+
+from subgoal.core.refine import Refiner, options  # noqa: E402
 
 SEED = 20261212
 N_PROBLEMS = 100
@@ -165,9 +168,9 @@ def soccer_problem(rng: np.random.Generator) -> Any:
     from a random start to the ball) then dribbleBall to a pose before the goal; free: the
     approach heading (full circle, periodic) and speed in [0, 0.3]; random trees of 16..32
     leaves over the 5 goto_pose features."""
-    from subgoal.chain import ActionChain
-    from subgoal.model_format import random_tree
-    from subgoal.tables import ModelTable
+    from subgoal.core.chain import ActionChain
+    from subgoal.core.model_format import random_tree
+    from subgoal.core.tables import ModelTable
 
     chain = ActionChain(max_actions=2, max_ids=16)
     start = rng.uniform([-4.0, -3.0, -math.pi], [4.0, 3.0, math.pi])
@@ -205,9 +208,9 @@ def reach_problem(rng: np.random.Generator) -> Any:
     bound way-points; free: the joint velocities at the four inner way-points (in [-1, 1]) and
     two cruise speeds (in [0.5, 2]), 10 in all; random trees of 16..32 leaves over the 10 reach
     features. Structured (affine features), so DEFAULT uses the branch and bound."""
-    from subgoal.chain import ActionChain
-    from subgoal.model_format import random_tree
-    from subgoal.tables import ModelTable
+    from subgoal.core.chain import ActionChain
+    from subgoal.core.model_format import random_tree
+    from subgoal.core.tables import ModelTable
 
     chain = ActionChain(max_actions=5, max_ids=64)
     q = rng.uniform(-1.5, 1.5, (6, 2))
@@ -254,8 +257,8 @@ def real_soccer_bench(n: int) -> dict[str, Any] | None:
     """The paper's soccer chain (approachBall, dribbleBall) with the learned models of
     models/soccer-*.sgmt over random episodes (start pose, ball, target pose)."""
     from subgoal.paths import models_dir
-    from subgoal.scenarios_paper import soccer_example_chain
-    from subgoal.tables import ModelTable
+    from paper_chain import soccer_example_chain
+    from subgoal.core.tables import ModelTable
     try:
         ga_m = ModelTable.load(models_dir() / "soccer-goto_pose.sgmt")
         db_m = ModelTable.load(models_dir() / "soccer-dribble_ball.sgmt")
@@ -290,9 +293,9 @@ def real_arm_bench(n: int) -> dict[str, Any] | None:
     """Chains of 5 reach actions of the 2-joint arm with the learned models/arm2-reach.sgmt
     through 6 random way-points; free: the joint velocities at the 4 inner way-points (8, in
     [-1.4, 1.4], inside the model's training ranges). Structured: branch and bound."""
-    from subgoal.chain import ActionChain
+    from subgoal.core.chain import ActionChain
     from subgoal.paths import models_dir
-    from subgoal.tables import ModelTable
+    from subgoal.core.tables import ModelTable
     try:
         model = ModelTable.load(models_dir() / "arm2-reach.sgmt")
     except (FileNotFoundError, OSError):

@@ -5,7 +5,7 @@ import sys
 
 import numpy as np
 
-from subgoal.model_format import random_tree
+from subgoal.core.model_format import random_tree
 
 rng = np.random.default_rng(30)
 random_tree(rng, 6, 32, (0.0, 1.0), clamp=True, name="bench6").write(sys.argv[1])

@@ -77,7 +77,7 @@ static void add_action(subgoal_chain_request_t *m, const char *type, const int32
     }
 }
 
-/* The soccer chain of DESIGN.md: approach the ball, then dribble it; 13 (angle) and 14 free. */
+/* The soccer chain of docs/architecture.md: approach the ball, then dribble it; 13 (angle) and 14 free. */
 static const int32_t k_ids1[8] = {1, 2, 3, 4, 11, 12, 13, 14};
 static const int32_t k_ids2[8] = {11, 12, 13, 14, 21, 22, 23, 24};
 

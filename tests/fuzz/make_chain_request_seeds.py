@@ -5,9 +5,9 @@ references and one of 16 actions, plus one message of each other subgoal type.""
 import sys
 from pathlib import Path
 
-from subgoal import lcm_io
-from subgoal.chain import ActionChain
-from subgoal.lcm_msgs import action_request_t, action_status_t, chain_result_t, robot_state_t
+from subgoal.core import lcm_io
+from subgoal.core.chain import ActionChain
+from subgoal.core.lcm_msgs import action_request_t, action_status_t, chain_result_t, robot_state_t
 
 
 def soccer() -> ActionChain:

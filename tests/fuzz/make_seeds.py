@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from subgoal.model_format import random_tree
+from subgoal.core.model_format import random_tree
 
 out = Path(sys.argv[1])
 out.mkdir(parents=True, exist_ok=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any, Iterable
 
-from subgoal.lcm_msgs import chain_result_t
+from subgoal.core.lcm_msgs import chain_result_t
 
 R = chain_result_t
 

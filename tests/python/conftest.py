@@ -22,10 +22,10 @@ def netns_only() -> pytest.MarkDecorator:
 
 @pytest.fixture(scope="session")
 def soccer_quick_models(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
-    """Small soccer tables babbled and fitted once per session (subgoal.quick_models: M5' on 150
+    """Small soccer tables babbled and fitted once per session (subgoal.learn.quick: M5' on 150
     episodes per action), so LCM tests run on valid learned tables of the right feature counts
     independently of the committed models/."""
-    from subgoal.quick_models import write_quick_models
+    from subgoal.learn.quick import write_quick_models
 
     out = tmp_path_factory.mktemp("soccer-models")
     write_quick_models("soccer", out, n=150, seed=1, processes=2)

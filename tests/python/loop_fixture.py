@@ -5,7 +5,7 @@
     loop.executed()                    # the sim_ode node's --log: what it really ran
     loop.controller_stats, loop.relay_stats
 
-The host (this process, `subgoal.lcm_run`) is on network H, sg_controller on C, the sim_ode node
+The host (this process, `subgoal.run.lcm_run`) is on network H, sg_controller on C, the sim_ode node
 on E; build/bin/sg_lcm_relay forwards every channel between them and injects the faults:
 chain requests H -> C, results C -> H, action requests C -> E, statuses and states E -> C,
 the episode's world (SUBGOAL_SIM_STATE) H -> E and the node's acknowledging states E -> H.
@@ -117,8 +117,8 @@ class FaultyLoop:
         self.relay_stats: dict[str, Any] = {}
 
     def run(self, run: Any, request_id: int, **kw: Any) -> Any:
-        """One episode over the loop (subgoal.lcm_run.run_over_lcm)."""
-        from subgoal import lcm_run
+        """One episode over the loop (subgoal.run.lcm_run.run_over_lcm)."""
+        from subgoal.run import lcm_run
         return lcm_run.run_over_lcm(self.lc, run, request_id, **kw)
 
     def close(self) -> None:

@@ -29,7 +29,7 @@ _PRELUDE = "".join(f"typedef int {t};\n" for t in (
 
 def _cdefs() -> list[tuple[str, str, str, list[str]]]:
     """(label, CDEF text, headers to include (space-separated), include dirs) of the bindings."""
-    from subgoal._native import cdef
+    from subgoal.core._native import cdef
 
     includes = [str(REPO / d) for d in ("libsubgoal/include", "sim_ode/include",
                                         "libsubgoal/shim/include")]
@@ -139,14 +139,14 @@ def test_cdef_agrees_with_header(tmp_path: Path, label: str, cdef: str, header: 
 
 def test_generated_cdef_is_up_to_date() -> None:
     """cdef.py is what the generator makes from today's headers."""
-    from subgoal._native import generate
+    from subgoal.core._native import generate
 
     assert generate.main(["--check"]) == 0, "run `make cdef-gen`"
 
 
 def test_check_catches_a_wrong_prototype(tmp_path: Path) -> None:
     """The check is not vacuous: a cdef with one parameter type changed does not compile."""
-    from subgoal._native import cdef as generated
+    from subgoal.core._native import cdef as generated
 
     cdef = generated.CDEF
     right = "uint32_t sg_crc32(const void *bytes, size_t size);"

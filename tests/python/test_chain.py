@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from subgoal.catalogue import action_type, builtin_types
-from subgoal.chain import ActionChain
+from subgoal.core.catalogue import action_type, builtin_types
+from subgoal.core.chain import ActionChain
 from subgoal.errors import SubgoalError
-from subgoal.model_format import random_tree
-from subgoal.scenarios_paper import soccer_example_chain
-from subgoal.tables import ModelTable
+from subgoal.core.model_format import random_tree
+from paper_chain import soccer_example_chain
+from subgoal.core.tables import ModelTable
 
 
 def wrap(a: np.ndarray) -> np.ndarray:
@@ -41,7 +41,7 @@ def reach_features_numpy(P: np.ndarray) -> np.ndarray:
 
 def arm_ik_numpy(fwd: np.ndarray, left: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The kitchen arm's elbow-right IK from docs/actions.md (targets inside the reach)."""
-    from subgoal._native import FLOAT_CONSTANTS as K
+    from subgoal.core._native import FLOAT_CONSTANTS as K
     l1, l2 = K["SG_KITCHEN_LINK1"], K["SG_KITCHEN_LINK2"]
     tx, ty = fwd - K["SG_KITCHEN_SHOULDER_X"], left
     c = np.clip((tx ** 2 + ty ** 2 - l1 ** 2 - l2 ** 2) / (2 * l1 * l2), -1, 1)
@@ -55,7 +55,7 @@ def arm_target_features_numpy(P: np.ndarray) -> np.ndarray:
     ex, ey = P[:, 3] - P[:, 0], P[:, 4] - P[:, 1]
     fwd, left = c * ex + s * ey, -s * ex + c * ey
     q1, q2 = arm_ik_numpy(fwd, left)
-    from subgoal._native import FLOAT_CONSTANTS as K
+    from subgoal.core._native import FLOAT_CONSTANTS as K
     return np.column_stack([np.abs(q1 - P[:, 5]), np.abs(q2 - P[:, 6]),
                             np.hypot(fwd - K["SG_KITCHEN_SHOULDER_X"], left)])
 

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from subgoal.catalogue import action_type
-from subgoal.execute import execute_chain, squared_jerk
+from subgoal.core.catalogue import action_type
+from subgoal.run.execute import execute_chain, squared_jerk
 from subgoal.learn import ModelTreeRegressor
-from subgoal.planning.sim_belief import belief_from_episode
-from subgoal.scenarios import ACTION_TYPES, ARM_WAYPOINT_SPEED, build, load_models
+from subgoal.run.episode_belief import belief_from_episode
+from subgoal.run.scenarios import ACTION_TYPES, ARM_WAYPOINT_SPEED, build, load_models
 from subgoal.sim.babble import babble
 from subgoal.sim.episodes import episode
 

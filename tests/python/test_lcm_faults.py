@@ -5,7 +5,7 @@ against what the simulator really executed (chain_audit), and compared with the 
 run over a clean network: the simulator is paused between actions, so a network fault may cost
 time but can never change a result.
 
-The first test shows that the in-process harness (subgoal.execute) and the LCM path send the
+The first test shows that the in-process harness (subgoal.run.execute) and the LCM path send the
 same action requests, byte for byte, for the same episode and seeds: both drive libsubgoal's
 one executive with the same chain request."""
 
@@ -23,10 +23,11 @@ from conftest import netns_only
 from loop_fixture import CONTROLLER, FaultyLoop
 from relay_fixture import Relay, udpm_url
 
-from subgoal import lcm_io, lcm_run
-from subgoal.execute import execute_chain
-from subgoal.lcm_msgs import action_request_t, action_status_t, chain_result_t, robot_state_t
-from subgoal.scenarios import build, load_models
+from subgoal.core import lcm_io
+from subgoal.run import lcm_run
+from subgoal.run.execute import execute_chain
+from subgoal.core.lcm_msgs import action_request_t, action_status_t, chain_result_t, robot_state_t
+from subgoal.run.scenarios import build, load_models
 
 pytestmark = [netns_only(), pytest.mark.timeout(120)]
 R = chain_result_t

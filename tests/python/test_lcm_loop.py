@@ -5,7 +5,7 @@ fault injection: malformed, truncated, unknown-type and over-capacity requests, 
 never answers, a failing action, garbage on the status channel, a second chain while one runs;
 after each the controller must still serve a good chain.
 
-Models: small tables babbled and fitted here (subgoal.quick_models: M5' on 150 episodes per
+Models: small tables babbled and fitted here (subgoal.learn.quick: M5' on 150 episodes per
 action), so the loop runs on valid learned tables of the right feature counts independently of
 the committed models/ (random trees for the kitchen, where only the boundary matters)."""
 
@@ -24,9 +24,10 @@ import lcm
 import pytest
 from conftest import netns_only
 
-from subgoal import lcm_io, lcm_run
+from subgoal.core import lcm_io
+from subgoal.run import lcm_run
 from subgoal.cli import main as cli_main
-from subgoal.lcm_msgs import action_status_t, chain_request_t, chain_result_t, robot_state_t
+from subgoal.core.lcm_msgs import action_status_t, chain_request_t, chain_result_t, robot_state_t
 from subgoal.paths import REPO, build_dir
 
 pytestmark = [netns_only(), pytest.mark.timeout(60)]
@@ -347,7 +348,7 @@ def test_sim_node_rejects_bad_action_requests(tmp_path):
         lc = lcm.LCM(url)
         got: list[action_status_t] = []
         lc.subscribe(lcm_io.CHANNEL_ACTION_STATUS, lambda c, d: got.append(lcm_io.decode(c, d)))
-        from subgoal.lcm_msgs import action_request_t
+        from subgoal.core.lcm_msgs import action_request_t
 
         ar = lcm_io.new_message(action_request_t)
         ar.utime = lcm_io.now_utime()
@@ -377,7 +378,7 @@ def test_sim_node_realtime_paces_to_the_wall_clock(tmp_path):
         states: list[robot_state_t] = []
         lc.subscribe(lcm_io.CHANNEL_ACTION_STATUS, lambda c, d: got.append(lcm_io.decode(c, d)))
         lc.subscribe(lcm_io.CHANNEL_STATE, lambda c, d: states.append(lcm_io.decode(c, d)))
-        from subgoal.lcm_msgs import action_request_t
+        from subgoal.core.lcm_msgs import action_request_t
 
         ar = lcm_io.new_message(action_request_t)
         ar.utime = lcm_io.now_utime()
@@ -410,8 +411,8 @@ def kitchen_models(tmp_path_factory) -> Path:
     values only steer the refinement)."""
     import numpy as np
 
-    from subgoal.catalogue import action_type
-    from subgoal.model_format import random_tree
+    from subgoal.core.catalogue import action_type
+    from subgoal.core.model_format import random_tree
 
     out = tmp_path_factory.mktemp("kitchen-models")
     rng = np.random.default_rng(4)

@@ -18,14 +18,14 @@ from typing import Any
 import numpy as np
 import pytest
 
-from subgoal import _native, lcm_io
-from subgoal._native import ffi
-from subgoal.chain import ActionChain
+from subgoal.core import _native, lcm_io
+from subgoal.core._native import ffi
+from subgoal.core.chain import ActionChain
 from subgoal.errors import SubgoalError
-from subgoal.lcm_msgs import (action_request_t, action_status_t, chain_request_t, chain_result_t,
+from subgoal.core.lcm_msgs import (action_request_t, action_status_t, chain_request_t, chain_result_t,
                               robot_state_t)
-from subgoal.model_format import random_tree
-from subgoal.tables import ModelTable
+from subgoal.core.model_format import random_tree
+from subgoal.core.tables import ModelTable
 
 TOP = Path(__file__).resolve().parents[2]
 SPECIAL = [0.0, -0.0, math.inf, -math.inf, math.nan, 5e-324, 1.7976931348623157e308, -1.5]
@@ -207,7 +207,7 @@ def test_chain_built_in_c_matches_python(rng):
 def test_executive_requests_carry_what_the_python_chain_computes(rng):
     """The action requests of the C executive, started from the encoded chain request, carry
     the parameters and predictions the Python chain computes at the executive's values."""
-    from subgoal.executive import Executive
+    from subgoal.core.executive import Executive
 
     trees = {n: random_tree(rng, 5, 6, clamp=True, name=n) for n in ("goto_pose", "dribble_ball")}
     models = {n: ModelTable(t.to_bytes()) for n, t in trees.items()}
@@ -350,7 +350,7 @@ def test_generated_code_is_up_to_date():
 def test_staleness_check_detects_a_change(tmp_path):
     """The check itself can fail: in a copy of the tree, change a .lcm file and it reports."""
     for rel in ("lcm_types", "libsubgoal/src/lcm", "libsubgoal/include/subgoal/lcm",
-                "harness/subgoal/lcm_msgs"):
+                "harness/subgoal/core/lcm_msgs"):
         shutil.copytree(TOP / rel, tmp_path / rel, ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copy(TOP / "libsubgoal/src/lcm_types.c", tmp_path / "libsubgoal/src/lcm_types.c")
     lcm_file = tmp_path / "lcm_types/action_status_t.lcm"
@@ -359,7 +359,7 @@ def test_staleness_check_detects_a_change(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 1
     assert "libsubgoal/src/lcm/subgoal_action_status_t.c differs" in r.stdout
-    assert "harness/subgoal/lcm_msgs/action_status_t.py differs" in r.stdout
+    assert "harness/subgoal/core/lcm_msgs/action_status_t.py differs" in r.stdout
 
 
 def test_installed_headers_encode_without_liblcm(tmp_path):

@@ -18,9 +18,9 @@ import pytest
 from conftest import netns_only
 from test_lcm_messages import soccer_chain
 
-from subgoal import lcm_io
+from subgoal.core import lcm_io
 from subgoal.cli import main as cli_main
-from subgoal.lcm_msgs import action_request_t, action_status_t, chain_result_t, robot_state_t
+from subgoal.core.lcm_msgs import action_request_t, action_status_t, chain_result_t, robot_state_t
 
 PREDICTED = [2.125, 3.5]
 EXECUTED = [2.375, 3.25]

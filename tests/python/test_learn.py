@@ -11,8 +11,8 @@ from sklearn.utils.estimator_checks import check_estimator
 
 from subgoal.learn import ModelTreeRegressor, _shim, fit_from_arrays, learning_curve
 from subgoal.learn._grow import grow
-from subgoal.model_format import LEAF
-from subgoal.tables import ModelTable
+from subgoal.core.model_format import LEAF
+from subgoal.core.tables import ModelTable
 
 
 def piecewise(rng: np.random.Generator, n: int, noise: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

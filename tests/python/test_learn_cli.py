@@ -10,7 +10,7 @@ import pytest
 
 from subgoal.cli import main
 from subgoal.learn.csvio import read_csv
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 FIX = Path(__file__).resolve().parents[1] / "fixtures" / "weka"
 

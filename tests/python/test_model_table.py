@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from subgoal.errors import SubgoalError
-from subgoal.model_format import LEAF, ModelTree, Node, random_tree, to_c_source
-from subgoal.tables import ModelTable
+from subgoal.core.model_format import LEAF, ModelTree, Node, random_tree, to_c_source
+from subgoal.core.tables import ModelTable
 
 
 @pytest.mark.parametrize("n_features,n_leaves,clamp", [(1, 1, False), (6, 32, True), (5, 17, False),

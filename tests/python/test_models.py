@@ -10,16 +10,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from subgoal.actionmodels.learning import LearnConfig, learn, read_sidecar
-from subgoal.actionmodels.specs import MODEL_SPECS
-from subgoal.catalogue import action_type
+from subgoal.learn.action_models import LearnConfig, learn, read_sidecar
+from subgoal.learn.specs import MODEL_SPECS
+from subgoal.core.catalogue import action_type
 from subgoal.cli import main
 from subgoal.learn import ModelTreeRegressor
-from subgoal.model_format import ModelTree
+from subgoal.core.model_format import ModelTree
 from subgoal.paths import models_dir
 from subgoal.sim.babble import (BabbleFileError, babble, babble_to_csv, random_params,
                                 read_babble_csv)
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 
 def test_babble_resume_gives_the_uninterrupted_file(tmp_path):

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from subgoal.catalogue import action_type
+from subgoal.core.catalogue import action_type
 from subgoal.cli import main
-from subgoal.model_format import random_tree
+from subgoal.core.model_format import random_tree
 from subgoal.planning import plan_chain
 from subgoal.planning.anchoring import anchor
 from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,
@@ -17,8 +17,8 @@ from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, Robot
 from subgoal.planning.examples import example_belief, random_belief
 from subgoal.planning.instantiate import (KITCHEN_Q2_HOLDING, KITCHEN_REST, arm_ik, Bound, Free, InstantiationError,
                                           intersect)
-from subgoal.scenarios_paper import soccer_example_chain
-from subgoal.tables import ModelTable
+from paper_chain import soccer_example_chain
+from subgoal.core.tables import ModelTable
 
 PI = math.pi
 
@@ -187,8 +187,8 @@ def test_cli_prints_the_listing(capsys) -> None:
 
 
 def _reachable(x: float, y: float) -> bool:
-    from subgoal import _native
-    from subgoal._native import ffi
+    from subgoal.core import _native
+    from subgoal.core._native import ffi
     q1, q2 = ffi.new("double *"), ffi.new("double *")
     return bool(_native.lib().sg_kitchen_arm_ik(x, y, q1, q2))
 
@@ -256,7 +256,7 @@ def test_cli_with_models_and_chain_file(tmp_path, rng, capsys) -> None:
 
 
 def test_kitchen_chain_dict_round_trip() -> None:
-    from subgoal.chain import ActionChain
+    from subgoal.core.chain import ActionChain
     r = plan_chain("kitchen", example_belief("kitchen", 2))
     again = ActionChain.from_dict(r.instantiation.to_chain_dict())
     assert again.listing() == r.chain.listing()

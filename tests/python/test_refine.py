@@ -9,12 +9,13 @@ import math
 import numpy as np
 import pytest
 
-from subgoal.chain import ActionChain
+from subgoal.core.chain import ActionChain
 from subgoal.cli import main
 from subgoal.errors import SubgoalError
-from subgoal.model_format import random_tree
-from subgoal.refine import commit, random_problem, refine, write_random_problem
-from subgoal.tables import ModelTable
+from subgoal.core.model_format import random_tree
+from refine_problems import random_problem, write_random_problem
+from subgoal.core.refine import commit, refine
+from subgoal.core.tables import ModelTable
 
 
 def small_problem(rng: np.random.Generator):

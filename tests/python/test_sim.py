@@ -367,7 +367,7 @@ def test_role_decoding_gives_the_results_of_index_decoding(world: str, action: s
 
 
 def test_param_counts_are_the_catalogue_s() -> None:
-    from subgoal.catalogue import action_type
+    from subgoal.core.catalogue import action_type
 
     for world, actions in BABBLE_ACTIONS.items():
         for a in actions:

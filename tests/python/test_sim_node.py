@@ -20,7 +20,7 @@ import lcm
 import pytest
 from conftest import netns_only
 
-from subgoal.lcm_msgs import action_request_t, action_status_t, robot_state_t
+from subgoal.core.lcm_msgs import action_request_t, action_status_t, robot_state_t
 from subgoal.paths import build_dir
 
 pytestmark = [netns_only(), pytest.mark.timeout(60)]

@@ -11,7 +11,7 @@ import pytest
 
 from subgoal.learn.csvio import read_csv
 from subgoal.learn.weka import WekaFormatError, parse_m5p
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 FIX = Path(__file__).resolve().parents[1] / "fixtures" / "weka"
 

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from subgoal.catalogue import builtin_types
-from subgoal.chain import ActionChain
-from subgoal.model_format import to_c_source
-from subgoal.tables import ModelTable
+from subgoal.core.catalogue import builtin_types
+from subgoal.core.chain import ActionChain
+from subgoal.core.model_format import to_c_source
+from subgoal.core.tables import ModelTable
 
 
 def _inspect(args: argparse.Namespace) -> int:

@@ -11,9 +11,9 @@ import time
 
 import numpy as np
 
-from subgoal.execute import execute_chain
+from subgoal.run.execute import execute_chain
 from subgoal.paths import reports_dir
-from subgoal.scenarios import build, default_models_dir, load_models
+from subgoal.run.scenarios import build, default_models_dir, load_models
 
 
 def _run(args: argparse.Namespace) -> int:

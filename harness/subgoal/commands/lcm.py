@@ -18,9 +18,9 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from subgoal import lcm_io
+from subgoal.core import lcm_io
 from subgoal.errors import SubgoalError
-from subgoal.lcm_msgs import (action_request_t, action_status_t, chain_request_t, chain_result_t,
+from subgoal.core.lcm_msgs import (action_request_t, action_status_t, chain_request_t, chain_result_t,
                               robot_state_t)
 
 
@@ -225,7 +225,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _lcm_run(args: argparse.Namespace) -> int:
     import lcm  # the PyPI lcm module (harness dependency)
 
-    from subgoal import lcm_run
+    from subgoal.run import lcm_run
 
     run = lcm_run.prepare(args.scenario, args.episode, seed=args.seed)
     if run.episode.world != args.world:
@@ -250,7 +250,7 @@ def _lcm_run(args: argparse.Namespace) -> int:
 
 
 def _quick_models(args: argparse.Namespace) -> int:
-    from subgoal.quick_models import write_quick_models
+    from subgoal.learn.quick import write_quick_models
 
     for path in write_quick_models(args.world, args.out, n=args.n, seed=args.seed,
                                    processes=args.processes):
@@ -259,7 +259,7 @@ def _quick_models(args: argparse.Namespace) -> int:
 
 
 def register_lcm_run(sub: argparse._SubParsersAction) -> None:
-    from subgoal.lcm_io import PAPER_HORIZON
+    from subgoal.core.lcm_io import PAPER_HORIZON
     from subgoal.sim.episodes import SCENARIOS
 
     p = sub.add_parser(
@@ -282,7 +282,8 @@ def register_lcm_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--horizon", type=int, default=PAPER_HORIZON,
                    help=f"actions refined together (0 = all remaining; default {PAPER_HORIZON}, "
                         f"the current and the next, as the paper and `subgoal run`)")
-    p.add_argument("--budget", type=int, default=1000, help="cost evaluations per refinement")
+    p.add_argument("--budget", type=int, default=None,
+                   help="cost evaluations per refinement (default: sg_refine_defaults of libsubgoal)")
     p.add_argument("--opt-seed", type=int, default=1, help="seed of the optimiser")
     p.add_argument("--request-id", type=int, default=0, help="request id (default: from the clock)")
     p.add_argument("--timeout", type=float, default=120.0,
@@ -294,7 +295,7 @@ def register_lcm_run(sub: argparse._SubParsersAction) -> None:
     q = sub.add_parser(
         "quick-models", help="babble and fit small model tables <world>-<action>.sgmt (tests)",
         description="Babble N episodes per action of a world and fit an M5' model tree to each "
-                    "with subgoal.learn (subgoal.quick_models): valid tables from few samples, "
+                    "with subgoal.learn (subgoal.learn.quick): valid tables from few samples, "
                     "to exercise the LCM loop. The models of record come from `make models`.")
     q.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
     q.add_argument("--out", required=True, help="output directory")

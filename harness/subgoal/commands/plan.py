@@ -8,21 +8,21 @@ import json
 import sys
 from pathlib import Path
 
-from subgoal.catalogue import action_type
-from subgoal.scenarios import default_models_dir
+from subgoal.core.catalogue import action_type
+from subgoal.run.scenarios import default_models_dir
 from subgoal.planning import plan_chain
 from subgoal.planning.examples import SCENARIOS, example_belief
-from subgoal.planning.sim_belief import belief_from_episode
+from subgoal.run.episode_belief import belief_from_episode
 from subgoal.sim.episodes import episode
 from subgoal.planning.instantiate import WORLDS
 from subgoal.planning.planner import PlannerError
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 EPILOG = """\
 belief states: episode K (--episode, default 0) of the simulator's episode generator
 (subgoal.sim.episodes, seeded with --seed) -- soccer: robot and ball anywhere on the field;
 kitchen: tables, robot and cups displaced as in the paper's figure 5 -- mapped onto the planning
-belief by subgoal.planning.sim_belief. --example plans the built-in example belief instead
+belief by subgoal.run.episode_belief. --example plans the built-in example belief instead
 (soccer: the paper's running example of section III-B).
 
 models: if DIR/<world>-<action type>.sgmt exists (e.g. models/soccer-goto_pose.sgmt) it is

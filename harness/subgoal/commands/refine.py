@@ -6,8 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
-from subgoal.chain import ActionChain
-from subgoal.refine import MODES, RefineResult, refine
+from subgoal.core.chain import ActionChain
+from subgoal.core.refine import MODES, RefineResult, defaults, refine
 
 HELP = """\
 Refine the free parameters of a chain file (docs/chain-format.md) with libsubgoal's onboard
@@ -28,6 +28,8 @@ def _row(name: str, r: RefineResult, n_actions: int) -> str:
 def _run(args: argparse.Namespace) -> int:
     chain = ActionChain.from_json(args.chain)
     chain.validate()
+    if args.budget is None:
+        args.budget = defaults().budget
     kw = dict(budget=args.budget, seed=args.seed, mode=args.mode, first_action=args.first_action,
               black_box=args.black_box)
     results = {
@@ -82,7 +84,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="default: branch and bound when every action is structured (direct<n>, "
                         "reach with bound way-points), iterated local search otherwise; ga: the "
                         "paper's genetic algorithm; exact: certified optimum (structured only)")
-    p.add_argument("--budget", type=int, default=4000, help="cost evaluations (default 4000)")
+    p.add_argument("--budget", type=int, default=None, help="cost evaluations (default: sg_refine_defaults of libsubgoal)")
     p.add_argument("--seed", type=int, default=1, help="PRNG seed (default 1)")
     p.add_argument("--horizon", type=_horizon, default=None,
                    help="refined: number of following actions in each objective, or 'all' "

@@ -15,5 +15,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "build/reports/ and says where.")
     names = p.add_subparsers(dest="report", metavar="REPORT")
     for info in sorted(pkgutil.iter_modules(reports.__path__), key=lambda m: m.name):
-        importlib.import_module(f"{reports.__name__}.{info.name}").register(names)
+        module = importlib.import_module(f"{reports.__name__}.{info.name}")
+        if hasattr(module, "register"):  # a report; the others are the reports' helpers
+            module.register(names)
     p.set_defaults(run=lambda args: (p.print_help(), 2)[1])

@@ -8,9 +8,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from subgoal.execute import STRATEGIES, RunResult, execute_chain
+from subgoal.run.execute import STRATEGIES, RunResult, execute_chain
 from subgoal.planning.planner import PlannerError
-from subgoal.scenarios import build, default_models_dir, load_models, sim_world
+from subgoal.run.scenarios import build, default_models_dir, load_models, sim_world
 
 EPILOG = """\
 scenarios: --world soccer (scenario 1: approachBall, dribbleBall), --world kitchen (scenario 1:
@@ -72,7 +72,7 @@ def _run(args: argparse.Namespace) -> int:
     r = execute_chain(sc, args.strategy, budget=args.budget, seed=1 + args.episode)
     print_run(r)
     if args.plot:
-        from subgoal.figures import plot_runs
+        from subgoal.reports.figures import plot_runs
         path = plot_runs([r], Path(args.plot), title=f"{name} episode {args.episode}, "
                                                      f"{args.strategy}")
         print(f"path drawn into {path}")
@@ -91,8 +91,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the episode generator (default 0)")
     p.add_argument("--strategy", choices=STRATEGIES, default="refined",
                    help="how the free parameters are chosen (default refined)")
-    p.add_argument("--budget", type=int, default=2000,
-                   help="cost evaluations per sg_refine call (default 2000)")
+    p.add_argument("--budget", type=int, default=None,
+                   help="cost evaluations per sg_refine call (default: sg_refine_defaults of libsubgoal)")
     p.add_argument("--models", default=str(default_models_dir()),
                    help="directory of the model tables (default: $SUBGOAL_MODELS or models/)")
     p.add_argument("--listing", action="store_true", help="print the planned chain first")

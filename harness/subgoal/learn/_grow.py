@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from subgoal.model_format import LEAF
+from subgoal.core.model_format import LEAF
 
 
 @dataclass

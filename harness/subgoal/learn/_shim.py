@@ -1,6 +1,6 @@
 """The Eigen shim of the learner (build/lib/libsubgoal_shim.so, libsubgoal/shim): its calls with
 their errors raised as ShimError. The declarations are generated from its header with the rest
-(subgoal._native)."""
+(subgoal.core._native)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from subgoal._native import ffi
-from subgoal._native import shim_lib as lib
+from subgoal.core._native import ffi
+from subgoal.core._native import shim_lib as lib
 
 
 class ShimError(RuntimeError):

@@ -42,7 +42,7 @@ except ImportError:  # pragma: no cover - older scikit-learn
 
 from subgoal.learn import _shim
 from subgoal.learn._grow import TreeNode, grow
-from subgoal.model_format import LEAF, ModelTree, Node
+from subgoal.core.model_format import LEAF, ModelTree, Node
 
 MAX_TABLE_DEPTH = 64  # SG_MODEL_MAX_DEPTH: longest root-to-leaf path, in nodes
 

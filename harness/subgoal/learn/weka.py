@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from subgoal.model_format import LEAF, ModelTree, Node
+from subgoal.core.model_format import LEAF, ModelTree, Node
 
 
 class WekaFormatError(ValueError):

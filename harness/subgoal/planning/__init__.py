@@ -11,12 +11,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping
 
-from subgoal.chain import ActionChain
+from subgoal.core.chain import ActionChain
 from subgoal.planning.anchoring import Anchoring, Belief, anchor
 from subgoal.planning.causal_links import CausalStructure, causal_links
 from subgoal.planning.instantiate import Instantiation, instantiate
 from subgoal.planning.planner import Plan, domain_path, solve
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 __all__ = ["PlanResult", "plan_chain", "plan_abstract"]
 

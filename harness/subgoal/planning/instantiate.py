@@ -32,14 +32,14 @@ from typing import Any, Callable, Mapping, Union
 
 import numpy as np
 
-from subgoal._native import FLOAT_CONSTANTS
-from subgoal.catalogue import action_type
-from subgoal.chain import ActionChain
+from subgoal.core._native import FLOAT_CONSTANTS
+from subgoal.core.catalogue import action_type
+from subgoal.core.chain import ActionChain
 from subgoal.planning.anchoring import Anchoring, PlacePoint, SLOW_MAX
 from subgoal.planning.belief import KitchenBelief, Table
 from subgoal.planning.causal_links import CausalStructure
 from subgoal.planning.strips import Fact, GroundStep, fact_str
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 PI = math.pi
 
@@ -90,7 +90,7 @@ KITCHEN_Q2_HOLDING = math.acos(((HOLD_CLEARANCE + KITCHEN_SHOULDER_X) ** 2 - KIT
 def arm_ik(forward: float, left: float) -> tuple[float, float]:
     """The kitchen arm's posture (q1, q2) for a target `forward` ahead of the base centre and
     `left` of its heading: sg_kitchen_arm_ik of libsubgoal (the simulator uses the same)."""
-    from subgoal import _native
+    from subgoal.core import _native
     q1, q2 = _native.ffi.new("double *"), _native.ffi.new("double *")
     _native.lib().sg_kitchen_arm_ik(float(forward), float(left), q1, q2)
     return float(q1[0]), float(q2[0])

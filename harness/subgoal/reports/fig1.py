@@ -11,14 +11,14 @@ from subgoal.paths import reports_dir
 
 
 def figure1(episodes: tuple[int, ...] = (0, 1, 2, 3), seed: int = 0, models: str | None = None,
-            out: Path | None = None, budget: int = 2000) -> Path:
+            out: Path | None = None, budget: int | None = None) -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from subgoal.execute import execute_chain
-    from subgoal.figures import draw_run, draw_scene
-    from subgoal.scenarios import build, load_models
+    from subgoal.run.execute import execute_chain
+    from subgoal.reports.figures import draw_run, draw_scene
+    from subgoal.run.scenarios import build, load_models
     m = load_models("soccer", models)
     cols = min(2, len(episodes))
     rows = (len(episodes) + cols - 1) // cols

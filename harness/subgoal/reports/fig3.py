@@ -15,13 +15,13 @@ from subgoal.paths import reports_dir
 
 
 def figure3(episode: int = 0, seed: int = 0, models: str | None = None,
-            out: Path | None = None, budget: int = 4000) -> tuple[Path, dict[str, float]]:
+            out: Path | None = None, budget: int | None = None) -> tuple[Path, dict[str, float]]:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from subgoal.refine import refine
-    from subgoal.scenarios import build, load_models
+    from subgoal.core.refine import refine
+    from subgoal.run.scenarios import build, load_models
     sc = build("soccer", episode, seed, load_models("soccer", models))
     chain = sc.chain
     ids = chain.free_ids

@@ -11,14 +11,14 @@ from subgoal.paths import reports_dir
 
 
 def figure6(episode: int = 0, seed: int = 0, models: str | None = None,
-            out: Path | None = None, budget: int = 2000) -> tuple[Path, dict[str, tuple[float, float]]]:
+            out: Path | None = None, budget: int | None = None) -> tuple[Path, dict[str, tuple[float, float]]]:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from subgoal.execute import execute_chain
-    from subgoal.figures import draw_scene
-    from subgoal.scenarios import build, load_models
+    from subgoal.run.execute import execute_chain
+    from subgoal.reports.figures import draw_scene
+    from subgoal.run.scenarios import build, load_models
     m = load_models("arm2", models)
     fig, axes = plt.subplots(1, 4, figsize=(15, 4.4))
     times: dict[str, tuple[float, float]] = {}

@@ -1,6 +1,6 @@
 """`subgoal reproduce table1`: the paper's Table I (action model accuracy) for our simulator.
 
-For every model of subgoal.actionmodels.specs.MODEL_SPECS: the training episodes n, the
+For every model of subgoal.learn.specs.MODEL_SPECS: the training episodes n, the
 simulated data-gathering duration (the sum of the simulated durations of those n episodes,
 failed ones until they failed; h:mm), and the MAE on a separate test set of n/3 episodes from a
 fresh seed of a model trained on the n training episodes only; next to the paper's figures.
@@ -19,10 +19,10 @@ from pathlib import Path
 from typing import Any
 
 
-from subgoal.actionmodels.learning import (LearnConfig, data_files, ensure_data, fit, hmm,
+from subgoal.learn.action_models import (LearnConfig, data_files, ensure_data, fit, hmm,
                                            learn, mae, read_sidecar, test_size, xy)
-from subgoal.actionmodels.specs import MODEL_SPECS, PAPER_TABLE1, ModelSpec
-from subgoal.catalogue import action_type
+from subgoal.learn.specs import MODEL_SPECS, PAPER_TABLE1, ModelSpec
+from subgoal.core.catalogue import action_type
 from subgoal.paths import build_dir, models_dir, reports_dir
 from subgoal.sim.babble import BabbleData, BabbleFileError, read_babble_csv, sampler_version
 

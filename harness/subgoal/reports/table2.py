@@ -62,8 +62,8 @@ _MODELS: dict[str, Any] = {}
 
 
 def _work(job: tuple[str, int, int, str, int, str]) -> list[Outcome]:
-    from subgoal.execute import execute_chain
-    from subgoal.scenarios import build, load_models, sim_world
+    from subgoal.run.execute import execute_chain
+    from subgoal.run.scenarios import build, load_models, sim_world
     scenario, k, seed, models_dir, budget, strategies = job
     world = sim_world(scenario)
     key = f"{world}:{models_dir}"
@@ -218,16 +218,19 @@ def markdown(rows: Sequence[dict[str, Any]], meta: dict[str, Any]) -> str:
 
 
 def reproduce(episodes: int = 100, per_letter: int = 5, seed: int = 0,
-              models: str | None = None, budget: int = 2000, processes: int = 2,
+              models: str | None = None, budget: int | None = None, processes: int = 2,
               out_dir: Path | None = None, groups: Sequence[str] = tuple(GROUPS),
               progress: bool = True) -> tuple[list[dict[str, Any]], Path, Path]:
-    from subgoal.scenarios import default_models_dir
+    from subgoal.run.scenarios import default_models_dir
     models = str(models or default_models_dir())
     jobs: list[tuple[str, int]] = []
     for g in groups:
         n = per_letter if g == "manipulation" else episodes
         jobs += [(sc, k) for sc in GROUPS[g] for k in range(n)]
     t0 = time.time()
+    if budget is None:
+        from subgoal.core.refine import defaults
+        budget = defaults().budget
     outcomes = run_outcomes(jobs, seed, models, budget, processes, progress)
     rows = [summarise(g, [o for o in outcomes if o.scenario in GROUPS[g]]) for g in groups]
     meta = {"episodes": episodes, "per_letter": per_letter, "seed": seed, "models": models,
@@ -273,8 +276,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
     p.add_argument("--models", default=None,
                    help="directory of the model tables (default: $SUBGOAL_MODELS or models/)")
-    p.add_argument("--budget", type=int, default=2000,
-                   help="cost evaluations per sg_refine call (default 2000)")
+    p.add_argument("--budget", type=int, default=None,
+                   help="cost evaluations per sg_refine call (default: sg_refine_defaults of libsubgoal)")
     p.add_argument("--scenarios", default="",
                    help="comma-separated subset of soccer,kitchen1,kitchen2,manipulation "
                         "(default: all)")

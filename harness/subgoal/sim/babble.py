@@ -39,7 +39,7 @@ does not avoid obstacles, a duration model is for collision-free paths, and the 
 the base in front of tables, not into them.
 
 Files: `babble_to_csv` appends one CSV row per finished episode (k, parameters, the C features
-of `subgoal.catalogue`, duration, success, failure) and flushes it; a sidecar FILE.json records
+of `subgoal.core.catalogue`, duration, success, failure) and flushes it; a sidecar FILE.json records
 world, action, seed and the sampler version. Re-running with the same arguments continues after
 the last complete row (a torn last line from a crash is dropped), so an interrupted run followed
 by a rerun gives the same file as one uninterrupted run."""
@@ -294,7 +294,7 @@ class BabbleFileError(ValueError):
 
 
 def csv_columns(action: str) -> list[str]:
-    from subgoal.catalogue import action_type
+    from subgoal.core.catalogue import action_type
 
     t = action_type(action)
     return (["k"] + list(t.param_names) + [f"f_{f}" for f in t.feature_names]
@@ -302,7 +302,7 @@ def csv_columns(action: str) -> list[str]:
 
 
 def _row_line(action: str, row: BabbleRow) -> str:
-    from subgoal.catalogue import action_type
+    from subgoal.core.catalogue import action_type
 
     f = action_type(action).features(np.asarray(row.params, dtype=np.float64))
     cells = [str(row.k)] + [repr(float(v)) for v in row.params] + [repr(float(v)) for v in f]
@@ -437,7 +437,7 @@ def read_babble_csv(path: str | Path) -> BabbleData:
     meta = json.loads(mp_.read_text())
     action = meta["action"]
     columns = csv_columns(action)
-    from subgoal.catalogue import action_type
+    from subgoal.core.catalogue import action_type
 
     t = action_type(action)
     npar, nf = t.n_params, t.n_features

@@ -17,8 +17,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from subgoal._native import ffi
-from subgoal._native import sim_lib as lib
+from subgoal.core._native import ffi
+from subgoal.core._native import sim_lib as lib
 
 WORLDS = ("arm2", "soccer", "kitchen")
 FROM_CURRENT = 1

@@ -1,7 +1,7 @@
 /* subgoal/chain.h: action chains with shared parameter ids, and their predicted cost.
  *
  * A chain is a sequence of actions. Every parameter of an action refers to an id; consecutive
- * actions share the ids of their intermediate state (DESIGN.md, "Parameters and chains"). Each id
+ * actions share the ids of their intermediate state (docs/architecture.md, "Parameters and chains"). Each id
  * is bound to a value or free within a range [lo, hi]; angular ids wrap (the feature maps wrap
  * angles, so a range such as [2.5, 3.8] crosses +-pi). The free ids, in ascending id order, form
  * the decision vector x of the optimiser; the cost is the sum over actions of

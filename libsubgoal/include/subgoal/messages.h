@@ -35,7 +35,7 @@ extern "C" {
 #endif
 
 /* The LCM channels (LCM convention: upper case). The Python side has the same names in
- * subgoal.lcm_io; a test checks that they agree. */
+ * subgoal.core.lcm_io; a test checks that they agree. */
 #define SG_CHANNEL_CHAIN_REQUEST "SUBGOAL_CHAIN_REQUEST"
 #define SG_CHANNEL_ACTION_REQUEST "SUBGOAL_ACTION_REQUEST"
 #define SG_CHANNEL_ACTION_STATUS "SUBGOAL_ACTION_STATUS"

@@ -3,7 +3,7 @@
  * A model tree predicts an action's duration from its features: internal nodes split on one
  * feature (x[f] <= threshold goes left), every leaf holds a linear model
  * intercept + sum_i coef[i] * x[i]. The byte format is documented in docs/model-format.md; the
- * same bytes are written by the Python exporter (harness/subgoal/model_format.py). */
+ * same bytes are written by the Python exporter (harness/subgoal/core/model_format.py). */
 #ifndef SUBGOAL_MODEL_H
 #define SUBGOAL_MODEL_H
 

@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from subgoal import _native
-from subgoal._native import check, ffi
+from subgoal.core import _native
+from subgoal.core._native import check, ffi
 
 ROLES = {0: "setting", 1: "start", 2: "goal"}
 DEFAULT_RULES = {0: "value", 1: "midpoint", 2: "hold"}

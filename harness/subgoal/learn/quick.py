@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from subgoal.catalogue import action_type
-from subgoal.model_format import ModelTree
+from subgoal.core.catalogue import action_type
+from subgoal.core.model_format import ModelTree
 from subgoal.sim.babble import BABBLE_ACTIONS, babble
 
 

@@ -1,7 +1,7 @@
 """The simulator's episodes as planning belief states (the one source of belief states).
 
     from subgoal.sim.episodes import episode
-    from subgoal.planning.sim_belief import belief_from_episode
+    from subgoal.run.episode_belief import belief_from_episode
     ep = episode("kitchen1", 3, seed=0)
     belief = belief_from_episode(ep)          # KitchenBelief, ready for plan_chain("kitchen", ...)
 

@@ -30,11 +30,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from subgoal.catalogue import action_type
+from subgoal.core.catalogue import action_type
 from subgoal.learn import ModelTreeRegressor
 from subgoal.learn.csvio import atomic_write_bytes, atomic_write_text
 from subgoal.sim.babble import BabbleData, babble_to_csv, read_babble_csv, sampler_version
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 #: learner settings tried on the validation set: M5 smoothing with k = 15 (M5's), 5 and 2.
 #: Unsmoothed trees were as accurate as k = 2 on the soccer data but keep the grown tree's

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from subgoal import _native
-from subgoal._native import check, ffi
+from subgoal.core import _native
+from subgoal.core._native import check, ffi
 
 
 class ModelTable:

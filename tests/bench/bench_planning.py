@@ -1,4 +1,4 @@
-"""`python -m subgoal.planning.bench OUT.json`: how long planning takes, per scenario.
+"""`python tests/bench/bench_planning.py OUT.json`: how long planning takes, per scenario.
 
 For each scenario's built-in example: the whole plan_chain (anchoring, pyperplan process, causal
 links, instantiation), the pyperplan process alone, and our own part (links + instantiation),
@@ -23,7 +23,7 @@ SCENARIOS = (("soccer", 1, "soccer"), ("kitchen", 1, "kitchen1"), ("kitchen", 2,
 
 def main(argv: list[str]) -> int:
     if len(argv) != 1:
-        print("usage: python -m subgoal.planning.bench OUT.json", file=sys.stderr)
+        print("usage: python tests/bench/bench_planning.py OUT.json", file=sys.stderr)
         return 2
     metrics: dict[str, object] = {}
     notes: dict[str, str] = {}

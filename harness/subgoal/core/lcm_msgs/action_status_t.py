@@ -7,7 +7,7 @@ DO NOT MODIFY BY HAND!!!!
 from io import BytesIO
 import struct
 
-from subgoal import lcm_msgs as subgoal  # the LCM package
+from subgoal.core import lcm_msgs as subgoal  # the LCM package
 
 class action_status_t(object):
     """

@@ -1,4 +1,4 @@
-"""`python -m subgoal.execute_bench OUT.json`: how long executing an episode takes, per scenario
+"""`python tests/bench/bench_execute.py OUT.json`: how long executing an episode takes, per scenario
 and strategy (plan + refine at every action + simulate), and what sg_refine costs per action in
 the receding-horizon loop; medians of repeated runs, greedy and refined side by side.
 
@@ -16,15 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
-from subgoal.execute import execute_chain
-from subgoal.scenarios import ACTION_TYPES, build, default_models_dir, load_models, sim_world
+from subgoal.run.execute import execute_chain
+from subgoal.run.scenarios import ACTION_TYPES, build, default_models_dir, load_models, sim_world
 
 RUNS = 3
 SCENARIOS = ("soccer", "kitchen1", "kitchen2", "arm_W")
 
 
 def _small_models(directory: Path) -> None:
-    from subgoal.catalogue import action_type
+    from subgoal.core.catalogue import action_type
     from subgoal.learn import ModelTreeRegressor
     from subgoal.sim.babble import babble
     for world, types in ACTION_TYPES.items():
@@ -38,7 +38,7 @@ def _small_models(directory: Path) -> None:
 
 def main(argv: list[str]) -> int:
     if len(argv) != 1:
-        print("usage: python -m subgoal.execute_bench OUT.json", file=sys.stderr)
+        print("usage: python tests/bench/bench_execute.py OUT.json", file=sys.stderr)
         return 2
     metrics: dict[str, object] = {}
     notes: dict[str, str] = {}
@@ -60,7 +60,7 @@ def main(argv: list[str]) -> int:
             walls, refine_ms = [], []
             for _ in range(RUNS):
                 t0 = time.perf_counter()
-                r = execute_chain(build(sc_name, 0, 0, models), strategy, budget=2000, seed=1)
+                r = execute_chain(build(sc_name, 0, 0, models), strategy, seed=1)
                 walls.append(time.perf_counter() - t0)
                 refine_ms += [1e3 * s.refine_seconds for s in r.steps]
             key = f"{sc_name}_{strategy}"
@@ -69,7 +69,8 @@ def main(argv: list[str]) -> int:
             metrics[f"simulated_s_{key}"] = round(r.total_time, 3)
             notes[f"episode_wall_s_{key}"] = (f"s, median of {RUNS}: plan + refine + simulate "
                                               f"episode 0 ({len(r.steps)} actions)")
-            notes[f"refine_ms_per_action_{key}"] = "ms, median sg_refine call (budget 2000)"
+            notes[f"refine_ms_per_action_{key}"] = ("ms, median of the executive's report call "
+                                                    "(bind + re-refine, default budget)")
             notes[f"simulated_s_{key}"] = f"s, executed duration of the sequence; models: {source}"
     metrics["_notes"] = notes
     Path(argv[0]).write_text(json.dumps(metrics, indent=1) + "\n")

@@ -1,11 +1,11 @@
 """The paper's scenarios as executable action chains, built from the simulator's episodes.
 
-    from subgoal.scenarios import build, load_models
+    from subgoal.run.scenarios import build, load_models
     models = load_models("soccer")                    # models/soccer-<action type>.sgmt
     sc = build("soccer", k=3, seed=0, models=models)  # plan (pyperplan), links, instantiation
     sc.chain.listing(), sc.chain.default_x()
 
-soccer, kitchen1, kitchen2: the episode's state becomes a belief (subgoal.planning.sim_belief),
+soccer, kitchen1, kitchen2: the episode's state becomes a belief (subgoal.run.episode_belief),
 which is anchored, planned and instantiated (subgoal.planning). arm_F, arm_W, arm_A, arm_M: no
 planner (as in the paper): a chain of reach actions from way-point to way-point, the joint
 velocities at the inner way-points free, the last way-point reached at rest, cruise speed and
@@ -19,14 +19,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
-from subgoal.catalogue import action_type
-from subgoal.chain import ActionChain
+from subgoal.core.catalogue import action_type
+from subgoal.core.chain import ActionChain
 from subgoal.paths import models_dir
 from subgoal.planning import PlanResult, plan_chain
 from subgoal.planning.instantiate import Instantiation
-from subgoal.planning.sim_belief import belief_from_episode, planning_world
+from subgoal.run.episode_belief import belief_from_episode, planning_world
 from subgoal.sim.episodes import SCENARIOS, Episode, episode
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 __all__ = ["SCENARIOS", "ScenarioChain", "build", "load_models", "sim_world", "default_models_dir"]
 
@@ -91,7 +91,7 @@ def load_models(world: str, directory: str | Path | None = None) -> dict[str, Mo
 @dataclass
 class ScenarioChain:
     """An episode's executable chain (the executive binds measured states into it by the
-    catalogue's roles: subgoal.execute)."""
+    catalogue's roles: subgoal.run.execute)."""
 
     scenario: str
     episode: Episode

@@ -1,4 +1,4 @@
-"""`python -m subgoal.actionmodels.bench OUT.json` (make bench): model accuracy and babbling
+"""`python tests/bench/bench_models.py OUT.json` (make bench): model accuracy and babbling
 throughput.
 
 model_mae_<world>_<action>: test MAE (s) of each model on its Table I test set (n/3 episodes,
@@ -18,8 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from subgoal.actionmodels.learning import LearnConfig
-from subgoal.actionmodels.specs import PAPER_TABLE1
+from subgoal.learn.action_models import LearnConfig
+from subgoal.learn.specs import PAPER_TABLE1
 from subgoal.paths import build_dir, models_dir
 from subgoal.reports.table1 import table1
 from subgoal.sim.babble import babble_to_csv

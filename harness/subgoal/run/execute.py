@@ -1,12 +1,12 @@
 """Executing a scenario's chain in the simulator with receding horizon (paper section III-D),
 through libsubgoal's C executive: the same code, fed the same chain request, that the onboard
-controller runs (subgoal.executive, subgoal/executive.h).
+controller runs (subgoal.core.executive, subgoal/executive.h).
 
-    from subgoal.execute import run_episode
+    from subgoal.run.execute import run_episode
     r = run_episode("soccer", k=3, strategy="refined", models=models)
     r.total_time, r.success, [s.predicted for s in r.steps], [s.duration for s in r.steps]
 
-The episode's chain becomes a chain request (subgoal.lcm_io.chain_request: strategy, horizon,
+The episode's chain becomes a chain request (subgoal.core.lcm_io.chain_request: strategy, horizon,
 budget, seed; every action's model named <world>-<type>, as `subgoal lcm-run` names them). For
 each action c the executive has chosen the free parameters (strategy "default": the
 catalogue's default rules; "greedy": each action's own free parameters for that action alone;
@@ -25,11 +25,11 @@ from typing import Mapping
 
 import numpy as np
 
-from subgoal import lcm_io
-from subgoal.executive import Executive, state_of_world
-from subgoal.scenarios import ScenarioChain, build
+from subgoal.core import lcm_io
+from subgoal.core.executive import Executive, state_of_world
+from subgoal.run.scenarios import ScenarioChain, build
 from subgoal.sim.world import SimError, State, World
-from subgoal.tables import ModelTable
+from subgoal.core.tables import ModelTable
 
 STRATEGIES = ("default", "greedy", "refined")
 PAPER_HORIZON = lcm_io.PAPER_HORIZON   # the current and the next action refined together
@@ -102,9 +102,10 @@ def model_names(sc: ScenarioChain) -> list[str]:
     return [f"{sc.world}-{a.type.name}" for a in sc.chain.actions]
 
 
-def chain_request_bytes(sc: ScenarioChain, strategy: str, request_id: int, budget: int,
+def chain_request_bytes(sc: ScenarioChain, strategy: str, request_id: int, budget: int | None,
                         seed: int, horizon: int = PAPER_HORIZON, utime: int = 0) -> bytes:
-    """The encoded chain request of an episode's chain: what `subgoal lcm-run` publishes."""
+    """The encoded chain request of an episode's chain: what `subgoal lcm-run` publishes
+    (budget None: sg_refine_defaults')."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}: expected one of {', '.join(STRATEGIES)}")
     return lcm_io.chain_request(sc.chain, request_id, strategy=strategy, horizon=horizon,
@@ -112,7 +113,7 @@ def chain_request_bytes(sc: ScenarioChain, strategy: str, request_id: int, budge
                                 model_names=model_names(sc)).encode()
 
 
-def execute_chain(sc: ScenarioChain, strategy: str, budget: int = 2000, seed: int = 1,
+def execute_chain(sc: ScenarioChain, strategy: str, budget: int | None = None, seed: int = 1,
                   world_seed: int | None = None, trajectory: bool = True,
                   horizon: int = PAPER_HORIZON, request_id: int = 1,
                   requests: list[bytes] | None = None) -> RunResult:
@@ -174,7 +175,7 @@ def execute_chain(sc: ScenarioChain, strategy: str, budget: int = 2000, seed: in
 
 
 def run_episode(scenario: str, k: int, strategy: str, models: Mapping[str, ModelTable],
-                seed: int = 0, budget: int = 2000, trajectory: bool = True) -> RunResult:
+                seed: int = 0, budget: int | None = None, trajectory: bool = True) -> RunResult:
     """Build episode k of the scenario (planning it if it has a domain) and execute it."""
     sc = build(scenario, k, seed, models)
     return execute_chain(sc, strategy, budget=budget, seed=1 + k, trajectory=trajectory)

@@ -133,7 +133,7 @@ def main(argv: list[str]) -> int:
         print(f"learn bench: recorded WEKA's babble figures in {FIX / 'weka_results.json'}")
     if weka is None:
         source = "recorded by tests/fixtures/weka/make_fixtures.sh (java/WEKA not available now)"
-        babble_source = ("recorded by `python -m subgoal.learn.bench OUT --record` (java/WEKA "
+        babble_source = ("recorded by `python tests/bench/bench_learn.py OUT --record` (java/WEKA "
                          "not available now)")
         weka = dict(recorded["datasets"])
         for name in babbled:

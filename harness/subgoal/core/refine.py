@@ -1,6 +1,6 @@
 """Subgoal refinement from Python: the onboard optimiser of libsubgoal (subgoal/refine.h).
 
-    result = chain.refine(strategy="refined", budget=4000, seed=1)      # or refine(chain, ...)
+    result = refine(chain, strategy="refined", seed=1)     # budget: sg_refine_defaults'
     result.x, result.total, result.per_action, result.evaluations, result.certified
 
 Strategies: "default" (fixed default values), "greedy" (each action's own free parameters
@@ -8,31 +8,53 @@ for that action alone, in order), "refined" (the sum over the current and the ne
 actions; None = the whole rest of the chain). Modes: "default" (branch and bound when every
 action is structured: direct<n> types, reach with bound way-points; iterated local search
 otherwise), "ga" (the paper's GA), "exact" (branch and bound with a certificate, structured
-actions only). docs/refine.md explains the methods and their guarantees.
+actions only). docs/refine.md explains the methods and their guarantees. Every option left out
+takes the value of libsubgoal's sg_refine_defaults (`defaults()`), the one definition of them;
+the names and codes are the header's enumerators.
 """
 
 from __future__ import annotations
 
-import json
-import math
-import re
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from subgoal import _native
-from subgoal._native import check, ffi
-from subgoal.catalogue import ActionType, _from_c
+from subgoal.core import _native
+from subgoal.core._native import check, ffi
 
 if TYPE_CHECKING:
-    from subgoal.chain import ActionChain
+    from subgoal.core.chain import ActionChain
 
-MODES = {"default": 0, "ga": 1, "exact": 2}
-STRATEGIES = {"refined": 0, "greedy": 1, "default": 2}
-HORIZON_ALL = 0xFFFFFFFF
-SG_E_NOT_CONVERGED = 62
+MODES = ("default", "ga", "exact")          # sg_refine_mode: SG_REFINE_<NAME>
+STRATEGIES = ("refined", "greedy", "default")  # sg_refine_strategy: SG_STRATEGY_<NAME>
+
+
+def _enum(prefix: str, name: str) -> int:
+    return int(getattr(_native.lib(), f"{prefix}{name.upper()}"))
+
+
+@dataclass(frozen=True)
+class Defaults:
+    """sg_refine_defaults() of libsubgoal: the options every caller starts from."""
+    budget: int
+    seed: int
+    horizon: int
+    population: int
+    stall: int
+    max_depth: int
+    tolerance: float
+    max_actions: int
+
+
+@lru_cache(maxsize=None)
+def defaults() -> Defaults:
+    o = ffi.new("sg_refine_options *")
+    _native.lib().sg_refine_defaults(o)
+    return Defaults(int(o.budget), int(o.seed), int(o.horizon), int(o.population), int(o.stall),
+                    int(o.max_depth), float(o.tolerance), int(o.max_actions))
 
 
 @dataclass
@@ -62,29 +84,33 @@ def _array(values: Sequence[float] | np.ndarray | None, n: int, what: str) -> An
     return arr
 
 
-def options(mode: str = "default", strategy: str = "refined", budget: int = 4000, seed: int = 1,
-            horizon: int | None = None, first_action: int = 0, population: int = 32,
-            stall: int = 24, max_depth: int = 128, tolerance: float = 1e-9,
-            max_actions: int = 16, black_box: bool = False) -> Any:
-    """A filled `sg_refine_options *` (without warm start and limits)."""
+def options(mode: str = "default", strategy: str = "refined", budget: int | None = None,
+            seed: int | None = None, horizon: int | None = None, first_action: int = 0,
+            population: int | None = None, stall: int | None = None,
+            max_depth: int | None = None, tolerance: float | None = None,
+            max_actions: int | None = None, black_box: bool = False) -> Any:
+    """A filled `sg_refine_options *` (without warm start and limits): sg_refine_defaults,
+    then the options given. horizon None: the whole rest of the chain."""
     if mode not in MODES:
         raise ValueError(f"unknown refine mode {mode!r}; modes: {', '.join(MODES)}")
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; strategies: {', '.join(STRATEGIES)}")
+    L = _native.lib()
     o = ffi.new("sg_refine_options *")
-    _native.lib().sg_refine_defaults(o)
-    o.mode = MODES[mode]
-    o.strategy = STRATEGIES[strategy]
-    o.budget = int(budget)
-    o.seed = int(seed) & 0xFFFFFFFF
-    o.horizon = HORIZON_ALL if horizon is None else int(horizon)
+    L.sg_refine_defaults(o)
+    o.mode = _enum("SG_REFINE_", mode)
+    o.strategy = _enum("SG_STRATEGY_", strategy)
+    o.horizon = L.SG_REFINE_HORIZON_ALL if horizon is None else int(horizon)
     o.first_action = int(first_action)
-    o.population = int(population)
-    o.stall = int(stall)
-    o.max_depth = int(max_depth)
-    o.tolerance = float(tolerance)
-    o.max_actions = int(max_actions)
-    o.flags = 1 if black_box else 0  # SG_REFINE_FLAG_BLACK_BOX
+    for name, value in (("budget", budget), ("population", population), ("stall", stall),
+                        ("max_depth", max_depth), ("max_actions", max_actions)):
+        if value is not None:
+            setattr(o, name, int(value))
+    if seed is not None:
+        o.seed = int(seed) & 0xFFFFFFFF
+    if tolerance is not None:
+        o.tolerance = float(tolerance)
+    o.flags = L.SG_REFINE_FLAG_BLACK_BOX if black_box else 0
     return o
 
 
@@ -135,7 +161,7 @@ class Refiner:
 
     def run(self) -> RefineResult:
         code = self.call()
-        if code not in (0, SG_E_NOT_CONVERGED):
+        if code not in (0, _native.lib().SG_E_NOT_CONVERGED):
             check(code, f"refine ({self.strategy}, mode {self.mode})")
         r = self._res
         return RefineResult(
@@ -146,7 +172,8 @@ class Refiner:
             status=_native.status_text(code)[0])
 
 
-def refine(chain: "ActionChain", strategy: str = "refined", budget: int = 4000, seed: int = 1,
+def refine(chain: "ActionChain", strategy: str = "refined", budget: int | None = None,
+           seed: int | None = None,
            horizon: int | None = None, mode: str = "default", first_action: int = 0,
            x0: Sequence[float] | np.ndarray | None = None,
            lower: Sequence[float] | np.ndarray | None = None,
@@ -171,60 +198,3 @@ def commit(chain: "ActionChain", action: int, x: Sequence[float] | np.ndarray) -
                                          ffi.cast("double *", ffi.from_buffer(xv)), xv.size,
                                          n_out), f"commit action {action + 1}")
     return xv[: n_out[0]].copy()
-
-
-BENCH_BOUND = {1: 0.5, 2: 0.25, 3: 0.75}
-BENCH_IDS = [[1, 11, 12, 13, 14], [14, 21, 22, 23, 2], [23, 31, 32, 33, 3]]
-
-
-def _random_trees(rng: np.random.Generator, n_leaves: tuple[int, int], intercept: float,
-                  coef_scale: float) -> list[Any]:
-    from subgoal.model_format import random_tree
-    return [random_tree(rng, 5, int(rng.integers(n_leaves[0], n_leaves[1] + 1)), (0.0, 1.0),
-                        name="direct5", clamp=True, coef_scale=coef_scale, intercept=intercept)
-            for _ in BENCH_IDS]
-
-
-def random_problem(rng: np.random.Generator, n_leaves: tuple[int, int] = (16, 32),
-                   intercept: float = 5.0, coef_scale: float = 1.0) -> "ActionChain":
-    """A random refinement problem as in the benchmark: three direct5 actions over 10 free
-    parameters in [0, 1] (consecutive actions share one: 4 + 3 + 3 free), each with a random
-    model tree of 16..32 leaves (leaf models: intercept + N(0, coef_scale) slopes); the trees'
-    clamp ranges are [0, 1]."""
-    from subgoal.chain import ActionChain
-    from subgoal.tables import ModelTable
-
-    chain = ActionChain(max_actions=3, max_ids=16)
-    for i, v in BENCH_BOUND.items():
-        chain.bind(i, v)
-    for i in sorted({i for a in BENCH_IDS for i in a} - set(BENCH_BOUND)):
-        chain.set_free(i, 0.0, 1.0)
-    for k, (a, tree) in enumerate(zip(BENCH_IDS, _random_trees(rng, n_leaves, intercept,
-                                                               coef_scale))):
-        chain.add("direct5", a, ModelTable(tree.to_bytes(), f"random tree {k + 1}"), f"a{k + 1}")
-    return chain
-
-
-def write_random_problem(rng: np.random.Generator, directory: str | Path, name: str = "problem",
-                         **kw: Any) -> Path:
-    """The same kind of problem as random_problem, written as a chain file with its model
-    tables beside it (for `subgoal refine`). Returns the chain file's path."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    trees = _random_trees(rng, kw.get("n_leaves", (16, 32)), kw.get("intercept", 5.0),
-                          kw.get("coef_scale", 1.0))
-    params: dict[str, Any] = {str(i): {"value": v} for i, v in BENCH_BOUND.items()}
-    for i in sorted({i for a in BENCH_IDS for i in a} - set(BENCH_BOUND)):
-        params[str(i)] = {"range": [0.0, 1.0]}
-    actions = []
-    for k, (ids, tree) in enumerate(zip(BENCH_IDS, trees), 1):
-        tree.write(directory / f"{name}-a{k}.sgmt")
-        actions.append({"type": "direct5", "ids": ids, "model": f"{name}-a{k}.sgmt",
-                        "label": f"a{k}"})
-    path = directory / f"{name}.json"
-    path.write_text(json.dumps({"params": params, "actions": actions}, indent=2) + "\n")
-    return path
-
-
-def relative_gap(value: float, reference: float) -> float:
-    return (value - reference) / max(abs(reference), 1e-12) if math.isfinite(value) else math.inf

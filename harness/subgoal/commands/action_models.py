@@ -22,8 +22,8 @@ def _babble(args: argparse.Namespace) -> int:
 
 
 def _learn(args: argparse.Namespace) -> int:
-    from subgoal.actionmodels.learning import LearnConfig, learn
-    from subgoal.actionmodels.specs import PAPER_TABLE1, spec_for
+    from subgoal.learn.action_models import LearnConfig, learn
+    from subgoal.learn.specs import PAPER_TABLE1, spec_for
 
     spec = spec_for(args.world, args.action)
     seed = args.seed if args.seed is not None else (spec.seed if spec else 0)

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
-from subgoal.execute import RunResult  # noqa: E402
+from subgoal.run.execute import RunResult  # noqa: E402
 
 STYLE = {"default": dict(color="0.45", ls=":"), "greedy": dict(color="tab:green", ls="--"),
          "refined": dict(color="tab:blue", ls="-")}

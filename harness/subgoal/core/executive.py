@@ -16,9 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from subgoal import _native
-from subgoal._native import check, ffi
-from subgoal.tables import ModelTable
+from subgoal.core import _native
+from subgoal.core._native import check, ffi
+from subgoal.core.tables import ModelTable
 
 PHASES = {0: "idle", 1: "ready", 2: "done"}
 ENDS = {0: "running", 1: "succeeded", 2: "failed", 3: "timeout", 4: "aborted"}

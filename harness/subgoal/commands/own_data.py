@@ -12,8 +12,8 @@ from subgoal.learn import ModelTreeRegressor
 from subgoal.learn.csvio import (DataError, read_csv, read_sidecar, write_model,
                                  write_predictions)
 from subgoal.learn.weka import parse_m5p
-from subgoal.model_format import NAME_BYTES
-from subgoal.tables import ModelTable
+from subgoal.core.model_format import NAME_BYTES
+from subgoal.core.tables import ModelTable
 
 
 def _check_name(name: str) -> str:

@@ -19,10 +19,10 @@ from typing import Any, Sequence, Union
 
 import numpy as np
 
-from subgoal import _native
-from subgoal._native import check, ffi
-from subgoal.catalogue import ActionType, type_by_name
-from subgoal.tables import ModelTable
+from subgoal.core import _native
+from subgoal.core._native import check, ffi
+from subgoal.core.catalogue import ActionType, type_by_name
+from subgoal.core.tables import ModelTable
 
 Ref = Union[int, tuple[int, float, float]]
 

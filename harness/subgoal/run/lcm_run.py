@@ -1,11 +1,11 @@
 """One episode over LCM (`subgoal lcm-run`): the same chain request an in-process run gives the C
-executive (subgoal.execute), sent to sg_controller, and the chain result back.
+executive (subgoal.run.execute), sent to sg_controller, and the chain result back.
 
     run = prepare("soccer", 3, seed=0)             # plan the chain of episode 3
     res = run_over_lcm(lc, run, request_id=7, strategy="refined", timeout=60)
 
-The episode is planned by subgoal.scenarios.build, the one adapter from a simulator episode to a
-planning belief (subgoal.planning.sim_belief), so an episode plans the same way in process and
+The episode is planned by subgoal.run.scenarios.build, the one adapter from a simulator episode to a
+planning belief (subgoal.run.episode_belief), so an episode plans the same way in process and
 over LCM. Before the chain request, the episode's world is published on SUBGOAL_SIM_STATE (a
 robot_state_t on the sim_ode node's own channel) until the node acknowledges it.
 
@@ -23,11 +23,11 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from subgoal import lcm_io
+from subgoal.core import lcm_io
 from subgoal.errors import SubgoalError
-from subgoal.execute import PAPER_HORIZON, chain_request_bytes
-from subgoal.lcm_msgs import chain_request_t, chain_result_t, robot_state_t
-from subgoal.scenarios import ScenarioChain, build
+from subgoal.run.execute import PAPER_HORIZON, chain_request_bytes
+from subgoal.core.lcm_msgs import chain_request_t, chain_result_t, robot_state_t
+from subgoal.run.scenarios import ScenarioChain, build
 from subgoal.sim.episodes import SCENARIOS, Episode
 
 CHANNEL_SIM_STATE = "SUBGOAL_SIM_STATE"
@@ -88,7 +88,7 @@ def prepare(scenario: str, k: int, seed: int = 0) -> EpisodeRun:
 
 
 def chain_request_of(run: EpisodeRun, request_id: int, strategy: str = "refined",
-                     horizon: int = PAPER_HORIZON, eval_budget: int = 1000,
+                     horizon: int = PAPER_HORIZON, eval_budget: int | None = None,
                      seed: int = 1) -> chain_request_t:
     """The chain request (the in-process runs send the executive the same bytes)."""
     data = chain_request_bytes(run.scenario, strategy, request_id, eval_budget, seed, horizon,
@@ -192,7 +192,7 @@ def set_world(lc: Any, ep: Episode, request_id: int, timeout: float) -> None:
 
 
 def run_over_lcm(lc: Any, run: EpisodeRun, request_id: int, strategy: str = "refined",
-                 horizon: int = PAPER_HORIZON, eval_budget: int = 1000, seed: int = 1,
+                 horizon: int = PAPER_HORIZON, eval_budget: int | None = None, seed: int = 1,
                  timeout: float = 120.0, set_world_first: bool = True,
                  silence: float = 30.0) -> chain_result_t:
     """Set the episode's world (unless set_world_first is False), send the chain request and

@@ -18,7 +18,7 @@ import cffi
 from subgoal.errors import SubgoalError
 from subgoal.paths import shared_object
 
-from subgoal._native.cdef import CDEF, FLOAT_CONSTANTS
+from subgoal.core._native.cdef import CDEF, FLOAT_CONSTANTS
 
 ffi = cffi.FFI()
 ffi.cdef(CDEF)

@@ -1,4 +1,4 @@
-"""`python -m subgoal.sim.bench OUT.json`: the simulator's bench figures (make bench).
+"""`python tests/bench/bench_sim.py OUT.json`: the simulator's bench figures (make bench).
 
 sim_rtf_<world>: simulated seconds per wall second on one core over a fixed set of typical
 babbled actions (median of 3 runs). babble_episodes_per_s_soccer: random soccer goto_pose

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import math
 
-from subgoal.chain import ActionChain
-from subgoal.tables import ModelTable
+from subgoal.core.chain import ActionChain
+from subgoal.core.tables import ModelTable
 
 
 def soccer_example_chain(approach: ModelTable | None, dribble: ModelTable | None,

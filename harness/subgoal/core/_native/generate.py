@@ -1,7 +1,7 @@
 """Generates the cffi declarations of the C libraries from their public headers, and checks them.
 
-    python harness/subgoal/_native/generate.py           # rewrite cdef.py (`make cdef-gen`)
-    python harness/subgoal/_native/generate.py --check   # exit 1 if stale (a pytest test runs this)
+    python harness/subgoal/core/_native/generate.py           # rewrite cdef.py (`make cdef-gen`)
+    python harness/subgoal/core/_native/generate.py --check   # exit 1 if stale (a pytest test runs this)
 
 Three shared objects: libsubgoal (subgoal/subgoal.h, messages.h, link.h), libsim_ode
 (sim_ode/sim.h) and the Eigen shim (subgoal_shim.h). Their public headers are the one source of
@@ -27,7 +27,7 @@ from pathlib import Path
 
 from pycparser import c_ast, c_generator, c_parser
 
-TOP = Path(__file__).resolve().parents[3]
+TOP = Path(__file__).resolve().parents[4]
 INCLUDES = (TOP / "libsubgoal" / "include", TOP / "sim_ode" / "include",
             TOP / "libsubgoal" / "shim" / "include")
 HEADERS = ("subgoal/subgoal.h", "subgoal/messages.h", "subgoal/link.h", "sim_ode/sim.h",
