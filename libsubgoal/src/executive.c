@@ -22,6 +22,7 @@ struct sg_executive {
     sg_real *x;           /* the decision vector: max_ids */
     size_t n_x;
     int have_x;           /* x is a refined vector (a warm start for the next refinement) */
+    int fixed;            /* DEFAULT strategy with the caller's values: keep them, no defaults */
     int32_t *saved_id;    /* scratch for re-mapping x after binding: max_ids each */
     sg_real *saved_x;
     int32_t *bound_now;   /* ids bound in this round: max_ids */
@@ -138,8 +139,10 @@ static void prepare_step(sg_executive *ex, uint32_t k)
     sg_status st, refined;
     o.first_action = k;
     o.seed = ex->opt.seed + k;
-    /* the default strategy recomputes its values (a HOLD follows the measured start) */
-    o.x0 = ex->have_x && n_free == ex->n_x && o.strategy != SG_STRATEGY_DEFAULT ? ex->x : NULL;
+    /* the default strategy recomputes its values (a HOLD follows the measured start), unless the
+     * caller fixed them */
+    o.x0 = ex->have_x && n_free == ex->n_x && (o.strategy != SG_STRATEGY_DEFAULT || ex->fixed)
+               ? ex->x : NULL;
     memset(&r, 0, sizeof r);
     r.x = ex->x;
     r.n_x = ex->max_ids;
@@ -207,6 +210,16 @@ sg_status sg_exec_start(sg_executive *ex, sg_chain *chain, const sg_refine_optio
     ex->opt.first_action = 0;
     ex->n_x = 0;
     ex->have_x = 0;
+    ex->fixed = 0;
+    if (o->x0) { /* the caller's start point: step 0's warm start; with DEFAULT, the values */
+        for (k = 0; k < n_free; ++k)
+            if (!isfinite(o->x0[k]))
+                return SG_E_NONFINITE_INPUT;
+        memcpy(ex->x, o->x0, n_free * sizeof ex->x[0]);
+        ex->n_x = n_free;
+        ex->have_x = 1;
+        ex->fixed = o->strategy == SG_STRATEGY_DEFAULT;
+    }
     ex->n_spec = 0;
     for (k = 0; k < n_free; ++k) {
         free_spec *f = &ex->spec[ex->n_spec++];

@@ -145,18 +145,27 @@ def test_squared_jerk_of_a_known_profile() -> None:
     assert math.isnan(squared_jerk({}))
 
 
-def test_table2_structure(models_dir: Path, tmp_path: Path) -> None:
+def test_table2_runs_every_scenario_with_the_oracle(models_dir: Path, tmp_path: Path) -> None:
+    """The whole pipeline on a tiny run: two seeds, the oracle on one, every key of the JSON
+    the Table II issue names; the values themselves are tested in test_reports.py."""
     from subgoal.reports.table2 import reproduce
-    rows, md, js = reproduce(episodes=2, per_letter=1, models=str(models_dir), budget=100,
-                             processes=2, out_dir=tmp_path, progress=False)
+    rows, md, js = reproduce(episodes=2, per_letter=1, seeds=(0, 1), oracle_seeds=(0,),
+                             models=str(models_dir), budget=100, processes=2, out_dir=tmp_path,
+                             progress=False)
     data = json.loads(js.read_text())
     assert [r["scenario"] for r in data] == ["soccer", "kitchen1", "kitchen2", "manipulation"]
     for r in data:
-        for key in ("scenario", "n", "t_greedy", "t_refined", "improvement", "p_value",
-                    "failures_greedy", "failures_refined", "failures_default", "t_default",
-                    "transition_speed_greedy", "jerk_refined", "paper"):
+        for key in ("scenario", "seeds", "n", "t_default", "t_greedy", "t_refined", "t_oracle",
+                    "improvement", "improvement_ci", "p_value", "efficiency",
+                    "failures_default", "failures_greedy", "failures_refined", "paper",
+                    "verdict", "per_seed"):
             assert key in r, key
-        assert r["n"] == (4 if r["scenario"] == "manipulation" else 2)
+        assert r["seeds"] == [0, 1]
+        assert r["n"] == (8 if r["scenario"] == "manipulation" else 4)
         assert 0 <= r["failures_refined"] <= r["n"]
+        assert r["n_oracle"] <= r["n"] // 2          # the oracle ran on seed 0 only
+        if r["n_oracle"]:                            # never slower than what it was offered
+            assert r["t_oracle"] <= min(r["t_greedy_oracle_episodes"],
+                                        r["t_refined_oracle_episodes"]) + 1e-9
     text = md.read_text()
-    assert "| Kitchen (Sc. 2) |" in text and "Smoothness" in text and "9.8 s" in text
+    assert "| Kitchen (Sc. 2) |" in text and "Against the paper" in text and "9.8 / 9.1 s" in text

@@ -14,7 +14,7 @@ so an in-process run and an LCM run of the same request send the same action req
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from subgoal.core import _native
 from subgoal.core._native import check, ffi
@@ -74,7 +74,11 @@ class Executive:
     """One chain request run by libsubgoal's executive (module doc). Memory is allocated once
     here, as firmware would keep it static."""
 
-    def __init__(self, request: bytes, models: Mapping[str, ModelTable]) -> None:
+    def __init__(self, request: bytes, models: Mapping[str, ModelTable],
+                 x0: Sequence[float] | None = None) -> None:
+        """x0: the chain's decision vector to start from (its free ids in ascending order);
+        with the default strategy, the values run at every step (an executed oracle's
+        candidate), else the first refinement's warm start."""
         L = _native.lib()
         self._slots = ffi.new("const sg_action_type *[]", 32)
         self._reg = ffi.new("sg_registry *")
@@ -105,6 +109,12 @@ class Executive:
               f"chain request: field {ffi.string(err.field).decode()}[{err.index}]")
         self._opt = ffi.new("sg_refine_options *")
         L.sg_msg_refine_options(self._req, self._opt)
+        self.n_free = int(L.sg_chain_n_free(self._chain))
+        if x0 is not None:
+            if len(x0) != self.n_free:
+                raise ValueError(f"x0: {len(x0)} values for {self.n_free} free parameters")
+            self._x0 = ffi.new("double[]", [float(v) for v in x0] or [0.0])
+            self._opt.x0 = self._x0
         size = L.sg_exec_size(max_a, max_i, self._opt)
         if size == 0:
             raise ValueError("the chain request's refinement options are out of range")

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -116,16 +116,22 @@ def chain_request_bytes(sc: ScenarioChain, strategy: str, request_id: int, budge
 def execute_chain(sc: ScenarioChain, strategy: str, budget: int | None = None, seed: int = 1,
                   world_seed: int | None = None, trajectory: bool = True,
                   horizon: int = PAPER_HORIZON, request_id: int = 1,
-                  requests: list[bytes] | None = None) -> RunResult:
+                  requests: list[bytes] | None = None,
+                  x: Sequence[float] | None = None) -> RunResult:
     """Execute the chain with receding horizon through the C executive (module doc). The
     chain itself is not changed (the executive builds its own from the request). `requests`,
     if given, receives every action request as the controller would encode it (attempt 0,
-    utime 0)."""
+    utime 0). `x` (strategy "default" only): run exactly these values of the chain's free ids
+    (ascending) instead of the default rules, the measured state bound as always (the executed
+    oracle's candidates, subgoal.run.oracle)."""
+    if x is not None and strategy != "default":
+        raise ValueError("fixed values x run with the default strategy (no search)")
     ep = sc.episode
     models = {name: a.model for name, a in zip(model_names(sc), sc.chain.actions)
               if a.model is not None}
     t0 = time.perf_counter()
-    ex = Executive(chain_request_bytes(sc, strategy, request_id, budget, seed, horizon), models)
+    ex = Executive(chain_request_bytes(sc, strategy, request_id, budget, seed, horizon), models,
+                   x0=x)
     refine_secs = time.perf_counter() - t0
     world = World(sc.world, seed=ep.seed * 1_000_003 + ep.index + 17 if world_seed is None
                   else world_seed)
@@ -172,6 +178,25 @@ def execute_chain(sc: ScenarioChain, strategy: str, budget: int | None = None, s
     return RunResult(sc.scenario, ep.index, ep.seed, strategy, steps, summary.predicted_total,
                      failure == "none", failure, float(sum(s.duration for s in steps)), traj,
                      start, world.state())
+
+
+def used_values(sc: ScenarioChain, r: RunResult) -> np.ndarray:
+    """The value of each of the chain's free ids (ascending) that the run actually sent: read
+    from the first action that refers to the id, through its reference (NaN if that action
+    did not run). Running the chain again at these values (execute_chain(x=...)) repeats the
+    run."""
+    out = []
+    for pid in sc.chain.free_ids:
+        v = math.nan
+        for a, action in enumerate(sc.chain.actions):
+            hits = [j for j, (i, _, _) in enumerate(action.refs) if i == pid]
+            if hits:
+                if a < len(r.steps):
+                    i, scale, offset = action.refs[hits[0]]
+                    v = (r.steps[a].params[hits[0]] - offset) / scale
+                break
+        out.append(v)
+    return np.array(out)
 
 
 def run_episode(scenario: str, k: int, strategy: str, models: Mapping[str, ModelTable],

@@ -115,7 +115,11 @@ sg_status sg_exec_init(void *mem, size_t mem_bytes, size_t max_actions, size_t m
                        const sg_refine_options *o, sg_executive **out);
 
 /* Starts a chain (validated first: every action needs its model): remembers the free ranges,
- * refines from step 0 and makes it ready. o->first_action and o->x0 are ignored. The previous
+ * refines from step 0 and makes it ready. o->first_action is ignored; o->x0, if not NULL, is a
+ * start point of n_free values (the chain's decision vector): the warm start of step 0's
+ * refinement, and with SG_STRATEGY_DEFAULT the values used at every step, in place of the
+ * default rules (SG_E_NONFINITE_INPUT if one is not finite; an executed oracle runs a chain so
+ * at candidate values, with the measured state bound as always). The previous
  * chain, if any, is forgotten. Errors: SG_E_CAPACITY (more actions or ids than sized for),
  * SG_E_WORKSPACE (options that need a larger workspace than sized for), the chain's and the
  * options' own codes. A refinement that fails is not an error of this call: the chain ends
