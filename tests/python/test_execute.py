@@ -169,3 +169,29 @@ def test_table2_runs_every_scenario_with_the_oracle(models_dir: Path, tmp_path: 
                                         r["t_refined_oracle_episodes"]) + 1e-9
     text = md.read_text()
     assert "| Kitchen (Sc. 2) |" in text and "Against the paper" in text and "9.8 / 9.1 s" in text
+
+
+def test_fixed_values_repeat_a_run_and_the_oracle_is_never_worse(models_dir: Path) -> None:
+    """Running the chain at the values a strategy's run sent repeats that run exactly (the
+    executive keeps a start point under the default strategy); the oracle, offered those runs,
+    is never slower than any of them and finds its best among executed candidates."""
+    import math
+
+    from subgoal.run.execute import used_values
+    from subgoal.run.oracle import oracle
+    for scenario, world in (("soccer", "soccer"), ("arm_F", "arm2")):
+        sc = build(scenario, 1, 0, load_models(world, models_dir))
+        runs = {s: execute_chain(sc, s, budget=300, trajectory=False)
+                for s in ("default", "greedy", "refined")}
+        for name, r in runs.items():
+            again = execute_chain(sc, "default", x=list(used_values(sc, r)), trajectory=False)
+            assert [s.duration for s in again.steps] == [s.duration for s in r.steps], name
+            assert [s.params for s in again.steps] == [s.params for s in r.steps], name
+        best = oracle(sc, runs, budget=30)
+        assert best.time <= min(r.total_time for r in runs.values() if r.success) + 1e-12
+        assert 0 < best.runs <= 30                 # the budget holds, grid included
+        if best.source in ("grid", "search"):        # a candidate it ran itself: check it
+            again = execute_chain(sc, "default", x=list(best.x), trajectory=False)
+            assert math.isclose(again.total_time, best.time, abs_tol=1e-12)
+    with pytest.raises(ValueError, match="default strategy"):
+        execute_chain(sc, "greedy", x=[0.0] * sc.chain.n_free)
