@@ -1,13 +1,19 @@
 # sg_lcm_relay: the seeded LCM fault-injection relay between udpm networks (lcm_relay/README.md,
 # tests/python/test_lcm_relay.py). Only liblcm and libc/libm, never libsubgoal: it builds and runs
-# whatever state the library is in.
+# whatever state the library is in. Its files (relay.h lists them) are compiled one by one: each
+# object gets its own dependency file.
 RELAY_BIN := $(BUILD)/bin/sg_lcm_relay
+RELAY_CFLAGS := $(WARN) $(OPT)
+RELAY_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard lcm_relay/*.c)))
 BUILD_TARGETS += $(RELAY_BIN)
 
-$(RELAY_BIN): lcm_relay/relay.c lcm_relay/build.mk
+$(BUILD)/obj/lcm_relay/%.o: lcm_relay/%.c lcm_relay/build.mk
 	@mkdir -p $(@D)
-	$(CC) $(WARN) $(OPT) $$(pkg-config --cflags lcm) $(DEPFLAGS) $(filter %.c,$^) \
-	  $$(pkg-config --libs lcm) -lm -o $@
+	$(CC) $(RELAY_CFLAGS) $$(pkg-config --cflags lcm) $(DEPFLAGS) -c $< -o $@
+
+$(RELAY_BIN): $(RELAY_OBJ)
+	@mkdir -p $(@D)
+	$(CC) $(RELAY_OBJ) $$(pkg-config --libs lcm) -lm -o $@
 
 # make bench: the LCM loop through the relay with loss, duplication, delay and reordering
 # (tests/bench/bench_lcm_faults.py; lcm_chain_success_loss10/_dup30, lcm_wrong_answers).

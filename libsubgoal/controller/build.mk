@@ -1,12 +1,18 @@
 # sg_controller: the onboard loop as a reference firmware program (libsubgoal/controller/,
-# included from libsubgoal/build.mk). Links libsubgoal.a and liblcm (pkg-config lcm).
+# included from libsubgoal/build.mk). Links libsubgoal.a and liblcm (pkg-config lcm). Its files
+# (controller.h lists them) are compiled one by one: each object gets its own dependency file.
 SGC_BIN := $(BUILD)/bin/sg_controller
+SGC_CFLAGS := $(WARN) $(OPT) -I$(SG_INC)
+SGC_OBJ := $(patsubst %.c,$(BUILD)/obj/%.o,$(sort $(wildcard libsubgoal/controller/*.c)))
 BUILD_TARGETS += $(SGC_BIN)
 
-$(SGC_BIN): $(sort $(wildcard libsubgoal/controller/*.c)) $(SG_LIB)
+$(BUILD)/obj/libsubgoal/controller/%.o: libsubgoal/controller/%.c libsubgoal/controller/build.mk
 	@mkdir -p $(@D)
-	$(CC) $(WARN) $(OPT) -I$(SG_INC) $$(pkg-config --cflags lcm) $(DEPFLAGS) $(filter %.c,$^) \
-	  $(SG_LIB) $$(pkg-config --libs lcm) -lm -o $@
+	$(CC) $(SGC_CFLAGS) $$(pkg-config --cflags lcm) $(DEPFLAGS) -c $< -o $@
+
+$(SGC_BIN): $(SGC_OBJ) $(SG_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(SGC_OBJ) $(SG_LIB) $$(pkg-config --libs lcm) -lm -o $@
 
 # The controller's own code never calls the allocator (liblcm and libc do, for their buffers and
 # at startup): part of `make check-heap`.
@@ -38,7 +44,7 @@ test-loop-sanitizers: $(SG_SO) $(BUILD)/lib/libsim_ode.so
 	  $$(pkg-config --libs lcm) -lm -o $(LOOP_SAN)/bin/sg_controller
 	@$(CC) $(WARN) $(LOOP_SAN_FLAGS) -Isim_ode/include -I$(SG_INC) -Isim_ode/src sim_ode/node/*.c \
 	  sim_ode/src/*.c $(SG_SRC) $$(pkg-config --libs lcm) $(SIM_ODE_LIBS) -o $(LOOP_SAN)/bin/sim_ode
-	@$(CC) $(WARN) $(LOOP_SAN_FLAGS) lcm_relay/relay.c $$(pkg-config --libs lcm) -lm \
+	@$(CC) $(WARN) $(LOOP_SAN_FLAGS) lcm_relay/*.c $$(pkg-config --libs lcm) -lm \
 	  -o $(LOOP_SAN)/bin/sg_lcm_relay
 	@echo "== LCM loop, fault and sim node tests with ASan+UBSan builds of sg_controller, sim_ode and the relay"
 	@ASAN_OPTIONS=detect_leaks=0 SUBGOAL_BUILD=$(abspath $(LOOP_SAN)) \

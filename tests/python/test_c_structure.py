@@ -1,26 +1,26 @@
 """The C library's structure stays as issue 17 left it: no circle among the object files of
 libsubgoal/src (object A uses a symbol that object B defines: A -> B), the refinement layers in
 one direction (driver -> searches -> problem -> chain and catalogue), and no function longer than
-MAX_LINES lines in libsubgoal/src (the generated code in libsubgoal/src/lcm/ is exempt).
+MAX_LINES lines in libsubgoal/src (the generated code in libsubgoal/src/lcm/ is exempt). The same
+two rules (no circle, no long function) hold for the programs around the library, sg_controller
+(libsubgoal/controller) and sg_lcm_relay (lcm_relay).
 
 The graph comes from `nm` of objects this test compiles into a temporary directory with the
-library's own flags (SG_CFLAGS, read from make), so it is the graph of the build."""
+build's own flags (SG_CFLAGS, SGC_CFLAGS, RELAY_CFLAGS, read from make; the programs also with
+`pkg-config --cflags lcm`), so it is the graph of the build."""
 
 from __future__ import annotations
 
 import os
-import re
 import shutil
 import subprocess
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from structure_tools import (MAX_LINES, Graph, find_cycle, function_lengths, make_var,
+                             object_graph)
 
 from subgoal.paths import REPO
-
-#: the most lines a function body may have, counted between its opening and closing brace
-MAX_LINES = 80
 
 SRC = REPO / "libsubgoal" / "src"
 
@@ -36,72 +36,14 @@ REFINE_LAYERS = (
     ("refine_direct.c", "chain.c", "catalogue.c"),       # types and chains (model.c below)
 )
 
+#: the programs around the library (LCM I/O): their folder and the make variable of their flags
+PROGRAMS = {
+    "libsubgoal/controller": "SGC_CFLAGS",  # sg_controller
+    "lcm_relay": "RELAY_CFLAGS",            # sg_lcm_relay
+}
+
 
 # --- function lengths ------------------------------------------------------------------------
-
-def _blank(text: str) -> str:
-    """The text with comments, string and character literals and preprocessor directives
-    (with their continuation lines) replaced by spaces; newlines are kept."""
-    out: list[str] = []
-    i, n = 0, len(text)
-    line_start = True
-    while i < n:
-        c = text[i]
-        if line_start and c == "#":
-            j = i
-            while j < n and not (text[j] == "\n" and text[j - 1] != "\\"):
-                j += 1
-        elif text.startswith("/*", i):
-            j = text.find("*/", i + 2)
-            j = n if j < 0 else j + 2
-        elif text.startswith("//", i):
-            j = text.find("\n", i)
-            j = n if j < 0 else j
-        elif c in "\"'":
-            j = i + 1
-            while j < n and text[j] != c:
-                j += 2 if text[j] == "\\" else 1
-            j += 1
-        else:
-            out.append(c)
-            line_start = c == "\n" or (line_start and c.isspace())
-            i += 1
-            continue
-        out.append(re.sub(r"[^\n]", " ", text[i:j]))
-        i = j
-    return "".join(out)
-
-
-_DECLARATOR = re.compile(r"([A-Za-z_]\w*)\s*\((?:[^()]|\([^()]*\))*\)\s*$")
-
-
-def function_lengths(path: Path) -> list[tuple[str, int, int]]:
-    """(name, line of the opening brace, lines between the braces) of every top-level function
-    definition of a C file (initialisers and struct bodies are not functions)."""
-    text = _blank(path.read_text())
-    found: list[tuple[str, int, int]] = []
-    depth, head_start, name, open_line = 0, 0, None, 0
-    for m in re.finditer(r"[{};]", text):
-        c = m.group()
-        if c == ";" and depth == 0:
-            head_start = m.end()
-        elif c == "{":
-            if depth == 0:
-                head = text[head_start:m.start()]
-                d = _DECLARATOR.search(head)
-                name = d.group(1) if d and not re.search(r"=\s*$", head[:d.start()]) else None
-                open_line = text.count("\n", 0, m.start()) + 1
-            depth += 1
-        elif c == "}":
-            depth -= 1
-            if depth == 0:
-                if name:
-                    close_line = text.count("\n", 0, m.start()) + 1
-                    found.append((name, open_line, max(0, close_line - open_line - 1)))
-                name = None
-                head_start = m.end()
-    return found
-
 
 def test_function_counter(tmp_path: Path) -> None:
     src = tmp_path / "x.c"
@@ -134,86 +76,6 @@ def test_no_function_longer_than_the_limit() -> None:
 
 # --- the object graph ------------------------------------------------------------------------
 
-Graph = dict[str, dict[str, set[str]]]  # file -> {file it uses: the symbols}
-
-
-def _library_flags() -> list[str]:
-    """The library's compile flags as make computes them (SG_CFLAGS)."""
-    r = subprocess.run(["make", "-s", "--no-print-directory",
-                        "--eval=print-sg-cflags: ; @echo $(SG_CFLAGS)", "print-sg-cflags"],
-                       cwd=REPO, capture_output=True, text=True)
-    if r.returncode != 0 or not r.stdout.strip():
-        pytest.fail(f"cannot read SG_CFLAGS from make: {r.stderr.strip()}")
-    return r.stdout.split()
-
-
-def _symbols(obj: Path) -> tuple[set[str], set[str]]:
-    """(defined external symbols, undefined symbols) of an object file."""
-    r = subprocess.run(["nm", "-P", str(obj)], capture_output=True, text=True, check=True)
-    defined: set[str] = set()
-    undefined: set[str] = set()
-    for line in r.stdout.splitlines():
-        parts = line.split()
-        if len(parts) < 2:
-            continue
-        if parts[1] == "U":
-            undefined.add(parts[0])
-        elif parts[1].isupper():  # global: text, data, bss, read-only data, ...
-            defined.add(parts[0])
-    return defined, undefined
-
-
-def object_graph(sources: list[Path], flags: list[str], out: Path) -> Graph:
-    """Compiles each source into out/ and returns which object uses which other's symbols."""
-    cc = os.environ.get("CC", "cc")
-
-    def compile_one(src: Path) -> tuple[str, set[str], set[str]]:
-        obj = out / (src.stem + ".o")
-        r = subprocess.run([cc, *flags, "-c", str(src), "-o", str(obj)], cwd=REPO,
-                           capture_output=True, text=True)
-        assert r.returncode == 0, f"{src.name} does not compile:\n{r.stderr}"
-        return (src.name, *_symbols(obj))
-
-    with ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
-        results = list(pool.map(compile_one, sources))
-    owner = {sym: name for name, defined, _ in results for sym in defined}
-    graph: Graph = {}
-    for name, _, used in results:
-        edges: dict[str, set[str]] = {}
-        for sym in used:
-            if sym in owner and owner[sym] != name:
-                edges.setdefault(owner[sym], set()).add(sym)
-        graph[name] = edges
-    return graph
-
-
-def find_cycle(graph: dict[str, dict[str, set[str]]] | dict[str, set[str]]) -> list[str] | None:
-    """A cycle of the graph as [a, b, ..., a], or None."""
-    state: dict[str, int] = {}  # 1: on the current path, 2: done
-    path: list[str] = []
-
-    def visit(v: str) -> list[str] | None:
-        state[v] = 1
-        path.append(v)
-        for w in sorted(graph.get(v, ())):
-            if state.get(w) == 1:
-                return path[path.index(w):] + [w]
-            if w not in state:
-                c = visit(w)
-                if c:
-                    return c
-        path.pop()
-        state[v] = 2
-        return None
-
-    for v in sorted(graph):
-        if v not in state:
-            c = visit(v)
-            if c:
-                return c
-    return None
-
-
 def test_find_cycle() -> None:
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
@@ -234,7 +96,7 @@ def graph(tmp_path_factory: pytest.TempPathFactory) -> Graph:
     if shutil.which(os.environ.get("CC", "cc")) is None:
         pytest.skip("needs a C compiler ($CC or cc)")
     sources = sorted(SRC.glob("*.c"))
-    return object_graph(sources, _library_flags(), tmp_path_factory.mktemp("sg-objects"))
+    return object_graph(sources, make_var("SG_CFLAGS").split(), tmp_path_factory.mktemp("sg-objects"))
 
 
 def test_no_cycle_among_objects(graph: Graph) -> None:
@@ -265,3 +127,36 @@ def test_refinement_in_one_direction(graph: Graph) -> None:
                     bad.append(f"  {f} -> {g}  (uses {', '.join(sorted(syms))})")
     assert not bad, ("refinement files use files of their own or a higher layer:\n"
                      + "\n".join(bad))
+
+
+# --- the programs ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("folder", sorted(PROGRAMS))
+def test_program_functions_within_the_limit(folder: str) -> None:
+    files = sorted((REPO / folder).glob("*.[ch]"))
+    assert len(files) > 2, f"{folder} is not split into files"
+    for p in files:  # the counter sees every body that opens on a line of its own
+        bodies = sum(1 for ln in p.read_text().splitlines() if ln.rstrip() == "{")
+        assert len(function_lengths(p)) >= bodies, f"{p}: the counter missed a function"
+    offenders = [f"{p.relative_to(REPO)}:{line}: {name} has {n} lines"
+                 for p in files for name, line, n in function_lengths(p) if n > MAX_LINES]
+    assert not offenders, (f"functions longer than {MAX_LINES} lines (split them):\n"
+                           + "\n".join(offenders))
+
+
+@pytest.mark.parametrize("folder", sorted(PROGRAMS))
+def test_no_cycle_among_program_objects(folder: str, tmp_path: Path) -> None:
+    if shutil.which("nm") is None or shutil.which("make") is None:
+        pytest.skip("needs make and nm (binutils)")
+    if shutil.which(os.environ.get("CC", "cc")) is None:
+        pytest.skip("needs a C compiler ($CC or cc)")
+    if shutil.which("pkg-config") is None:
+        pytest.skip("needs pkg-config")
+    lcm = subprocess.run(["pkg-config", "--cflags", "lcm"], capture_output=True, text=True)
+    if lcm.returncode != 0:
+        pytest.skip("pkg-config does not know lcm")
+    flags = make_var(PROGRAMS[folder]).split() + lcm.stdout.split()
+    graph = object_graph(sorted((REPO / folder).glob("*.c")), flags, tmp_path)
+    cycle = find_cycle(graph)
+    assert cycle is None, (f"object files of {folder} use each other in a circle:\n"
+                           + _describe(graph, cycle or []))

@@ -76,7 +76,8 @@ class Node:
     """A sim_ode process and an LCM endpoint that records every status and state."""
 
     def __init__(self, tmp: Path, world: str = "soccer") -> None:
-        self.url = f"udpm://239.255.76.67:{next(_ports)}?ttl=0"
+        # a large receive buffer: the node publishes states at up to 5000 per second
+        self.url = f"udpm://239.255.76.67:{next(_ports)}?ttl=0&recv_buf_size=2097152"
         self.log = tmp / "sim.jsonl"
         self.err = tmp / "sim.err"
         self.f = open(self.err, "w")
@@ -161,9 +162,12 @@ def test_copies_are_answered_never_run_twice(node: Node) -> None:
     # the copies that arrived while it ran were answered RUNNING with their own attempt
     running = {m.attempt for m in answers if m.status == S.STATUS_RUNNING}
     assert running <= {0, 1, 2}
-    # the final status carries the last state published for the step (same seq)
+    # the final status carries the last state published for the step: no state of the step
+    # is newer, and the one with its seq (when it was not lost on the way) is the same state
     step_states = [s for s in node.states if s.request_id == 101 and s.step == 0]
-    assert step_states[-1].seq == fin.state.seq and step_states[-1].x == fin.state.x
+    assert step_states and all(s.seq <= fin.state.seq for s in step_states)
+    same = [s for s in step_states if s.seq == fin.state.seq]
+    assert all(s.x == fin.state.x and s.utime == fin.state.utime for s in same)
     assert fin.state.request_id == 101 and fin.state.step == 0
     seqs = [s.seq for s in node.states]
     assert seqs == sorted(set(seqs)) and seqs[0] >= 1  # strictly increasing
