@@ -6,7 +6,7 @@
 
 #include "bytes.h"
 
-/* Header field offsets (docs/model-format.md). */
+/* Header field offsets (docs/model-format.md); version 1 ends at 64, version 2 at 72. */
 enum {
     OFF_MAGIC = 0,
     OFF_VERSION = 4,
@@ -18,6 +18,7 @@ enum {
     OFF_NLEAVES = 24,
     OFF_NCOEF = 28,
     OFF_NAME = 32,
+    OFF_RESOLUTION = 64, /* version 2 only */
     CRC_START = 16
 };
 
@@ -110,20 +111,24 @@ static sg_status check_tree(const sg_model *m, uint32_t *depth_out)
     return SG_OK;
 }
 
-static sg_status view_table(const unsigned char *b, size_t size, sg_model *m)
+/* The header: magic, version, flags, sizes, CRC, counts, and version 2's resolution. Fills the
+ * counts, flags and resolution of *m; *header and *clamp_bytes receive the payload's layout. */
+static sg_status read_header(const unsigned char *b, size_t size, sg_model *m, size_t *header,
+                             uint64_t *clamp_bytes)
 {
     uint32_t version, flags, total, n_coef;
-    uint64_t clamp_bytes, expect;
-    size_t k;
-    sg_status st;
+    uint64_t expect;
 
-    if (size < SG_MODEL_HEADER_BYTES)
+    if (size < SG_MODEL_HEADER_BYTES_V1)
         return SG_E_MODEL_TRUNCATED;
     if (memcmp(b + OFF_MAGIC, SG_MODEL_MAGIC, 4) != 0)
         return SG_E_MODEL_MAGIC;
     version = sg_rd_u16(b + OFF_VERSION);
-    if (version != SG_MODEL_FORMAT_VERSION)
+    if (version < SG_MODEL_FORMAT_VERSION_MIN || version > SG_MODEL_FORMAT_VERSION)
         return SG_E_MODEL_VERSION;
+    *header = version == 1u ? SG_MODEL_HEADER_BYTES_V1 : SG_MODEL_HEADER_BYTES;
+    if (size < *header)
+        return SG_E_MODEL_TRUNCATED;
     flags = sg_rd_u16(b + OFF_FLAGS);
     if ((flags & ~(uint32_t)SG_MODEL_FLAG_CLAMP) != 0u)
         return SG_E_MODEL_FLAGS;
@@ -138,9 +143,9 @@ static sg_status view_table(const unsigned char *b, size_t size, sg_model *m)
     m->n_nodes = sg_rd_u32(b + OFF_NNODES);
     m->n_leaves = sg_rd_u32(b + OFF_NLEAVES);
     n_coef = sg_rd_u32(b + OFF_NCOEF);
-    clamp_bytes = (flags & SG_MODEL_FLAG_CLAMP) ? 16u * (uint64_t)m->n_features : 0u;
-    expect = (uint64_t)SG_MODEL_HEADER_BYTES + clamp_bytes +
-             (uint64_t)SG_MODEL_NODE_BYTES * m->n_nodes + 8u * (uint64_t)n_coef;
+    *clamp_bytes = (flags & SG_MODEL_FLAG_CLAMP) ? 16u * (uint64_t)m->n_features : 0u;
+    expect = (uint64_t)*header + *clamp_bytes + (uint64_t)SG_MODEL_NODE_BYTES * m->n_nodes +
+             8u * (uint64_t)n_coef;
     if (expect != (uint64_t)total ||
         (uint64_t)n_coef != (uint64_t)m->n_leaves * (1u + (uint64_t)m->n_features))
         return SG_E_MODEL_SIZE;
@@ -150,11 +155,24 @@ static sg_status view_table(const unsigned char *b, size_t size, sg_model *m)
         return SG_E_MODEL_EMPTY;
     if (m->n_features > SG_MODEL_MAX_FEATURES)
         return SG_E_MODEL_FEATURE;
+    m->resolution = version == 1u ? 0.0 : sg_rd_f64(b + OFF_RESOLUTION);
+    if (!isfinite(m->resolution) || m->resolution < 0.0)
+        return SG_E_MODEL_RESOLUTION;
+    return SG_OK;
+}
+
+static sg_status view_table(const unsigned char *b, size_t size, sg_model *m)
+{
+    uint64_t clamp_bytes = 0;
+    size_t k, header = 0;
+    sg_status st = read_header(b, size, m, &header, &clamp_bytes);
+    if (st != SG_OK)
+        return st;
 
     m->bytes = b;
     m->size = size;
-    m->clamp = clamp_bytes ? b + SG_MODEL_HEADER_BYTES : NULL;
-    m->nodes = b + SG_MODEL_HEADER_BYTES + clamp_bytes;
+    m->clamp = clamp_bytes ? b + header : NULL;
+    m->nodes = b + header + clamp_bytes;
     m->leaves = m->nodes + (size_t)SG_MODEL_NODE_BYTES * m->n_nodes;
 
     /* The name is NUL-padded; a name that fills all 32 bytes is allowed. */
@@ -172,10 +190,9 @@ static sg_status view_table(const unsigned char *b, size_t size, sg_model *m)
             if (sg_rd_f64(m->clamp + 16u * f) > sg_rd_f64(m->clamp + 16u * f + 8u))
                 return SG_E_MODEL_CLAMP;
     }
-    if (!all_finite(m->leaves, n_coef))
+    if (!all_finite(m->leaves, (uint64_t)m->n_leaves * (1u + (uint64_t)m->n_features)))
         return SG_E_MODEL_NONFINITE;
-    st = check_tree(m, &m->depth);
-    return st;
+    return check_tree(m, &m->depth);
 }
 
 sg_status sg_model_view(const void *bytes, size_t size, sg_model *model)

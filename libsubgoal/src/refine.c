@@ -24,6 +24,7 @@ void sg_refine_defaults(sg_refine_options *o)
     o->stall = 24u;
     o->max_depth = 128u;
     o->tolerance = 1e-9;
+    o->accept_fraction = 0.1; /* a tenth of the validation MAE, chosen a priori (refine.h) */
     o->x0 = NULL;
     o->lower = NULL;
     o->upper = NULL;
@@ -41,6 +42,8 @@ static int options_ok(const sg_refine_options *o)
     if (o->mode != SG_REFINE_GA && (o->max_depth == 0u || o->max_depth > 65536u))
         return 0;
     if (!isfinite(o->tolerance) || o->tolerance < 0.0 || (o->flags & ~SG_REFINE_FLAG_BLACK_BOX))
+        return 0;
+    if (!isfinite(o->accept_fraction) || o->accept_fraction < 0.0)
         return 0;
     return 1;
 }
@@ -172,7 +175,7 @@ static int window(const sg_refine_options *o, size_t n_act, size_t w, size_t *fi
 
 /* --- the call -------------------------------------------------------------------------------- */
 
-/* Runs one objective's method from p->x; leaves the best point in p->x. */
+/* Runs one objective's method from p->x; leaves the best point in p->xb. */
 static void solve(rf_problem *p, sg_refine_mode mode)
 {
     if (!rf_start(p))
@@ -185,7 +188,73 @@ static void solve(rf_problem *p, sg_refine_mode mode)
         (void)rf_search_exact(p); /* structure known: branch and bound within the budget */
     else
         rf_search_ils(p);
+}
+
+/* --- the acceptance rule (subgoal/refine.h, accept_fraction) ---------------------------------- */
+
+/* The objective's threshold: accept_fraction x the summed resolutions of the models of its
+ * actions [first, first + count). */
+static sg_real accept_threshold(const sg_chain *c, const sg_refine_options *o, size_t first,
+                                size_t count)
+{
+    sg_real sum = 0.0;
+    size_t a;
+    for (a = first; a < first + count; ++a) {
+        const sg_model *m = sg_chain_action_model(c, a);
+        if (m)
+            sum += m->resolution;
+    }
+    return o->accept_fraction * sum;
+}
+
+/* Makes the search's best point p->xb (cost fb) parsimonious against the start point xs: each
+ * active variable that differs from its start value, in decision-vector order, is set back to
+ * it when the point then costs at most fb + thr (one evaluation each); finally the whole start
+ * point is taken when it costs at most fb + thr (one more). So the result costs at most
+ * fb + thr, and a change stays only when it gains more than thr. Returns the number of
+ * variables set back; the result is in p->xb (p->x, xt and act are scratch). */
+static uint32_t accept_rule(rf_problem *p, const sg_real *xs, sg_real thr)
+{
+    size_t i;
+    uint32_t back = 0, moved = 0;
+    sg_real fb = p->fb, ft;
     memcpy(p->x, p->xb, p->n_free * sizeof(sg_real));
+    memcpy(p->xt, p->xb, p->n_free * sizeof(sg_real));
+    memcpy(p->act, p->act_b, p->count * sizeof(sg_real));
+    p->f = fb;
+    for (i = 0; i < p->n_var; ++i) {
+        size_t k = p->var[i];
+        if (p->x[k] == xs[k])
+            continue;
+        ++moved;
+        if (!rf_can_eval(p)) /* only with a share below n_var + 2: the reserve is short */
+            continue;
+        ft = rf_eval_var(p, i, xs[k]);
+        if (p->err != SG_OK)
+            return back;
+        if (ft - fb <= thr) {
+            rf_accept_var(p, i, xs[k], ft, p->act_t);
+            ++back;
+            --moved;
+        }
+    }
+    if (moved > 0u && rf_can_eval(p)) {
+        for (i = 0; i < p->n_var; ++i)
+            p->xt[p->var[i]] = xs[p->var[i]];
+        ft = rf_eval_trial(p);
+        if (p->err != SG_OK)
+            return back;
+        if (ft - fb <= thr) {
+            rf_accept_trial(p, ft);
+            back += moved;
+        }
+    }
+    if (back > 0u) {
+        memcpy(p->xb, p->x, p->n_free * sizeof(sg_real));
+        memcpy(p->act_b, p->act, p->count * sizeof(sg_real));
+        p->fb = p->f;
+    }
+    return back;
 }
 
 /* For errors before the start point is known: the default values, or a warm start given in
@@ -326,6 +395,8 @@ static sg_status solve_objective(refine_call *d, sg_refine_result *r, size_t fir
 {
     const sg_refine_options *o = d->o;
     rf_problem *p = &d->p;
+    sg_real thr;
+    uint32_t reserve;
     p->first = first;
     p->count = count;
     p->evals = 0;
@@ -340,7 +411,15 @@ static sg_status solve_objective(refine_call *d, sg_refine_result *r, size_t fir
         memcpy(r->x, d->xdef, d->n * sizeof(sg_real));
         return SG_E_STRUCTURE;
     }
+    /* the acceptance rule's evaluations (at most n_var + 1) are reserved from the share */
+    thr = accept_threshold(d->chain, o, first, count);
+    reserve = thr > 0.0 ? (uint32_t)p->n_var + 1u : 0u;
+    p->budget = share > reserve ? share - reserve : 1u;
     solve(p, o->mode);
+    p->budget = share;
+    if (p->err == SG_OK && thr > 0.0)
+        r->reverted += accept_rule(p, d->xdef, thr);
+    memcpy(p->x, p->xb, p->n_free * sizeof(sg_real));
     *spent += p->evals;
     r->nodes += p->nodes;
     if (p->err != SG_OK) {
@@ -419,6 +498,7 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
     r->nodes = 0;
     r->objectives = 0;
     r->certified = 0;
+    r->reverted = 0;
     r->total = NAN;
     r->lower_bound = -INFINITY;
     if (!chain || !o || !r->x)

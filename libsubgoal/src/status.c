@@ -29,6 +29,8 @@ static const status_entry k_statuses[] = {
     {SG_E_MODEL_EMPTY, "SG_E_MODEL_EMPTY", "model table: no features, nodes or leaves"},
     {SG_E_MODEL_FLAGS, "SG_E_MODEL_FLAGS", "model table: unknown flags or non-zero reserved field"},
     {SG_E_MODEL_DEPTH, "SG_E_MODEL_DEPTH", "model table: tree deeper than SG_MODEL_MAX_DEPTH"},
+    {SG_E_MODEL_RESOLUTION, "SG_E_MODEL_RESOLUTION",
+     "model table: resolution negative or not finite"},
     {SG_E_UNKNOWN_ACTION, "SG_E_UNKNOWN_ACTION", "unknown action type"},
     {SG_E_DUPLICATE, "SG_E_DUPLICATE", "defined twice (action type name or parameter id)"},
     {SG_E_NO_MODEL, "SG_E_NO_MODEL", "an action of the chain has no model"},

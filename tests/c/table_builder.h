@@ -1,4 +1,6 @@
-/* Builds small model tables in memory for C tests (the Python exporter is the real writer). */
+/* Builds small model tables in memory for C tests (the Python exporter is the real writer):
+ * version-1 tables (64-byte header), and their version-2 form (tb_to_v2: a 72-byte header
+ * ending in the resolution). */
 #ifndef SG_TEST_TABLE_BUILDER_H
 #define SG_TEST_TABLE_BUILDER_H
 
@@ -73,7 +75,19 @@ static size_t tb_small_table(unsigned char *t)
     return size;
 }
 
-/* Offsets into the small table. */
+/* Turns a version-1 table of `size` bytes at t into version 2 with the given resolution, in
+ * place: the payload moves 8 bytes up (the buffer needs size + 8 bytes). Returns the new size. */
+static inline size_t tb_to_v2(unsigned char *t, size_t size, double resolution)
+{
+    memmove(t + 72, t + 64, size - 64);
+    tb_f64(t + 64, resolution);
+    tb_u16(t + 4, 2);
+    tb_u32(t + 8, (uint32_t)(size + 8));
+    tb_fix_crc(t, size + 8);
+    return size + 8;
+}
+
+/* Offsets into the small table (version 1; add 8 for its version-2 form). */
 #define TB_CLAMP 64
 #define TB_NODE(i) (64 + 32 + 24 * (i))
 #define TB_COEF(k) (64 + 32 + 24 * 5 + 8 * (k))

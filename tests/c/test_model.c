@@ -1,4 +1,5 @@
-/* Model tables: validation faults (one per code), prediction, clamping, batch. */
+/* Model tables: validation faults (one per code), prediction, clamping, batch; format versions 1
+ * and 2 (the resolution). */
 #include <string.h>
 
 #include "check.h"
@@ -23,7 +24,24 @@ static sg_status view_edited(edit_fn edit, int fix_crc)
 }
 
 static void e_magic(unsigned char *t, size_t *s) { (void)s; t[0] = 'X'; }
-static void e_version(unsigned char *t, size_t *s) { (void)s; tb_u16(t + 4, 2); }
+static void e_version(unsigned char *t, size_t *s) { (void)s; tb_u16(t + 4, 3); }
+static void e_version0(unsigned char *t, size_t *s) { (void)s; tb_u16(t + 4, 0); }
+/* version 2: a version-1 table relabelled as 2 lacks the resolution, so its counts do not add
+ * up; the proper version-2 form with a bad resolution; a version-2 header cut short */
+static void e_v2_relabelled(unsigned char *t, size_t *s) { (void)s; tb_u16(t + 4, 2); }
+static void e_v2_negative(unsigned char *t, size_t *s) { *s = tb_to_v2(t, *s, -0.25); }
+static void e_v2_nan(unsigned char *t, size_t *s) { *s = tb_to_v2(t, *s, NAN); }
+static void e_v2_inf(unsigned char *t, size_t *s) { *s = tb_to_v2(t, *s, INFINITY); }
+static void e_v2_short(unsigned char *t, size_t *s)
+{
+    *s = tb_to_v2(t, *s, 0.5);
+    *s = 68; /* more than version 1's header, less than version 2's */
+}
+static void e_v2_crc(unsigned char *t, size_t *s)
+{ /* the resolution is covered by the CRC */
+    *s = tb_to_v2(t, *s, 0.5);
+    tb_f64(t + 64, 0.75);
+}
 static void e_flags(unsigned char *t, size_t *s) { (void)s; tb_u16(t + 6, 0x0003); }
 static void e_trunc_header(unsigned char *t, size_t *s) { (void)t; *s = 40; }
 static void e_trunc_body(unsigned char *t, size_t *s) { (void)t; *s -= 8; }
@@ -61,6 +79,13 @@ static void test_faults(void)
 {
     CHECK_EQ_INT(view_edited(e_magic, 1), SG_E_MODEL_MAGIC);
     CHECK_EQ_INT(view_edited(e_version, 1), SG_E_MODEL_VERSION);
+    CHECK_EQ_INT(view_edited(e_version0, 1), SG_E_MODEL_VERSION);
+    CHECK_EQ_INT(view_edited(e_v2_relabelled, 1), SG_E_MODEL_SIZE);
+    CHECK_EQ_INT(view_edited(e_v2_negative, 0), SG_E_MODEL_RESOLUTION);
+    CHECK_EQ_INT(view_edited(e_v2_nan, 0), SG_E_MODEL_RESOLUTION);
+    CHECK_EQ_INT(view_edited(e_v2_inf, 0), SG_E_MODEL_RESOLUTION);
+    CHECK_EQ_INT(view_edited(e_v2_short, 0), SG_E_MODEL_TRUNCATED);
+    CHECK_EQ_INT(view_edited(e_v2_crc, 0), SG_E_MODEL_CRC);
     CHECK_EQ_INT(view_edited(e_flags, 1), SG_E_MODEL_FLAGS);
     CHECK_EQ_INT(view_edited(e_trunc_header, 0), SG_E_MODEL_TRUNCATED);
     CHECK_EQ_INT(view_edited(e_trunc_body, 0), SG_E_MODEL_TRUNCATED);
@@ -116,6 +141,36 @@ static void test_predict(void)
     }
 }
 
+/* Version 2: the same tree with a resolution in the header; version 1 reads as resolution 0;
+ * predictions agree bit for bit. */
+static void test_versions(void)
+{
+    unsigned char t2[512];
+    sg_model m1, m2;
+    sg_real y1 = 0, y2 = 0;
+    const sg_real row[2] = {7.0, 2.0};
+    size_t size = tb_small_table(t2);
+    CHECK_EQ_INT(sg_model_view(g_table, g_size, &m1), SG_OK);
+    CHECK(m1.resolution == 0.0);
+    size = tb_to_v2(t2, size, 0.125);
+    CHECK_EQ_INT(size, g_size + 8u);
+    CHECK_EQ_INT(sg_model_view(t2, size, &m2), SG_OK);
+    CHECK(m2.resolution == 0.125);
+    CHECK_EQ_INT(m2.n_leaves, 3);
+    CHECK_EQ_INT(m2.depth, m1.depth);
+    CHECK(m2.clamp == t2 + 72 && m2.nodes == t2 + 72 + 32);
+    CHECK_EQ_INT(sg_model_predict(&m1, row, 2, &y1), SG_OK);
+    CHECK_EQ_INT(sg_model_predict(&m2, row, 2, &y2), SG_OK);
+    CHECK(y1 == y2 && y1 == 5.0);
+    /* a resolution of 0 is valid in version 2 too */
+    size = tb_small_table(t2);
+    size = tb_to_v2(t2, size, 0.0);
+    CHECK_EQ_INT(sg_model_view(t2, size, &m2), SG_OK);
+    CHECK(m2.resolution == 0.0);
+    CHECK(strcmp(sg_status_name(SG_E_MODEL_RESOLUTION), "SG_E_MODEL_RESOLUTION") == 0);
+    CHECK(strcmp(sg_strerror(SG_E_MODEL_RESOLUTION), "unknown status code") != 0);
+}
+
 static void test_crc(void)
 {
     /* the standard check value of CRC-32 */
@@ -136,6 +191,7 @@ int main(void)
     g_size = tb_small_table(g_table);
     test_faults();
     test_predict();
+    test_versions();
     test_crc();
     test_strerror();
     return check_summary("test_model");

@@ -1,5 +1,7 @@
 /* Subgoal refinement: bounds, determinism, exact mode against brute force, GA against the
- * default, strategies, receding horizon, and every error path. */
+ * default, strategies, receding horizon, every error path, and the acceptance rule (tables with
+ * a resolution: gains below the threshold go back to the start, ties too, resolution 0 changes
+ * nothing, the budget holds). */
 #include <math.h>
 #include <string.h>
 
@@ -252,7 +254,7 @@ static void test_modes_on_direct_chain(void)
 /* Soccer: goto_pose then dribble_ball sharing the intermediate state; phig free over the full
  * circle (periodic), vg free in [0, 0.3]. The models make duration depend on the features so
  * that the best approach angle is near +pi: the line to the dribble goal points backwards. */
-static sg_chain *soccer_chain(sg_model *m1, sg_model *m2, sg_chain *mem_owner)
+static sg_chain *soccer_chain(sg_model *m1, sg_model *m2, double resolution)
 {
     sg_chain *c = NULL;
     const int32_t a1[8] = {1, 2, 3, 4, 11, 12, 13, 14}, a2[8] = {11, 12, 13, 14, 21, 22, 23, 24};
@@ -268,7 +270,10 @@ static sg_chain *soccer_chain(sg_model *m1, sg_model *m2, sg_chain *mem_owner)
     static const double c2[6] = {1.0, 0.3, 0.8, 0.0, 1.0, 0.0};
     size_t s1 = make_table(g_t5, 5, 3, f1, l1, r1, t1, 2, c1, NULL);
     size_t s2 = make_table(g_t2, 5, 1, f2, l2, r2, t2, 1, c2, NULL);
-    (void)mem_owner;
+    if (resolution >= 0.0) { /* version 2 with that resolution; else version 1 */
+        s1 = tb_to_v2(g_t5, s1, resolution);
+        s2 = tb_to_v2(g_t2, s2, resolution);
+    }
     CHECK_EQ_INT(sg_model_view(g_t5, s1, m1), SG_OK);
     CHECK_EQ_INT(sg_model_view(g_t2, s2, m2), SG_OK);
     CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 16, &c), SG_OK);
@@ -292,7 +297,7 @@ static sg_chain *soccer_chain(sg_model *m1, sg_model *m2, sg_chain *mem_owner)
 static void test_soccer_and_receding_horizon(void)
 {
     sg_model m1, m2;
-    sg_chain *c = soccer_chain(&m1, &m2, NULL);
+    sg_chain *c = soccer_chain(&m1, &m2, -1.0);
     sg_refine_options o;
     sg_refine_result r;
     sg_real x[2], def[2], def_total, best = INFINITY;
@@ -342,7 +347,7 @@ static void test_soccer_and_receding_horizon(void)
 static void test_mixed_chain(void)
 {
     sg_model m1, m2, m3;
-    sg_chain *c = soccer_chain(&m1, &m2, NULL);
+    sg_chain *c = soccer_chain(&m1, &m2, -1.0);
     sg_refine_options o;
     sg_refine_result r;
     sg_real x[4], per[3];
@@ -682,6 +687,298 @@ static void test_structure_hooks(void)
     CHECK(memcmp(x, xd, sizeof x) == 0);
 }
 
+/* --- the acceptance rule (subgoal/refine.h) ------------------------------------------------ */
+
+static unsigned char g_ta[512], g_tb[512];
+
+/* The configurations every rule test runs: DEFAULT (branch and bound on direct types), EXACT,
+ * GA, and DEFAULT black box (iterated local search). exact: the search finds the optimum itself
+ * (the GA gets close). */
+typedef struct {
+    sg_refine_mode mode;
+    uint32_t flags;
+    int exact;
+} rule_config;
+
+static const rule_config k_rule_configs[4] = {{SG_REFINE_DEFAULT, 0u, 1},
+                                              {SG_REFINE_EXACT, 0u, 1},
+                                              {SG_REFINE_GA, 0u, 0},
+                                              {SG_REFINE_DEFAULT, SG_REFINE_FLAG_BLACK_BOX, 1}};
+
+/* A table of one leaf c0 + c1 x0 + c2 x1 over two features, version 2 with `resolution`. */
+static size_t linear_table(unsigned char *t, double c0, double c1, double c2, double resolution)
+{
+    static const int f[1] = {-1};
+    static const uint32_t l[1] = {0}, rr[1] = {0};
+    static const double thr[1] = {0};
+    double coef[3];
+    coef[0] = c0;
+    coef[1] = c1;
+    coef[2] = c2;
+    return tb_to_v2(t, make_table(t, 2, 1, f, l, rr, thr, 1, coef, NULL), resolution);
+}
+
+/* One direct2 action over free ids 1, 2 in [0, 1] (default values 0) with the given table. */
+static sg_chain *rule_chain(sg_model *m, const unsigned char *t, size_t size)
+{
+    sg_chain *c = NULL;
+    const int32_t a[2] = {1, 2};
+    CHECK_EQ_INT(sg_model_view(t, size, m), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 2, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), m, a, 2), SG_OK);
+    return c;
+}
+
+static void rule_options(sg_refine_options *o, const rule_config *k, sg_real fraction)
+{
+    sg_refine_defaults(o);
+    o->mode = k->mode;
+    o->flags = k->flags;
+    o->accept_fraction = fraction;
+}
+
+/* 10 - 0.25 x0 - 1.0 x1, resolution 1, accept_fraction 0.5: threshold 0.5. x0 gains 0.25
+ * (below): back to its start 0; x1 gains 1.0 (above): moves to 1. Without the rule both move. */
+static void test_rule_below_and_above(void)
+{
+    sg_model m;
+    sg_chain *c = rule_chain(&m, g_ta, linear_table(g_ta, 10.0, -0.25, -1.0, 1.0));
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    size_t k;
+    CHECK(m.resolution == 1.0);
+    CHECK(sg_refine_workspace_size(2, &o) <= sizeof g_ws);
+    for (k = 0; k < 4; ++k) {
+        const rule_config *q = &k_rule_configs[k];
+        rule_options(&o, q, 0.5);
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] == 0.0);
+        CHECK(q->exact ? x[1] == 1.0 : x[1] > 0.5);
+        CHECK(q->exact ? r.reverted == 1u : r.reverted <= 1u);
+        CHECK(q->exact ? r.total == 9.0 : r.total < 9.5);
+        CHECK(r.total <= 8.75 + 0.5);
+        CHECK(r.evaluations <= o.budget);
+        if (q->mode == SG_REFINE_EXACT)
+            CHECK(r.certified == 1 && r.lower_bound <= 8.75);
+        o.accept_fraction = 0.0; /* the rule off: the search's optimum */
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(q->exact ? (x[0] == 1.0 && x[1] == 1.0) : x[0] > 0.5);
+        CHECK_EQ_INT(r.reverted, 0);
+        /* a warm start is the start point: x0 goes back to its warm-start value */
+        {
+            const sg_real x0[2] = {0.5, 0.5};
+            rule_options(&o, q, 0.5);
+            o.x0 = x0;
+            CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+            CHECK(x[0] == 0.5);
+            CHECK(q->exact ? x[1] == 1.0 : x[1] > 0.5);
+        }
+    }
+}
+
+/* A gain of exactly the threshold goes to the start; one a little above it stays. Then two gains
+ * of 0.375 each: setting both back would cost 0.75 > 0.5, so only the first goes back (the
+ * result stays within the threshold of the optimum). */
+static void test_rule_ties_and_sums(void)
+{
+    sg_model m;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    size_t k;
+    for (k = 0; k < 4; ++k) {
+        const rule_config *q = &k_rule_configs[k];
+        sg_chain *c = rule_chain(&m, g_ta, linear_table(g_ta, 10.0, -0.5, -1.0, 1.0));
+        rule_options(&o, q, 0.5);
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] == 0.0);
+        if (q->exact) {
+            CHECK(x[1] == 1.0 && r.reverted == 1u && r.total == 9.0);
+            c = rule_chain(&m, g_ta, linear_table(g_ta, 10.0, -0.5009765625, -1.0, 1.0));
+            CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+            CHECK(x[0] == 1.0 && x[1] == 1.0 && r.reverted == 0u);
+        }
+        c = rule_chain(&m, g_ta, linear_table(g_ta, 10.0, -0.375, -0.375, 1.0));
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] == 0.0 && x[1] > 0.5);
+        CHECK(!q->exact || (x[1] == 1.0 && r.total == 9.625));
+    }
+}
+
+/* Neither variable alone is worth keeping back (each alone costs 1.375 more than the optimum),
+ * but the start point as a whole is within the threshold (0.375 worse): the start is taken.
+ * Cells: x0 <= 0.5 ? (x1 <= 0.5 ? 10 : 11) : (x1 <= 0.5 ? 11 : 9.625). */
+static void test_rule_whole_start(void)
+{
+    static const int f[7] = {0, 1, -1, -1, 1, -1, -1};
+    static const uint32_t a[7] = {1, 2, 0, 1, 5, 2, 3}, b[7] = {4, 3, 0, 0, 6, 0, 0};
+    static const double t[7] = {0.5, 0.5, 0, 0, 0.5, 0, 0};
+    static const double coef[12] = {10, 0, 0, 11, 0, 0, 11, 0, 0, 9.625, 0, 0};
+    sg_model m;
+    sg_chain *c = rule_chain(&m, g_ta,
+                             tb_to_v2(g_ta, make_table(g_ta, 2, 7, f, a, b, t, 4, coef, NULL), 1.0));
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    size_t k;
+    for (k = 0; k < 4; ++k) {
+        rule_options(&o, &k_rule_configs[k], 0.5);
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] == 0.0 && x[1] == 0.0);
+        CHECK_EQ_INT(r.reverted, 2);
+        CHECK(r.total == 10.0);
+        o.accept_fraction = 0.0;
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] > 0.5 && x[1] > 0.5 && r.total == 9.625);
+    }
+}
+
+/* Each objective's threshold sums the resolutions of its own window's models: two direct1
+ * actions 10 - 0.25 x (ids 1 and 2), the first table of resolution 0, the second of 1;
+ * accept_fraction 0.5. Greedy: the first objective has threshold 0 (x1 moves to 1), the second
+ * 0.5 (x2 stays at 0). Refined over both: threshold 0.5; x1 goes back (0.25), then x2 too
+ * (0.5 in all: a tie). */
+static void test_rule_per_window(void)
+{
+    static const int f[1] = {-1};
+    static const uint32_t l[1] = {0}, rr[1] = {0};
+    static const double t[1] = {0}, coef[2] = {10.0, -0.25};
+    sg_model m1, m2;
+    sg_chain *c = NULL;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    const int32_t a1[1] = {1}, a2[1] = {2};
+    size_t k;
+    size_t s1 = tb_to_v2(g_ta, make_table(g_ta, 1, 1, f, l, rr, t, 1, coef, NULL), 0.0);
+    size_t s2 = tb_to_v2(g_tb, make_table(g_tb, 1, 1, f, l, rr, t, 1, coef, NULL), 1.0);
+    CHECK_EQ_INT(sg_model_view(g_ta, s1, &m1), SG_OK);
+    CHECK_EQ_INT(sg_model_view(g_tb, s2, &m2), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 2, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m1, a1, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m2, a2, 1), SG_OK);
+    for (k = 0; k < 4; ++k) {
+        const rule_config *q = &k_rule_configs[k];
+        rule_options(&o, q, 0.5);
+        o.strategy = SG_STRATEGY_GREEDY;
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[1] == 0.0 && (q->exact ? x[0] == 1.0 : x[0] > 0.5));
+        CHECK_EQ_INT(r.objectives, 2);
+        o.strategy = SG_STRATEGY_REFINED;
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] == 0.0 && x[1] == 0.0 && r.total == 20.0);
+        CHECK(!q->exact || r.reverted == 2u);
+    }
+}
+
+/* Results are bit for bit those of the search alone when the threshold is 0: a version-1 table,
+ * a version-2 table of resolution 0, and one of resolution 1 with accept_fraction 0 give the
+ * same x, totals, evaluations and nodes, in every mode and strategy; no evaluation is
+ * reserved. */
+static void test_rule_off_at_zero(void)
+{
+    sg_model m;
+    sg_refine_options o;
+    sg_refine_result r[3];
+    sg_real x[3][3], xs[3][2];
+    size_t k, strat, v;
+    for (k = 0; k < 4; ++k)
+        for (strat = 0; strat < 2; ++strat) {
+            for (v = 0; v < 3; ++v) { /* the direct chain: branch and bound, lines, GA */
+                sg_chain *c = NULL;
+                const int32_t a1[2] = {1, 2}, a2[2] = {2, 3};
+                size_t size = tb_small_table(g_t1);
+                if (v > 0u)
+                    size = tb_to_v2(g_t1, size, v == 1u ? 0.0 : 1.0);
+                CHECK_EQ_INT(sg_model_view(g_t1, size, &m), SG_OK);
+                CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
+                CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 10.0, 0), SG_OK);
+                CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 10.0, 0), SG_OK);
+                CHECK_EQ_INT(sg_chain_set_free(c, 3, 1.0, 9.0, 0), SG_OK);
+                CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m, a1, 2), SG_OK);
+                CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m, a2, 2), SG_OK);
+                rule_options(&o, &k_rule_configs[k], v == 2u ? 0.0 : 0.1);
+                o.strategy = strat ? SG_STRATEGY_GREEDY : SG_STRATEGY_REFINED;
+                o.budget = 700;
+                (void)run(c, &o, x[v], 3, &r[v]);
+                CHECK_EQ_INT(r[v].reverted, 0);
+                if (k_rule_configs[k].mode == SG_REFINE_GA) /* nothing reserved: all of it */
+                    CHECK_EQ_INT(r[v].evaluations, o.budget);
+            }
+            for (v = 1; v < 3; ++v) {
+                CHECK(memcmp(x[0], x[v], sizeof x[0]) == 0 && r[0].total == r[v].total);
+                CHECK(r[0].evaluations == r[v].evaluations && r[0].nodes == r[v].nodes);
+                CHECK(r[0].status == r[v].status && r[0].certified == r[v].certified);
+            }
+            for (v = 0; v < 3 && k_rule_configs[k].mode != SG_REFINE_EXACT; ++v) {
+                sg_model m1, m2; /* the soccer chain: the iterated local search and the GA */
+                sg_chain *c = soccer_chain(&m1, &m2, v == 0u ? -1.0 : (v == 1u ? 0.0 : 1.0));
+                rule_options(&o, &k_rule_configs[k], v == 2u ? 0.0 : 0.1);
+                o.strategy = strat ? SG_STRATEGY_GREEDY : SG_STRATEGY_REFINED;
+                o.budget = 700;
+                CHECK_EQ_INT(run(c, &o, xs[v], 2, &r[v]), SG_OK);
+                CHECK(memcmp(xs[0], xs[v], sizeof xs[0]) == 0 && r[0].total == r[v].total);
+                CHECK(r[0].evaluations == r[v].evaluations && r[v].reverted == 0u);
+            }
+        }
+}
+
+/* The rule's evaluations come out of the budget: every budget from 1 to 120, every mode,
+ * greedy and refined, thresholds from none to everything: evaluations <= budget, x in the
+ * bounds, refined over the whole chain never worse than the start point. */
+static void test_rule_budget(void)
+{
+    static const double fractions[3] = {0.0, 0.5, 1e6};
+    sg_model m;
+    sg_chain *c;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[3], def[3], def_total;
+    size_t size = tb_to_v2(g_t1, tb_small_table(g_t1), 1.0), k, fi, strat;
+    uint32_t budget;
+    const int32_t a1[2] = {1, 2}, a2[2] = {2, 3};
+    c = NULL;
+    CHECK_EQ_INT(sg_model_view(g_t1, size, &m), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 3, 1.0, 9.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m, a1, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m, a2, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_default_x(c, def, 3), SG_OK);
+    CHECK_EQ_INT(sg_chain_cost(c, def, 3, &def_total, NULL, 0), SG_OK);
+    for (k = 0; k < 4; ++k)
+        for (fi = 0; fi < 3; ++fi)
+            for (strat = 0; strat < 2; ++strat)
+                for (budget = 1; budget <= 120; ++budget) {
+                    sg_status st;
+                    rule_options(&o, &k_rule_configs[k], fractions[fi]);
+                    o.strategy = strat ? SG_STRATEGY_GREEDY : SG_STRATEGY_REFINED;
+                    o.budget = budget;
+                    st = run(c, &o, x, 3, &r);
+                    CHECK(st == SG_OK || st == SG_E_NOT_CONVERGED);
+                    CHECK(r.evaluations <= budget);
+                    CHECK(in_bounds(c, x));
+                    if (!strat)
+                        CHECK(r.total <= def_total);
+                    if (fi == 2u && !strat) /* everything is a tie: the start point */
+                        CHECK(memcmp(x, def, sizeof def) == 0 && r.total == def_total);
+                }
+    /* accept_fraction must be a number >= 0 */
+    sg_refine_defaults(&o);
+    CHECK(o.accept_fraction == 0.1);
+    o.accept_fraction = -0.1;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_ARGUMENT);
+    CHECK_EQ_INT(sg_refine_workspace_size(3, &o), 0);
+    o.accept_fraction = NAN;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_E_ARGUMENT);
+}
+
 int main(void)
 {
     test_modes_on_direct_chain();
@@ -691,5 +988,11 @@ int main(void)
     test_firmware_loop();
     test_errors();
     test_structure_hooks();
+    test_rule_below_and_above();
+    test_rule_ties_and_sums();
+    test_rule_whole_start();
+    test_rule_per_window();
+    test_rule_off_at_zero();
+    test_rule_budget();
     return check_summary("test_refine");
 }

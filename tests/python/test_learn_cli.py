@@ -131,6 +131,30 @@ def test_predict_bad_input(tmp_path, capsys):
     assert "SG_E_MODEL" in capsys.readouterr().err and not pred.exists()
 
 
+def test_resolution_option(tmp_path, capsys):
+    """--resolution S goes into the table (format version 2) and its sidecar; without it the
+    table says 0 (not known); a negative or non-finite value is refused before writing."""
+    out = tmp_path / "m.sgmt"
+    base = ["fit-tree", "--train", str(FIX / "synthetic_train.csv"), "--target", "y", "--out"]
+    assert main(base + [str(out), "--resolution", "0.125"]) == 0
+    assert ModelTable.load(out).resolution == 0.125
+    assert json.loads((tmp_path / "m.sgmt.json").read_text())["resolution"] == 0.125
+    plain = tmp_path / "p.sgmt"
+    assert main(base + [str(plain)]) == 0
+    assert ModelTable.load(plain).resolution == 0.0
+    assert out.read_bytes()[:4] == b"SGMT" and out.read_bytes()[64:72] != plain.read_bytes()[64:72]
+    assert out.read_bytes()[72:] == plain.read_bytes()[72:]  # the same tree
+    capsys.readouterr()
+    for bad in ("-1", "nan", "inf"):
+        assert main(base + [str(tmp_path / "b.sgmt"), "--resolution", bad]) == 1
+        assert "--resolution must be a finite number of seconds >= 0" in capsys.readouterr().err
+        assert not (tmp_path / "b.sgmt").exists()
+    w = tmp_path / "w.sgmt"
+    assert main(["import-weka", str(FIX / "goto_pose_like_m5p.txt"), "--out", str(w), "--data",
+                 str(FIX / "goto_pose_like_train.csv"), "--resolution", "0.25"]) == 0
+    assert ModelTable.load(w).resolution == 0.25
+
+
 def test_import_weka(tmp_path, capsys):
     out = tmp_path / "w.sgmt"
     m5p = FIX / "goto_pose_like_m5p.txt"

@@ -1,4 +1,5 @@
-"""Model tables: the C runtime against the independent numpy evaluation, and every loader fault."""
+"""Model tables: the C runtime against the independent numpy evaluation, every loader fault, and
+format versions 1 and 2 (the resolution)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ import numpy as np
 import pytest
 
 from subgoal.errors import SubgoalError
-from subgoal.core.model_format import LEAF, ModelTree, Node, random_tree, to_c_source
+from subgoal.core.model_format import (FORMAT_VERSION, HEADER_BYTES, LEAF, ModelTree, Node,
+                                       random_tree, to_c_source)
 from subgoal.core.tables import ModelTable
 
 
@@ -27,10 +29,32 @@ def test_c_matches_numpy(rng, n_features, n_leaves, clamp):
 
 
 def test_roundtrip_bytes(rng):
-    tree = random_tree(rng, 4, 9, clamp=True, name="goto_pose")
+    tree = random_tree(rng, 4, 9, clamp=True, name="goto_pose", resolution=0.0625)
     data = tree.to_bytes()
     again = ModelTree.from_bytes(data)
-    assert again.to_bytes() == data
+    assert again.to_bytes() == data and again.resolution == 0.0625
+
+
+def test_version_2_carries_the_resolution_and_version_1_still_reads(rng):
+    tree = random_tree(rng, 3, 6, clamp=True, name="grip", resolution=0.2285257697)
+    v2 = tree.to_bytes()
+    assert FORMAT_VERSION == 2 and struct.unpack_from("<H", v2, 4)[0] == 2
+    assert struct.unpack_from("<d", v2, 64)[0] == 0.2285257697
+    tree.resolution = 0.0
+    v1 = tree.to_bytes(version=1)
+    assert len(v2) == len(v1) + 8 and v2[HEADER_BYTES:] == v1[64:]  # the same payload
+    t1, t2 = ModelTable(v1), ModelTable(v2)
+    assert t1.resolution == 0.0 and t2.resolution == 0.2285257697
+    X = rng.uniform(-0.5, 1.5, (500, 3))
+    assert np.array_equal(t1.predict(X), t2.predict(X))
+    assert ModelTree.from_bytes(v1).resolution == 0.0
+    assert ModelTree.from_bytes(v1).to_bytes(version=1) == v1
+    assert "resolution=0.228526" in repr(t2)
+    with pytest.raises(ValueError, match="version 1 has no resolution"):
+        random_tree(rng, 2, 2, resolution=0.5).to_bytes(version=1)
+    for bad in (-0.1, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="resolution"):
+            random_tree(rng, 2, 2, resolution=bad).to_bytes()
 
 
 def _retable(data: bytearray) -> bytes:
@@ -44,7 +68,7 @@ def _base() -> bytearray:
     return bytearray(tree.to_bytes())
 
 
-NODE0, COEF0 = 64 + 32, 64 + 32 + 3 * 24
+NODE0, COEF0 = HEADER_BYTES + 32, HEADER_BYTES + 32 + 3 * 24  # version 2: a 72-byte header
 
 
 def _edit(offset: int, fmt: str, value: object, crc: bool = True):
@@ -58,6 +82,7 @@ def _edit(offset: int, fmt: str, value: object, crc: bool = True):
 FAULTS = {
     "SG_E_MODEL_MAGIC": _edit(0, "<4s", b"SGMX"),
     "SG_E_MODEL_VERSION": _edit(4, "<H", 9),
+    "SG_E_MODEL_RESOLUTION": _edit(64, "<d", -0.5),
     "SG_E_MODEL_FLAGS": _edit(6, "<H", 0x8001),
     "SG_E_MODEL_TRUNCATED": lambda: bytes(_base()[:-1]),
     "SG_E_MODEL_SIZE": lambda: bytes(_base()) + b"\0",
@@ -66,8 +91,16 @@ FAULTS = {
     "SG_E_MODEL_FEATURE": _edit(NODE0, "<i", 5),
     "SG_E_MODEL_NONFINITE": _edit(NODE0 + 16, "<d", float("nan")),
     "SG_E_MODEL_LEAF": _edit(NODE0 + 24 + 4, "<I", 7),
-    "SG_E_MODEL_CLAMP": _edit(64, "<d", 2.0),
+    "SG_E_MODEL_CLAMP": _edit(HEADER_BYTES, "<d", 2.0),
 }
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -1e-300])
+def test_a_resolution_that_is_not_a_number_ge_0_is_rejected(value):
+    with pytest.raises(SubgoalError) as info:
+        ModelTable(_edit(64, "<d", value)())
+    assert info.value.name == "SG_E_MODEL_RESOLUTION"
+    ModelTable(_edit(64, "<d", 0.0)())  # 0 is a valid resolution
 
 
 @pytest.mark.parametrize("name", sorted(FAULTS))
@@ -97,8 +130,13 @@ def test_predict_rejects_bad_rows(rng):
 
 
 def test_c_source_holds_the_same_bytes(rng, tmp_path):
-    data = random_tree(rng, 3, 5, name="reach").to_bytes()
+    data = random_tree(rng, 3, 5, name="reach", resolution=0.1).to_bytes()
     src = to_c_source(data, "reach_model")
-    body = src.split("{", 1)[1].split("}", 1)[0]
+    body = src.split("= {", 1)[1].split("}", 1)[0]
     assert bytes(int(tok, 16) for tok in body.replace(",", " ").split()) == data
     assert f"reach_model_size = {len(data)};" in src
+    # the generated code refuses runtimes that do not read the table's version
+    assert "#if SG_MODEL_FORMAT_VERSION < 2u || (defined(SG_MODEL_FORMAT_VERSION_MIN) && " \
+           "SG_MODEL_FORMAT_VERSION_MIN > 2u)" in src
+    v1 = to_c_source(random_tree(rng, 3, 5).to_bytes(version=1), "old_model")
+    assert "SG_MODEL_FORMAT_VERSION < 1u" in v1 and "SGMT v1" in v1

@@ -143,7 +143,10 @@ def test_learn_tiny_budget_gives_a_valid_table(tmp_path):
     y = np.concatenate([train.duration[train.success], val.duration[val.success]])
     params = {k: v for k, v in side["learner"].items() if k != "class"}
     model = ModelTreeRegressor(**params).fit(X, y)
-    assert table.data == model.to_table(name="reach", clamp=True)
+    # its resolution is the validation MAE, exactly as the sidecar has it (issue 15)
+    assert table.resolution == side["val_mae"] == pytest.approx(res.val_mae, rel=1e-9)
+    assert table.resolution > 0
+    assert table.data == model.to_table(name="reach", clamp=True, resolution=side["val_mae"])
     assert np.allclose(table.predict(X), model.predict(X), rtol=0, atol=1e-9)
     box = ModelTree.from_bytes(table.data).clamp
     assert np.array_equal(box, np.column_stack([X.min(axis=0), X.max(axis=0)]))
@@ -207,6 +210,8 @@ def test_committed_models_are_valid():
         assert t.n_features == action_type(spec.action).n_features
         side = read_sidecar(models_dir() / f"{spec.key}.json")
         assert side["seed"] == spec.seed and side["n_train"] >= 250
+        # format version 2: the resolution is the sidecar's validation MAE (issue 15)
+        assert t.resolution == side["val_mae"] > 0 and side["table_bytes"] == len(t.data)
         # every leaf has a slope: refinement needs the durations to depend on the parameters
         slopes = ModelTree.from_bytes(t.data).coefficients[:, 1:]
         assert np.all(np.any(slopes != 0, axis=1)), f"{path}: constant leaves"

@@ -258,3 +258,106 @@ def test_exact_on_reach_chain_matches_brute_force() -> None:
         assert r.total == pytest.approx(float(total.min()), abs=1e-9), trial
         assert refine(chain, budget=4000).certified  # DEFAULT uses the branch and bound too
         assert not refine(chain, budget=4000, black_box=True).certified
+
+
+# --- the acceptance rule (issue 15: no chasing noise) ----------------------------------------
+
+def _rule_problem(rng: np.random.Generator, resolution: float) -> ActionChain:
+    """random_problem's shape (three direct5 actions, 10 free in [0, 1]) with tables of the
+    given resolution (format version 2)."""
+    from refine_problems import BENCH_BOUND, BENCH_IDS
+    chain = ActionChain(max_actions=3, max_ids=16)
+    for i, v in BENCH_BOUND.items():
+        chain.bind(i, v)
+    for i in sorted({i for a in BENCH_IDS for i in a} - set(BENCH_BOUND)):
+        chain.set_free(i, 0.0, 1.0)
+    for k, ids in enumerate(BENCH_IDS):
+        tree = random_tree(rng, 5, int(rng.integers(8, 17)), (0.0, 1.0), clamp=True,
+                           intercept=5.0, resolution=resolution)
+        chain.add("direct5", ids, ModelTable(tree.to_bytes()), f"a{k + 1}")
+    return chain
+
+
+def test_acceptance_rule_matches_its_definition() -> None:
+    """The rule replayed in Python from the certified optimum x* (the same with and without
+    the rule: the branch and bound finishes far inside the budget): each variable away from its
+    start value, in decision-vector order, goes back when the point then costs at most
+    f* + thr; then the whole start point when it does. The C result equals the replay bit for
+    bit, costs at most f* + thr and never more than the start."""
+    from subgoal.core.refine import defaults
+    assert defaults().accept_fraction == 0.1
+    rng = np.random.default_rng(15)
+    moved = reverted = whole = 0
+    for trial in range(60):
+        frac = (0.1, 0.3, 1.0)[trial % 3]
+        chain = _rule_problem(rng, float(rng.uniform(0.2, 2.0)))
+        thr = frac * sum(a.model.resolution for a in chain.actions)
+        opt = refine(chain, mode="exact", accept_fraction=0.0)
+        r = refine(chain, mode="exact", accept_fraction=frac)
+        assert opt.certified and r.certified and opt.reverted == 0
+        s, fb = chain.default_x(), opt.total
+        x = opt.x.copy()
+        for k in range(chain.n_free):
+            if x[k] != s[k]:
+                t = x.copy()
+                t[k] = s[k]
+                if chain.cost(t)[0] - fb <= thr:
+                    x = t
+        if np.any(x != s) and chain.cost(s)[0] - fb <= thr:
+            x, whole = s.copy(), whole + 1
+        assert np.array_equal(r.x, x), trial
+        assert r.total == chain.cost(x)[0] <= fb + thr and r.total <= chain.cost(s)[0]
+        assert r.reverted == int(np.sum(x != opt.x))
+        assert r.lower_bound <= fb
+        moved += int(np.any(opt.x != s))
+        reverted += int(r.reverted > 0)
+    # the rule bites, but not always (the whole start point taken after no single revert: the
+    # C test test_rule_whole_start)
+    assert moved == 60 and 10 <= reverted < 60 and whole < reverted
+
+
+def _arm_goal_index(chain: ActionChain, action: int) -> list[int]:
+    """Decision-vector indices of a goto_pose_arm action's arm goal posture (q1g, q2g)."""
+    a = chain.actions[action]
+    names = a.type.param_names
+    return [chain.free_index(a.refs[names.index(n)][0]) for n in ("q1g", "q2g")]
+
+
+def test_kitchen_greedy_keeps_the_arm_still_and_refined_still_moves_it() -> None:
+    """The committed kitchen models (format version 2, resolution = validation MAE): the drive
+    model is nearly flat in the arm's goal posture, so the old rule (accept_fraction 0) had
+    greedy stretch the arm while driving for a gain far below the model's resolution; with the
+    rule greedy keeps the default's HOLD (the start posture). Refined still moves it, because
+    the grip after the drive gains more than the threshold."""
+    from subgoal.run.scenarios import build, load_models
+
+    models = load_models("kitchen")
+    assert all(m.resolution > 0 for m in models.values())
+    sc = build("kitchen1", 0, 0, models)
+    chain = sc.chain
+    drives = [k for k, a in enumerate(chain.actions) if a.type.name == "goto_pose_arm"]
+    arm = _arm_goal_index(chain, drives[0])
+    start = chain.default_x()
+    thr_drive = 0.1 * models["goto_pose_arm"].resolution
+    old = refine(chain, strategy="greedy", accept_fraction=0.0)
+    new = refine(chain, strategy="greedy")
+    # the old rule stretched the arm for less than the resolution: putting the arm goal back
+    # costs the drive less than the threshold
+    assert np.max(np.abs(old.x[arm] - start[arm])) > 0.5
+    back = old.x.copy()
+    back[arm] = start[arm]
+    gain = chain.cost_range(drives[0], 1, back) - chain.cost_range(drives[0], 1, old.x)
+    assert abs(gain) < thr_drive
+    for d in drives:  # with the rule: the default's HOLD, exactly
+        idx = _arm_goal_index(chain, d)
+        assert np.array_equal(new.x[idx], start[idx])
+    assert new.reverted > 0 and new.total < old.total  # greedy is no longer slower for it
+    # refined (window: the whole rest) still moves the arm while driving, for a gain above its
+    # threshold (0.1 x the summed resolutions of the four models)
+    ref = refine(chain, strategy="refined")
+    thr = 0.1 * sum(a.model.resolution for a in chain.actions)
+    assert np.max(np.abs(ref.x[arm] - start[arm])) > 0.5
+    back = ref.x.copy()
+    back[arm] = start[arm]
+    assert chain.cost(back)[0] - ref.total > thr
+    assert ref.total < new.total

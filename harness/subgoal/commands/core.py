@@ -18,7 +18,7 @@ def _inspect(args: argparse.Namespace) -> int:
         t = ModelTable.load(path)
         print(f"{path}: action {t.name or '-'}; {t.n_features} features, {t.n_leaves} leaves, "
               f"{t.n_nodes} nodes, depth {t.depth}, clamp {'yes' if t.has_clamp else 'no'}, "
-              f"{len(t.data)} bytes")
+              f"resolution {t.resolution:.6g} s, {len(t.data)} bytes")
     return 0
 
 

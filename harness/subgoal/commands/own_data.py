@@ -22,8 +22,15 @@ def _check_name(name: str) -> str:
     return name
 
 
+def _check_resolution(value: float) -> float:
+    if not (np.isfinite(value) and value >= 0.0):
+        raise DataError(f"--resolution must be a finite number of seconds >= 0, got {value}")
+    return float(value)
+
+
 def _fit_tree(args: argparse.Namespace) -> int:
     name = _check_name(args.name)
+    resolution = _check_resolution(args.resolution)
     if args.min_leaf < 1:
         raise DataError(f"--min-leaf must be at least 1, got {args.min_leaf}")
     table = read_csv(args.train)
@@ -49,7 +56,7 @@ def _fit_tree(args: argparse.Namespace) -> int:
                                smoothing_constant=args.smoothing_constant,
                                prune_multiplier=args.prune_multiplier)
     model.fit(X, y, feature_names=features)
-    data = model.to_table(name=name, clamp=args.clamp)
+    data = model.to_table(name=name, clamp=args.clamp, resolution=resolution)
     table_c = ModelTable(data, args.out)  # validate with the C loader before writing
     test_line = ""
     if args.test:  # read and check before anything is written
@@ -65,7 +72,7 @@ def _fit_tree(args: argparse.Namespace) -> int:
             "rows": int(len(y)), "min_leaf": args.min_leaf, "smoothing": not args.no_smoothing,
             "smoothing_constant": args.smoothing_constant,
             "prune_multiplier": args.prune_multiplier,
-            "clamp": bool(args.clamp), "learner": "subgoal M5'"}
+            "clamp": bool(args.clamp), "resolution": resolution, "learner": "subgoal M5'"}
     write_model(args.out, data, meta)
     train_mae = float(np.mean(np.abs(model.predict(X) - y)))
     print(f"wrote {args.out}: {len(features)} features ({', '.join(features)}), "
@@ -121,6 +128,7 @@ def _predict(args: argparse.Namespace) -> int:
 
 def _import_weka(args: argparse.Namespace) -> int:
     name = _check_name(args.name)
+    resolution = _check_resolution(args.resolution)
     path = Path(args.m5p_output)
     try:
         text = path.read_text(errors="replace")
@@ -133,15 +141,25 @@ def _import_weka(args: argparse.Namespace) -> int:
         attributes = read_csv(args.data).names
     weka = parse_m5p(text, str(path), attributes)
     weka.tree.name = name
+    weka.tree.resolution = resolution
     data = weka.tree.to_bytes()
     ModelTable(data, args.out)  # validate with the C loader before writing
     meta = {"features": weka.feature_names, "target": weka.target, "weka_output": str(path),
-            "smoothed": weka.smoothed, "pruned": weka.pruned, "learner": "WEKA M5P (imported)"}
+            "smoothed": weka.smoothed, "pruned": weka.pruned, "resolution": resolution,
+            "learner": "WEKA M5P (imported)"}
     write_model(args.out, data, meta)
     print(f"wrote {args.out}: {len(weka.feature_names)} features "
           f"({', '.join(weka.feature_names)}), {weka.tree.n_leaves} leaves; target "
           f"{weka.target!r}")
     return 0
+
+
+RESOLUTION_HELP = ("the model's resolution in seconds (>= 0), stored in the table: the smallest "
+                   "difference of predicted durations it can be trusted to resolve, e.g. its MAE "
+                   "on held-out data (subgoal learn writes its validation MAE); refinement "
+                   "accepts a change only when it gains more than a fraction of it. Default 0 "
+                   "(not known): the table then adds nothing to refinement's acceptance "
+                   "threshold")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -167,6 +185,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--clamp", action="store_true",
                    help="store the training box: features are clamped to it before prediction")
     p.add_argument("--name", default="", help="action type the model is for (stored in the table)")
+    p.add_argument("--resolution", type=float, default=0.0, metavar="S", help=RESOLUTION_HELP)
     p.add_argument("--test", help="CSV file with the same columns: report the table's MAE on it")
     p.add_argument("--text", action="store_true", help="print the tree and its leaf models")
     p.add_argument("--plot", help="PNG to write: predicted vs actual and residuals (train, test)")
@@ -193,5 +212,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--data", help="CSV file whose header lists the attributes in order")
     p.add_argument("--features", help="comma-separated attribute names in order")
     p.add_argument("--name", default="", help="action type the model is for (stored in the table)")
+    p.add_argument("--resolution", type=float, default=0.0, metavar="S", help=RESOLUTION_HELP)
     p.set_defaults(run=_import_weka)
 

@@ -30,8 +30,10 @@ def _run(args: argparse.Namespace) -> int:
     chain.validate()
     if args.budget is None:
         args.budget = defaults().budget
+    if args.accept_fraction is None:
+        args.accept_fraction = defaults().accept_fraction
     kw = dict(budget=args.budget, seed=args.seed, mode=args.mode, first_action=args.first_action,
-              black_box=args.black_box)
+              black_box=args.black_box, accept_fraction=args.accept_fraction)
     results = {
         "default": refine(chain, strategy="default", **kw),
         "greedy": refine(chain, strategy="greedy", **kw),
@@ -41,7 +43,8 @@ def _run(args: argparse.Namespace) -> int:
     labels = " ".join(f"{a.label[:8]:>8}" for a in chain.actions)
     print(f"{args.chain}: {n} actions, {chain.n_free} free parameters; mode {args.mode}, "
           f"budget {args.budget}, seed {args.seed}, horizon "
-          f"{'all' if args.horizon is None else args.horizon}")
+          f"{'all' if args.horizon is None else args.horizon}, accept fraction "
+          f"{args.accept_fraction:g}")
     print(f"{'strategy':<8} {'total [s]':>10}   {labels}")
     for name, r in results.items():
         print(_row(name, r, n))
@@ -59,7 +62,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         out = {s: {"total": r.total, "per_action": r.per_action.tolist(), "x": r.x.tolist(),
                    "evaluations": r.evaluations, "certified": r.certified,
-                   "lower_bound": r.lower_bound, "status": r.status}
+                   "lower_bound": r.lower_bound, "status": r.status, "reverted": r.reverted}
                for s, r in results.items()}
         out["free_ids"] = chain.free_ids
         Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
@@ -93,6 +96,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the current action (receding horizon: earlier ones are done)")
     p.add_argument("--black-box", action="store_true",
                    help="ignore the structure of structured actions (for comparisons)")
+    p.add_argument("--accept-fraction", type=float, default=None, metavar="F",
+                   help="the acceptance rule: a change must gain more than F x the summed "
+                        "resolutions of the objective's models (default: sg_refine_defaults' "
+                        "0.1; 0 turns the rule off); docs/refine.md")
     p.add_argument("--listing", action="store_true", help="print the refined chain as a listing")
     p.add_argument("--json", help="also write the results to this JSON file")
     p.set_defaults(run=_run)

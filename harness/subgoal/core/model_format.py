@@ -3,7 +3,12 @@ independent numpy evaluation that tests compare the C runtime against.
 
 A `ModelTree` holds nodes in preorder. An internal node splits on `feature` at `threshold`
 (x[feature] <= threshold goes to `left`, else `right`); a leaf has feature == -1 and refers to
-row `leaf` of `coefficients` (intercept first, then one coefficient per feature).
+row `leaf` of `coefficients` (intercept first, then one coefficient per feature). `resolution`
+(seconds, >= 0) is the smallest difference of predictions the model can be trusted to resolve
+(the learner writes its validation MAE; refinement's acceptance rule uses it).
+
+Writing gives format version 2 (a 72-byte header ending in the resolution); reading accepts
+version 1 (64-byte header, resolution 0) and version 2.
 """
 
 from __future__ import annotations
@@ -16,14 +21,17 @@ from pathlib import Path
 import numpy as np
 
 MAGIC = b"SGMT"
-FORMAT_VERSION = 1
-HEADER_BYTES = 64
+FORMAT_VERSION = 2       # written by to_bytes; from_bytes also reads version 1
+READ_VERSIONS = (1, 2)
+HEADER_BYTES = 72        # version 2; version 1's header is 64 bytes (no resolution)
+HEADER_BYTES_V1 = 64
 NODE_BYTES = 24
 NAME_BYTES = 32
 FLAG_CLAMP = 0x0001
 LEAF = -1
 
 _HEADER = struct.Struct("<4sHHII IIII 32s")  # magic, version, flags, total, crc, counts, name
+_RESOLUTION = struct.Struct("<d")             # version 2: at offset 64
 _NODE = struct.Struct("<iIIId")
 
 
@@ -43,13 +51,23 @@ class ModelTree:
     clamp: np.ndarray | None = None  # (n_features, 2) of [lo, hi]
     name: str = ""
     feature_names: list[str] = field(default_factory=list)  # informational, not stored
+    resolution: float = 0.0  # seconds, >= 0 and finite (version 2's header field)
 
     @property
     def n_leaves(self) -> int:
         return int(self.coefficients.shape[0])
 
     # --- writing -----------------------------------------------------------------------------
-    def to_bytes(self) -> bytes:
+    def to_bytes(self, version: int = FORMAT_VERSION) -> bytes:
+        """The table bytes, format version 2 (or 1, which has no resolution: only for a
+        resolution of 0, to test readers of the old format)."""
+        resolution = float(self.resolution)
+        if not (np.isfinite(resolution) and resolution >= 0.0):
+            raise ValueError(f"resolution must be a finite number >= 0, got {self.resolution!r}")
+        if version not in READ_VERSIONS:
+            raise ValueError(f"cannot write model format version {version}")
+        if version == 1 and resolution != 0.0:
+            raise ValueError("format version 1 has no resolution field; write version 2")
         coef = np.ascontiguousarray(self.coefficients, dtype="<f8")
         if coef.ndim != 2 or coef.shape[1] != self.n_features + 1:
             raise ValueError(f"coefficients must be (n_leaves, {self.n_features + 1})")
@@ -70,11 +88,13 @@ class ModelTree:
             else:
                 payload += _NODE.pack(node.feature, node.left, node.right, 0, float(node.threshold))
         payload += coef.tobytes()
-        total = HEADER_BYTES + len(payload)
         counted = struct.pack("<IIII32s", self.n_features, len(self.nodes), coef.shape[0],
                               coef.size, name)
+        if version >= 2:
+            counted += _RESOLUTION.pack(resolution)
+        total = 16 + len(counted) + len(payload)
         crc = zlib.crc32(counted + bytes(payload)) & 0xFFFFFFFF
-        return (MAGIC + struct.pack("<HHII", FORMAT_VERSION, flags, total, crc) + counted
+        return (MAGIC + struct.pack("<HHII", version, flags, total, crc) + counted
                 + bytes(payload))
 
     def write(self, path: str | Path) -> None:
@@ -88,18 +108,21 @@ class ModelTree:
     @classmethod
     def from_bytes(cls, data: bytes) -> "ModelTree":
         """Parse a table (structure only; the C runtime does the full validation)."""
-        if len(data) < HEADER_BYTES:
+        if len(data) < HEADER_BYTES_V1:
             raise ValueError("model table truncated: shorter than its header")
         magic, version, flags, total, crc, nf, nn, nl, nc, raw_name = _HEADER.unpack_from(data)
         if magic != MAGIC:
             raise ValueError("not a model table (bad magic)")
-        if version != FORMAT_VERSION:
+        if version not in READ_VERSIONS:
             raise ValueError(f"unsupported model format version {version}")
+        off = HEADER_BYTES_V1 if version == 1 else HEADER_BYTES
+        if len(data) < off:
+            raise ValueError("model table truncated: shorter than its header")
+        resolution = 0.0 if version == 1 else _RESOLUTION.unpack_from(data, HEADER_BYTES_V1)[0]
         if total != len(data):
             raise ValueError(f"model table size {len(data)} differs from declared {total}")
         if zlib.crc32(data[16:]) & 0xFFFFFFFF != crc:
             raise ValueError("model table CRC mismatch")
-        off = HEADER_BYTES
         clamp = None
         if flags & FLAG_CLAMP:
             clamp = np.frombuffer(data, "<f8", 2 * nf, off).reshape(nf, 2).copy()
@@ -110,7 +133,8 @@ class ModelTree:
             nodes.append(Node(feature, value, a, b) if feature != LEAF else Node(LEAF, 0.0, a, 0))
         off += NODE_BYTES * nn
         coef = np.frombuffer(data, "<f8", nc, off).reshape(nl, nf + 1).copy()
-        return cls(nf, nodes, coef, clamp, raw_name.rstrip(b"\0").decode("ascii"))
+        return cls(nf, nodes, coef, clamp, raw_name.rstrip(b"\0").decode("ascii"),
+                   resolution=resolution)
 
     @classmethod
     def read(cls, path: str | Path) -> "ModelTree":
@@ -173,9 +197,9 @@ def preorder(tree_nodes: list[Node]) -> list[Node]:
 
 def random_tree(rng: np.random.Generator, n_features: int, n_leaves: int, box: tuple[float, float]
                 = (0.0, 1.0), name: str = "", clamp: bool = False, coef_scale: float = 1.0,
-                intercept: float = 0.0) -> ModelTree:
+                intercept: float = 0.0, resolution: float = 0.0) -> ModelTree:
     """A random tree in preorder with exactly n_leaves leaves, splits inside `box`. For tests
-    and benchmarks."""
+    and benchmarks (resolution 0 by default: refinement's acceptance rule is then off)."""
     nodes: list[Node] = []
     leaf_rows = 0
 
@@ -201,7 +225,14 @@ def random_tree(rng: np.random.Generator, n_features: int, n_leaves: int, box: t
     coef = rng.normal(0.0, coef_scale, (n_leaves, n_features + 1))
     coef[:, 0] += intercept
     cl = np.tile(np.array(box, dtype=float), (n_features, 1)) if clamp else None
-    return ModelTree(n_features, nodes, coef, cl, name)
+    return ModelTree(n_features, nodes, coef, cl, name, resolution=resolution)
+
+
+def table_version(data: bytes) -> int:
+    """The format version of table bytes (not validated)."""
+    if len(data) < 6 or data[:4] != MAGIC:
+        raise ValueError("not a model table (bad magic)")
+    return int(struct.unpack_from("<H", data, 4)[0])
 
 
 def to_c_source(data: bytes, symbol: str, header_comment: str = "") -> str:
@@ -209,13 +240,16 @@ def to_c_source(data: bytes, symbol: str, header_comment: str = "") -> str:
     firmware can compile a model in and view it with sg_model_view()."""
     if not symbol.isidentifier():
         raise ValueError(f"{symbol!r} is not a C identifier")
+    v = table_version(data)
     lines = [f"/* Generated by subgoal export-c. {header_comment}".rstrip() + " */",
              "#include <stddef.h>", "#include <subgoal/model.h>", "",
-             "/* Generated code refuses to compile against a runtime of another format. */",
-             f"#if SG_MODEL_FORMAT_VERSION != {FORMAT_VERSION}u",
-             f'#error "this table is SGMT v{FORMAT_VERSION}; the libsubgoal headers read another version"',
+             "/* Generated code refuses to compile against a runtime that does not read its format "
+             "version. */",
+             f"#if SG_MODEL_FORMAT_VERSION < {v}u || (defined(SG_MODEL_FORMAT_VERSION_MIN) && "
+             f"SG_MODEL_FORMAT_VERSION_MIN > {v}u)",
+             f'#error "this table is SGMT v{v}; the libsubgoal headers do not read that version"',
              "#endif", "",
-             f"/* An SGMT v{FORMAT_VERSION} model table; pass both to sg_model_view(). */",
+             f"/* An SGMT v{v} model table; pass both to sg_model_view(). */",
              f"const unsigned char {symbol}[{len(data)}] = {{"]
     for i in range(0, len(data), 12):
         lines.append("    " + ", ".join(f"0x{b:02x}" for b in data[i:i + 12]) + ",")

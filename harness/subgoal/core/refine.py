@@ -2,6 +2,7 @@
 
     result = refine(chain, strategy="refined", seed=1)     # budget: sg_refine_defaults'
     result.x, result.total, result.per_action, result.evaluations, result.certified
+    result.reverted                  # variables the acceptance rule set back (refine.h)
 
 Strategies: "default" (fixed default values), "greedy" (each action's own free parameters
 for that action alone, in order), "refined" (the sum over the current and the next `horizon`
@@ -47,6 +48,7 @@ class Defaults:
     max_depth: int
     tolerance: float
     max_actions: int
+    accept_fraction: float
 
 
 @lru_cache(maxsize=None)
@@ -54,7 +56,8 @@ def defaults() -> Defaults:
     o = ffi.new("sg_refine_options *")
     _native.lib().sg_refine_defaults(o)
     return Defaults(int(o.budget), int(o.seed), int(o.horizon), int(o.population), int(o.stall),
-                    int(o.max_depth), float(o.tolerance), int(o.max_actions))
+                    int(o.max_depth), float(o.tolerance), int(o.max_actions),
+                    float(o.accept_fraction))
 
 
 @dataclass
@@ -73,6 +76,7 @@ class RefineResult:
     certified: bool
     lower_bound: float
     status: str
+    reverted: int = 0  # variables the acceptance rule set back to their start values
 
 
 def _array(values: Sequence[float] | np.ndarray | None, n: int, what: str) -> Any:
@@ -88,9 +92,11 @@ def options(mode: str = "default", strategy: str = "refined", budget: int | None
             seed: int | None = None, horizon: int | None = None, first_action: int = 0,
             population: int | None = None, stall: int | None = None,
             max_depth: int | None = None, tolerance: float | None = None,
-            max_actions: int | None = None, black_box: bool = False) -> Any:
+            max_actions: int | None = None, black_box: bool = False,
+            accept_fraction: float | None = None) -> Any:
     """A filled `sg_refine_options *` (without warm start and limits): sg_refine_defaults,
-    then the options given. horizon None: the whole rest of the chain."""
+    then the options given. horizon None: the whole rest of the chain. accept_fraction: the
+    acceptance rule's threshold as a fraction of the models' resolutions (0 turns it off)."""
     if mode not in MODES:
         raise ValueError(f"unknown refine mode {mode!r}; modes: {', '.join(MODES)}")
     if strategy not in STRATEGIES:
@@ -110,6 +116,8 @@ def options(mode: str = "default", strategy: str = "refined", budget: int | None
         o.seed = int(seed) & 0xFFFFFFFF
     if tolerance is not None:
         o.tolerance = float(tolerance)
+    if accept_fraction is not None:
+        o.accept_fraction = float(accept_fraction)
     o.flags = L.SG_REFINE_FLAG_BLACK_BOX if black_box else 0
     return o
 
@@ -133,7 +141,7 @@ class Refiner:
         self.ws_bytes = int(L.sg_refine_workspace_size(self.n_free, self.opts))
         if self.ws_bytes == 0:
             raise ValueError("refine options out of range (population >= 4, max_actions <= 64, "
-                             "tolerance >= 0)")
+                             "tolerance >= 0, accept_fraction >= 0)")
         self._ws = ffi.new("double[]", max(1, (self.ws_bytes + 7) // 8))
         self.x = np.zeros(max(1, self.n_free))
         self.per = np.zeros(max(1, n_act))
@@ -169,7 +177,7 @@ class Refiner:
             total=float(r.total), per_action=self.per[: len(self.chain.actions)].copy(),
             evaluations=int(r.evaluations), nodes=int(r.nodes), objectives=int(r.objectives),
             certified=bool(r.certified), lower_bound=float(r.lower_bound),
-            status=_native.status_text(code)[0])
+            status=_native.status_text(code)[0], reverted=int(r.reverted))
 
 
 def refine(chain: "ActionChain", strategy: str = "refined", budget: int | None = None,

@@ -54,6 +54,12 @@ class ModelTable:
         return int(self._view.depth)
 
     @property
+    def resolution(self) -> float:
+        """Seconds the model can be trusted to resolve (the table's resolution; 0 for version-1
+        tables): refinement accepts a change only when it gains more than a fraction of it."""
+        return float(self._view.resolution)
+
+    @property
     def name(self) -> str:
         return ffi.string(self._view.name).decode()
 
@@ -86,4 +92,4 @@ class ModelTable:
 
     def __repr__(self) -> str:
         return (f"ModelTable({self.source!r}, name={self.name!r}, features={self.n_features}, "
-                f"leaves={self.n_leaves}, depth={self.depth})")
+                f"leaves={self.n_leaves}, depth={self.depth}, resolution={self.resolution:g})")

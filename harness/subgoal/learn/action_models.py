@@ -17,7 +17,8 @@ curve there.
 
 Outputs: models/<world>-<action>.sgmt (fitted on training + validation episodes, as the paper
 trained its refinement models on all data; name = action type; features clamped to the training
-box), models/<world>-<action>.json (n, MAEs, seeds, simulated data-gathering time, the curve;
+box; resolution = the last round's validation MAE as the sidecar records it, 10 significant
+digits: the acceptance rule of refinement, subgoal/refine.h), models/<world>-<action>.json (n, MAEs, seeds, simulated data-gathering time, the curve;
 deterministic: no wall times), and the learning-curve PNG."""
 
 from __future__ import annotations
@@ -193,7 +194,8 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
     test_mae = mae(model_train.predict(Xt), yt)
     # the committed model: training + validation episodes
     final = fit(np.vstack([X, Xv]), np.concatenate([y, yv]), params, names)
-    data = final.to_table(name=action, clamp=True)
+    # the model's resolution: the validation MAE measured above, exactly as the sidecar has it
+    data = final.to_table(name=action, clamp=True, resolution=table_resolution(last.val_mae))
     ModelTable(data, f"{world}-{action}")  # the C loader must accept it before it is written
     models_dir = Path(models_dir)
     models_dir.mkdir(parents=True, exist_ok=True)
@@ -225,6 +227,13 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
         f"validation MAE {res.val_mae:.4f} s, test MAE {test_mae:.4f} s on {len(yt)} of "
         f"{n_test} episodes; stop: {stop}")
     return res
+
+
+def table_resolution(val_mae: float) -> float:
+    """The resolution a learned table carries: its validation MAE rounded as the sidecar writes
+    it (so table and sidecar agree to the bit); 0 if the MAE is not a finite number >= 0."""
+    r = _round_floats(float(val_mae))
+    return r if r is not None and r >= 0.0 else 0.0
 
 
 def sidecar_json(res: LearnResult) -> str:

@@ -263,29 +263,33 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
         return coef[:, 0] + np.einsum("ij,ij->i", coef[:, 1:], X)
 
     # --- export ----------------------------------------------------------------------------
-    def to_model_tree(self, name: str = "", clamp: bool = False) -> ModelTree:
+    def to_model_tree(self, name: str = "", clamp: bool = False,
+                      resolution: float = 0.0) -> ModelTree:
         """The model as a ModelTree; with clamp=True the table clamps every feature to the
-        training box first (so predictions outside it extrapolate no further than its edge)."""
+        training box first (so predictions outside it extrapolate no further than its edge).
+        `resolution` (seconds) goes into the table: the smallest difference of predictions
+        the model can be trusted to resolve, e.g. its validation MAE (0: unknown)."""
         check_is_fitted(self, "tree_")
         t = self.tree_
         return ModelTree(t.n_features, t.nodes, t.coefficients.copy(),
-                         self.box_.copy() if clamp else None, name, list(self.feature_names_))
+                         self.box_.copy() if clamp else None, name, list(self.feature_names_),
+                         resolution=float(resolution))
 
-    def to_table(self, name: str = "", clamp: bool = False) -> bytes:
+    def to_table(self, name: str = "", clamp: bool = False, resolution: float = 0.0) -> bytes:
         """The .sgmt bytes of this model (docs/model-format.md)."""
-        return self.to_model_tree(name, clamp).to_bytes()
+        return self.to_model_tree(name, clamp, resolution).to_bytes()
 
     def save(self, path: str | Path, name: str = "", clamp: bool = False,
-             **meta: object) -> None:
+             resolution: float = 0.0, **meta: object) -> None:
         """Write the table and its sidecar PATH.json (feature names, parameters, `meta`),
         each atomically."""
         from subgoal.learn.csvio import write_model
 
         info: dict[str, object] = {"features": list(self.feature_names_), "clamp": clamp,
                                    "learner": "subgoal M5'", "params": self.get_params(),
-                                   "leaves": int(self.n_leaves_)}
+                                   "leaves": int(self.n_leaves_), "resolution": float(resolution)}
         info.update(meta)
-        write_model(path, self.to_table(name, clamp), info)
+        write_model(path, self.to_table(name, clamp, resolution), info)
 
     def to_text(self) -> str:
         """A readable listing in the style of WEKA's M5P output."""

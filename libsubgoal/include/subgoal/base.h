@@ -45,6 +45,7 @@ typedef enum sg_status {
     SG_E_MODEL_EMPTY = 30,     /* no nodes, no leaves or no features */
     SG_E_MODEL_FLAGS = 31,     /* unknown flag bits or non-zero reserved fields */
     SG_E_MODEL_DEPTH = 32,     /* tree deeper than SG_MODEL_MAX_DEPTH */
+    SG_E_MODEL_RESOLUTION = 33, /* the resolution (version 2) is negative or not finite */
     /* catalogue and chains (40..59) */
     SG_E_UNKNOWN_ACTION = 40,  /* no action type of that name in the registry */
     SG_E_DUPLICATE = 41,       /* an action type or parameter id defined twice */

@@ -14,8 +14,10 @@ extern "C" {
 #endif
 
 #define SG_MODEL_MAGIC "SGMT"
-#define SG_MODEL_FORMAT_VERSION 1u
-#define SG_MODEL_HEADER_BYTES 64u
+#define SG_MODEL_FORMAT_VERSION 2u     /* the newest version this runtime reads (and documents) */
+#define SG_MODEL_FORMAT_VERSION_MIN 1u /* the oldest version it still reads */
+#define SG_MODEL_HEADER_BYTES 72u      /* header of version 2: version 1's 64 bytes + resolution */
+#define SG_MODEL_HEADER_BYTES_V1 64u   /* header of version 1 */
 #define SG_MODEL_NODE_BYTES 24u
 #define SG_MODEL_NAME_BYTES 32u
 #define SG_MODEL_FLAG_CLAMP 0x0001u /* payload starts with a [lo, hi] range per feature */
@@ -32,14 +34,19 @@ typedef struct sg_model {
     uint32_t n_leaves;
     uint32_t flags;
     uint32_t depth;             /* longest root-to-leaf path, in nodes (bounds predict's time) */
+    sg_real resolution;         /* seconds (>= 0, finite): the smallest difference of predicted
+                                   durations the model can be trusted to resolve (the learner's
+                                   validation MAE); 0 for version-1 tables. Refinement accepts a
+                                   change only when it gains more than a fraction of it
+                                   (subgoal/refine.h, accept_fraction) */
     const unsigned char *clamp; /* n_features x (lo, hi) doubles, or NULL */
     const unsigned char *nodes; /* n_nodes records of SG_MODEL_NODE_BYTES */
     const unsigned char *leaves;/* n_leaves x (1 + n_features) doubles */
     char name[SG_MODEL_NAME_BYTES + 1]; /* action type the table was learned for ("" if none) */
 } sg_model;
 
-/* Validates `bytes[0..size)` as a model table and fills `*model` with a view of it.
- * Returns a distinct code per fault (SG_E_MODEL_*); on error `*model` is zeroed. Runs in time
+/* Validates `bytes[0..size)` as a model table (format version 1 or 2) and fills `*model` with a
+ * view of it. Returns a distinct code per fault (SG_E_MODEL_*); on error `*model` is zeroed. Runs in time
  * linear in the table's size; reads nothing outside the buffer. */
 sg_status sg_model_view(const void *bytes, size_t size, sg_model *model);
 

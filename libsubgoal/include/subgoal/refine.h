@@ -42,6 +42,24 @@
  *                        a short horizon the window slides: at each action, its not yet chosen
  *                        parameters are chosen for the window starting there.
  *
+ * The acceptance rule (every strategy and mode; "no chasing noise"): a model cannot tell apart
+ * predictions closer than its resolution (sg_model.resolution, the learner's validation MAE), so
+ * each objective has the threshold
+ *     thr = accept_fraction x (sum of the resolutions of the models of its window's actions)
+ * and, after the search, its best point x* (cost f*) is made parsimonious against the start
+ * point s (the warm start x0, or the default values; clamped into the bounds): every active
+ * variable with x*[k] != s[k], one at a time in decision-vector order, is set back to s[k] when
+ * the point then costs at most f* + thr (one evaluation each); finally s itself is taken when it
+ * costs at most f* + thr (one more). A change thus stays only when it gains more than thr, a tie
+ * (a gain of exactly thr) goes to the start, and the result costs at most f* + thr. These at
+ * most n_active + 1 evaluations are reserved from the objective's share of the budget (a share
+ * of n_active + 1 or less leaves the search the start evaluation only). With thr = 0 (all
+ * resolutions 0, as in version-1 tables, or accept_fraction 0) the rule is off: no evaluation is
+ * reserved and the results are the search's, bit for bit. result.reverted counts the variables
+ * the rule set back. The default accept_fraction 0.1 was chosen a priori, a tenth of the
+ * validation MAE (a change must gain a tenth of the model's typical error), not tuned to any
+ * result.
+ *
  * Guarantees in every mode: results lie within the bounds (free ranges intersected with the
  * optional limits), evaluations never exceed the budget (plus one final evaluation of the whole
  * chain for the report), and the same inputs and seed give the same result. On an error, x holds
@@ -92,6 +110,9 @@ typedef struct sg_refine_options {
     uint32_t max_depth;    /* EXACT: branch-and-bound depth (workspace sizing) */
     uint32_t flags;        /* SG_REFINE_FLAG_* */
     sg_real tolerance;     /* EXACT: accepted relative gap (incumbent - bound) / |incumbent| */
+    sg_real accept_fraction; /* the acceptance rule (above): threshold = accept_fraction x the
+                                summed resolutions of the objective's models; >= 0, finite;
+                                0 turns the rule off. Default 0.1 (a priori, not tuned) */
     const sg_real *x0;     /* optional warm start (n_free values, clamped into bounds) or NULL;
                               may be result->x itself, must not overlap it otherwise */
     const sg_real *lower;  /* optional extra limits per free parameter (n_free values) or NULL */
@@ -106,17 +127,25 @@ typedef struct sg_refine_result {
     size_t n_per_action;
     /* set by sg_refine */
     sg_real total;             /* predicted cost of the actions [first_action, n_actions) at x */
-    sg_real lower_bound;       /* EXACT with one objective: proven lower bound of `total`; else -inf */
-    uint32_t evaluations;      /* cost evaluations used (<= budget) */
+    sg_real lower_bound;       /* branch and bound with one objective: a proven lower bound of the
+                                  objective's optimum, hence of `total`; else -inf. The
+                                  acceptance rule does not change it: total <= (the search's
+                                  optimum) + thr, and lower_bound <= that optimum */
+    uint32_t evaluations;      /* cost evaluations used (<= budget), the rule's included */
     uint32_t nodes;            /* EXACT: branch-and-bound nodes visited */
     uint32_t objectives;       /* how many objectives the strategy solved */
-    int certified;             /* 1 if every objective is proven optimal within tolerance */
+    uint32_t reverted;         /* variables the acceptance rule set back to their start values
+                                  (summed over the objectives); 0: the rule did not move x */
+    int certified;             /* 1 if every objective's search proved its optimum within
+                                  tolerance; after the acceptance rule the returned x is within
+                                  that objective's threshold of the proven optimum (x is the
+                                  proven optimum itself when reverted is 0) */
     sg_status status;          /* the same code sg_refine returns */
 } sg_refine_result;
 
 /* Fills the defaults: DEFAULT mode, REFINED strategy over the whole rest of the chain,
  * budget 4000, seed 1, first_action 0, max_actions 16, population 32, stall 24,
- * max_depth 128, tolerance 1e-9, no warm start, no extra limits. */
+ * max_depth 128, tolerance 1e-9, accept_fraction 0.1, no warm start, no extra limits. */
 void sg_refine_defaults(sg_refine_options *options);
 
 /* Bytes of workspace sg_refine needs for a chain with n_free free parameters (0 if the options

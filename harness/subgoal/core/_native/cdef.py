@@ -9,8 +9,10 @@ CDEF = r'''
 #define SG_MAX_FEATURES 16
 #define SG_MAX_PARAMS 16
 #define SG_MODEL_FLAG_CLAMP 1
-#define SG_MODEL_FORMAT_VERSION 1
-#define SG_MODEL_HEADER_BYTES 64
+#define SG_MODEL_FORMAT_VERSION 2
+#define SG_MODEL_FORMAT_VERSION_MIN 1
+#define SG_MODEL_HEADER_BYTES 72
+#define SG_MODEL_HEADER_BYTES_V1 64
 #define SG_MODEL_MAX_DEPTH 64
 #define SG_MODEL_MAX_FEATURES 64
 #define SG_MODEL_NAME_BYTES 32
@@ -104,6 +106,7 @@ typedef enum sg_status
   SG_E_MODEL_EMPTY = 30,
   SG_E_MODEL_FLAGS = 31,
   SG_E_MODEL_DEPTH = 32,
+  SG_E_MODEL_RESOLUTION = 33,
   SG_E_UNKNOWN_ACTION = 40,
   SG_E_DUPLICATE = 41,
   SG_E_NO_MODEL = 42,
@@ -147,6 +150,7 @@ typedef struct sg_model
   uint32_t n_leaves;
   uint32_t flags;
   uint32_t depth;
+  sg_real resolution;
   const unsigned char *clamp;
   const unsigned char *nodes;
   const unsigned char *leaves;
@@ -309,6 +313,7 @@ typedef struct sg_refine_options
   uint32_t max_depth;
   uint32_t flags;
   sg_real tolerance;
+  sg_real accept_fraction;
   const sg_real *x0;
   const sg_real *lower;
   const sg_real *upper;
@@ -324,6 +329,7 @@ typedef struct sg_refine_result
   uint32_t evaluations;
   uint32_t nodes;
   uint32_t objectives;
+  uint32_t reverted;
   int certified;
   sg_status status;
 } sg_refine_result;
