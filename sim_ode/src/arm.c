@@ -170,19 +170,20 @@ void sw_arm_hold(sim_world *w, const sim_state *st)
 void sw_arm_move_start(sim_world *w, const double *q0, const double *dq0, const double *qg,
                        const double *dqg, const double *vc, const double *acc)
 {
-    int j;
-    double t[2], vcs[2] = {vc[0], vc[1]}, tw;
+    int j, exact = w->kind == SIM_WORLD_ARM2; /* arm2: profiles that land on the way-point */
+    double t[2], vcs[2] = {vc[0], vc[1]}, tw, dt = w->opt.dt;
     /* synchronised: the joint that would arrive first cruises slower, so both arrive together */
     for (j = 0; j < 2; ++j)
-        t[j] = sim_profile_duration(q0[j], dq0[j], qg[j], dqg[j], vc[j], acc[j], w->opt.dt, 60.0);
+        t[j] = sim_profile_duration(q0[j], dq0[j], qg[j], dqg[j], vc[j], acc[j], dt, 60.0, exact);
     if (t[0] > 0.0 && t[1] > 0.0) {
         tw = fmax(t[0], t[1]);
         for (j = 0; j < 2; ++j)
-            if (t[j] < tw - w->opt.dt)
-                vcs[j] = sim_profile_sync_vc(q0[j], dq0[j], qg[j], dqg[j], vc[j], acc[j], w->opt.dt, tw);
+            if (t[j] < tw - dt)
+                vcs[j] = sim_profile_sync_vc(q0[j], dq0[j], qg[j], dqg[j], vc[j], acc[j], dt, tw, exact);
     }
     for (j = 0; j < 2; ++j) {
         sim_profile_init(&w->prof[j], q0[j], dq0[j], qg[j], dqg[j], vcs[j], acc[j]);
+        w->prof[j].exact_end = exact;
         w->joint_done[j] = 0;
     }
     w->arm_active = 1;

@@ -75,9 +75,70 @@ void sim_profile_init(sim_profile *pr, double p0, double v0, double target, doub
     pr->acc = fabs(acc);
     pr->arrived = 0;
     pr->t_arrived = 0.0;
+    pr->exact_end = 0;
     /* already there with the right velocity */
     if (fabs(target - p0) < 1e-12 && fabs(v_target - v0) < 1e-12)
         pr->arrived = 1;
+}
+
+/* The exact profile (ctrl.h), in the frame of the travel: D = |target - p| >= 0, u the velocity
+ * and w the target velocity along the travel (w < 0: against it). */
+
+/* At the target with the target velocity, `rest` s before the end of the step. */
+static void profile_arrive(sim_profile *pr, double rest)
+{
+    pr->arrived = 1;
+    pr->a = 0.0;
+    pr->v = pr->v_target;
+    pr->p = pr->target + pr->v_target * rest;
+    pr->t_arrived = rest;
+}
+
+/* The velocity along the travel at the end of this step, from the curves read where the step
+ * ends: the largest u1 (<= vc) with u1^2 <= w^2 + 2 acc (D - (u + u1) dt / 2) when braking onto
+ * w; the smallest u1 (>= vc) with u1^2 >= w^2 - 2 acc (D - (u + u1) dt / 2) when cruising slower
+ * than w and speeding up onto it. On the curve these are u -+ acc dt exactly. */
+static double exact_end_speed(const sim_profile *pr, double D, double u, double w, double dt)
+{
+    double adt = pr->acc * dt, disc;
+    if (pr->vc >= fabs(w) || w < 0.0) {
+        disc = adt * adt + 4.0 * (w * w + 2.0 * pr->acc * D - adt * u);
+        return fmin(pr->vc, 0.5 * (sqrt(fmax(0.0, disc)) - adt));
+    }
+    /* u1 >= vc outside the roots of u1^2 - acc dt u1 = w^2 - 2 acc D + acc dt u: vc itself when
+     * it lies below both (the curve is not reached in this step), else the larger root */
+    disc = adt * adt + 4.0 * (w * w - 2.0 * pr->acc * D + adt * u);
+    if (disc < 0.0 || pr->vc <= 0.5 * (adt - sqrt(disc)))
+        return pr->vc;
+    return fmax(pr->vc, 0.5 * (adt + sqrt(disc)));
+}
+
+static void exact_step(sim_profile *pr, double dt)
+{
+    double d = pr->target - pr->p, s = sgn(d), D = fabs(d);
+    double u = s * pr->v, w = s * pr->v_target, u1, x;
+    /* land: the target with velocity w at |accel| <= acc (|u^2 - w^2| <= 2 acc D), at
+     * T = 2 D / (u + w) <= dt into the step. The tolerances only absorb rounding (a state on
+     * the curve is on its edge; 1e-12 rad covers the rounding of D near the end). */
+    if (u + w > 0.0 && 2.0 * D <= (u + w) * dt * (1.0 + 1e-9) &&
+        fabs(u * u - w * w) <= 2.0 * pr->acc * (D + 1e-12)) {
+        profile_arrive(pr, fmax(0.0, dt - 2.0 * D / (u + w)));
+        return;
+    }
+    u1 = sim_clamp(exact_end_speed(pr, D, u, w, dt), u - pr->acc * dt, u + pr->acc * dt);
+    x = 0.5 * (u + u1) * dt;
+    if (x > 0.0 && x >= D) {
+        /* crosses without landing: too slow to reach w (arrival, as fast as it can), or too
+         * fast to brake onto it (beyond one step of acceleration: overshoot, come back) */
+        double ux = sqrt(fmax(0.0, u * u + 2.0 * (u1 - u) / dt * D));
+        if (ux <= w + pr->acc * dt) {
+            profile_arrive(pr, D > 0.0 ? dt - 2.0 * D / (u + ux) : dt);
+            return;
+        }
+    }
+    pr->a = s * (u1 - u) / dt;
+    pr->v = s * u1;
+    pr->p += s * x;
 }
 
 void sim_profile_step(sim_profile *pr, double dt)
@@ -88,6 +149,10 @@ void sim_profile_step(sim_profile *pr, double dt)
         pr->v = pr->v_target;
         pr->p += pr->v * dt;
         pr->t_arrived += dt;
+        return;
+    }
+    if (pr->exact_end) {
+        exact_step(pr, dt);
         return;
     }
     d = pr->target - pr->p;
@@ -233,11 +298,12 @@ limits:
 }
 
 double sim_profile_duration(double p0, double v0, double target, double v_target, double vc,
-                            double acc, double dt, double t_max)
+                            double acc, double dt, double t_max, int exact_end)
 {
     sim_profile pr;
     double t = 0.0;
     sim_profile_init(&pr, p0, v0, target, v_target, vc, acc);
+    pr.exact_end = exact_end;
     while (!pr.arrived && t < t_max) {
         sim_profile_step(&pr, dt);
         t += dt;
@@ -246,19 +312,20 @@ double sim_profile_duration(double p0, double v0, double target, double v_target
 }
 
 double sim_profile_sync_vc(double p0, double v0, double target, double v_target, double vc,
-                           double acc, double dt, double t_want)
+                           double acc, double dt, double t_want, int exact_end)
 {
     double lo = 1e-3, hi = vc, t; /* the cruise speed may be below |v_target| (see step) */
+    double t_max = 4.0 * t_want + 10.0;
     int i;
-    t = sim_profile_duration(p0, v0, target, v_target, vc, acc, dt, 4.0 * t_want + 10.0);
+    t = sim_profile_duration(p0, v0, target, v_target, vc, acc, dt, t_max, exact_end);
     if (t < 0.0 || t >= t_want - dt)
         return vc;
-    t = sim_profile_duration(p0, v0, target, v_target, lo, acc, dt, 4.0 * t_want + 10.0);
+    t = sim_profile_duration(p0, v0, target, v_target, lo, acc, dt, t_max, exact_end);
     if (t >= 0.0 && t < t_want)
         return lo; /* cannot be slowed down enough: as slow as possible */
     for (i = 0; i < 30; ++i) {
         double mid = 0.5 * (lo + hi);
-        t = sim_profile_duration(p0, v0, target, v_target, mid, acc, dt, 4.0 * t_want + 10.0);
+        t = sim_profile_duration(p0, v0, target, v_target, mid, acc, dt, t_max, exact_end);
         if (t < 0.0 || t > t_want)
             lo = mid;
         else

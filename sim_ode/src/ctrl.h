@@ -29,25 +29,45 @@ static inline double sim_clamp(double x, double lo, double hi)
  * acc*dt) toward the velocity from which it could still brake to the target velocity exactly at
  * the target, capped at the cruise speed; a target velocity against the direction of travel
  * makes it overshoot and come back. Once it crosses the target with the right velocity it
- * snaps onto it and continues at the target velocity. */
+ * snaps onto it and continues at the target velocity.
+ *
+ * Two ways of reading the braking curve v^2 = v_target^2 + 2 acc |d|:
+ * - explicit (exact_end 0; the kitchen arm and lift): at the position where the step starts.
+ *   The velocity at the end of the step is then the curve's value one step's travel back, so
+ *   every step ends above the curve by acc (v + v') dt in v^2; braking at acc keeps that excess,
+ *   and the reference crosses the target at about sqrt(v_target^2 + 2 acc vc dt) (0.09 rad/s at
+ *   vc 1, acc 2, dt 2 ms). With v_target 0 that is beyond the 2 acc dt at which a crossing
+ *   counts as stopped: it overshoots (2 mrad) and dithers back for tens of steps.
+ * - exact (exact_end 1; arm2's reach): at the position where the step ends (the largest end
+ *   velocity v' with v'^2 <= v_target^2 + 2 acc |d - (v + v') dt / 2|, the same on the curve of
+ *   a joint that speeds up onto its target velocity), so a reference below the curve never gets
+ *   above it, and on it brakes at exactly acc (trapezoidal integration is exact for constant
+ *   acceleration). The step that contains the target lands on it: where the target is reached
+ *   with the target velocity at |accel| <= acc within the step (at T <= dt), the step ends at
+ *   the target (+ v_target (dt - T)) with v_target. A crossing that cannot land is an arrival
+ *   when it is no faster than the target velocity plus one step of acceleration (so v_target 0
+ *   and a small v_target arrive alike; slower: it arrives as fast as it can); faster, it
+ *   overshoots and comes back. */
 typedef struct sim_profile {
     double p, v, a;        /* reference position, velocity, acceleration */
     double target, v_target, vc, acc;
     int arrived;
     double t_arrived;      /* time since arrival, s */
+    int exact_end;         /* 1: the braking curve read at the end of each step (above) */
 } sim_profile;
 
+/* The explicit profile (exact_end 0); set pr->exact_end = 1 after it for the exact one. */
 void sim_profile_init(sim_profile *pr, double p0, double v0, double target, double v_target,
                       double vc, double acc);
 void sim_profile_step(sim_profile *pr, double dt);
 
 /* Time the profile needs to arrive (stepping it at dt), or -1 if not within t_max. */
 double sim_profile_duration(double p0, double v0, double target, double v_target, double vc,
-                            double acc, double dt, double t_max);
+                            double acc, double dt, double t_max, int exact_end);
 /* The cruise speed (<= vc) with which the profile arrives at about t_want: used to synchronise
  * several joints so that they pass their way-points together. */
 double sim_profile_sync_vc(double p0, double v0, double target, double v_target, double vc,
-                           double acc, double dt, double t_want);
+                           double acc, double dt, double t_want, int exact_end);
 
 /* PID torque with a clamped integral and a saturated output. */
 typedef struct sim_pid {

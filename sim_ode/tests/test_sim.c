@@ -1,6 +1,8 @@
 /* C tests of the simulator API: physics sanity, determinism, step-wise execution, errors,
- * decoding by the catalogue's roles, world-frame grip and put. */
+ * decoding by the catalogue's roles, world-frame grip and put; arm2's profile generator
+ * (ctrl.h, internal) lands on its target. */
 #include "check.h"
+#include "ctrl.h"
 #include "sim_ode/sim.h"
 #include "subgoal/catalogue.h"
 
@@ -16,8 +18,9 @@ static void test_reach(void)
     CHECK(r.success);
     CHECK_NEAR(r.final_state.q[0], 1.0, 0.011);
     CHECK_NEAR(r.final_state.q[1], 0.5, 0.011);
-    /* a 1 rad move at 1 rad/s cruise and 2 rad/s^2 takes 1.5 s by the profile; the PID lags */
-    CHECK(r.duration > 1.5 && r.duration < 2.0);
+    /* a 1 rad move at 1 rad/s cruise and 2 rad/s^2 takes 1.5 s by the profile (1.592 s while
+     * the reference overshot the target and dithered back); the PID is within tolerance then */
+    CHECK(r.duration >= 1.5 - 1e-9 && r.duration <= 1.5 + 0.002 + 1e-9);
     CHECK(r.max_joint_speed[0] < 1.1);
     sim_world_destroy(w);
 }
@@ -39,6 +42,133 @@ static void test_reach_synchronised(void)
     CHECK_NEAR(r.final_state.dq[0], 0.6, 0.1);
     CHECK_NEAR(r.final_state.dq[1], 0.6, 0.1);
     sim_world_destroy(w);
+}
+
+/* --- arm2's profile: arriving at rest costs what the physics costs, nothing more ------------ */
+
+/* The continuous trapezoid from speed u0 to speed w at the target, distance D, cruise vc,
+ * acceleration acc (all along the travel, >= 0): peak speed vp, ramps at acc, cruise at vp.
+ * Returns -1 where that shape does not fit (braking or speeding up needs more than D). */
+static double trapezoid_time(double D, double u0, double w, double vc, double acc)
+{
+    double vp = w > vc ? vc : fmin(vc, sqrt(acc * D + 0.5 * (u0 * u0 + w * w)));
+    double ramps = (fabs(vp * vp - u0 * u0) + fabs(w * w - vp * vp)) / (2.0 * acc);
+    if (u0 > vp + 1e-12 || D - ramps < -1e-12)
+        return -1.0;
+    return (fabs(vp - u0) + fabs(w - vp)) / acc + (D - ramps) / vp;
+}
+
+/* The exact profile (arm2) over a grid of travels, target and start speeds, cruise speeds
+ * (0.1: slower than a target velocity of 0.3, the synchronised joint's case) and accelerations,
+ * both directions: it never passes the target before it arrives, never changes its velocity by
+ * more than acc dt in a step, arrives within one step after the continuous trapezoid, and with
+ * target velocity 0 ends exactly at the target at rest. The explicit profile (exact_end 0, the
+ * kitchen's) crossed a 0.5 rad target at 0.09 rad/s, overshot by 2 mm and arrived 46 steps late. */
+static void test_profile_lands_on_the_target(void)
+{
+    static const double D[] = {0.004, 0.05, 0.3, 1.2}, W[] = {0.0, 0.02, 0.3};
+    static const double VC[] = {0.1, 0.5, 1.0, 1.5}, ACC[] = {1.0, 2.0, 3.0}, U0[] = {0.0, 0.1};
+    const double dt = 0.002, p0 = 0.3;
+    size_t a, b, c, e, f;
+    int sg, n_cases = 0, late = 0;
+    for (a = 0; a < 4; ++a) for (b = 0; b < 3; ++b) for (c = 0; c < 4; ++c)
+    for (e = 0; e < 3; ++e) for (f = 0; f < 2; ++f) for (sg = -1; sg <= 1; sg += 2) {
+        double T = trapezoid_time(D[a], U0[f], W[b], VC[c], ACC[e]), target = p0 + sg * D[a];
+        double vp;
+        sim_profile pr;
+        int n = 0, beyond = 0, jump = 0;
+        if (T < 0.0)
+            continue;
+        sim_profile_init(&pr, p0, sg * U0[f], target, sg * W[b], VC[c], ACC[e]);
+        pr.exact_end = 1;
+        while (!pr.arrived && n < 100000) {
+            vp = pr.v;
+            sim_profile_step(&pr, dt);
+            ++n;
+            beyond |= !pr.arrived && sg * (pr.p - target) > 0.0;
+            jump |= fabs(pr.v - vp) > ACC[e] * dt * (1.0 + 1e-9);
+        }
+        ++n_cases;
+        CHECK(pr.arrived);
+        CHECK(!beyond);
+        CHECK(!jump);
+        CHECK(n * dt >= T - 1e-9 && n * dt <= T + dt + 1e-9);
+        if (W[b] == 0.0)
+            CHECK(pr.p == target && pr.v == 0.0);
+        if (n * dt > T + dt + 1e-9 && ++late <= 5)
+            fprintf(stderr, "  D %g w %g vc %g acc %g u0 %g: %d steps, trapezoid %.4f s\n", D[a],
+                    W[b], VC[c], ACC[e], U0[f], n, T);
+    }
+    CHECK(n_cases > 100);
+}
+
+static double reach_time(const double *p12, sim_sample *buf, size_t cap, sim_traj *tr)
+{
+    sim_world *w;
+    sim_result r;
+    memset(tr, 0, sizeof *tr);
+    tr->samples = buf;
+    tr->capacity = cap;
+    tr->period = 0.0; /* every step */
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_ARM2, NULL, 5, &w), SIM_OK);
+    CHECK_EQ_INT(sim_execute(w, "reach", p12, 12, SIM_FROM_PARAMS, tr, &r), SIM_OK);
+    CHECK(r.success);
+    CHECK(!tr->truncated);
+    sim_world_destroy(w);
+    return r.duration;
+}
+
+/* Reaches from rest (a stroke of letter F with joint 1 still, letter W's strokes, a short one)
+ * with goal velocity 0 and +-0.02 rad/s along each moving joint's travel. By the trapezoid,
+ * stopping costs w/acc - w^2/(2 acc vc) <= w/acc more than arriving at w along the travel
+ * (w / acc = 0.01 s at 0.02 rad/s and 2 rad/s^2), and arriving at w against the travel costs
+ * about w/acc more than stopping (it overshoots by w^2/(2 acc) and comes back); durations count
+ * whole steps, so each bound gets one dt. At rest the reference never passes the target and
+ * the goal test holds at the first check after the reference stopped there. Before the fix the
+ * rest-to-rest reach took 0.08-0.13 s longer than the 0.02 rad/s one (and 0.02-0.05 s longer
+ * than the -0.02 rad/s one that overshoots on purpose). */
+static void test_reach_arrives_at_rest_without_a_penalty(void)
+{
+    static const double cases[][6] = {/* q1, q2, q1g, q2g, vc, acc */
+                                      {-0.4, -0.3, -0.4, 0.3, 1.0, 2.0},
+                                      {-0.6, 0.9, -0.3, -0.3, 1.0, 2.0},
+                                      {0.0, 0.5, 0.3, -0.3, 1.0, 2.0},
+                                      {0.0, 0.0, 0.2, 0.1, 1.0, 2.0},
+                                      {0.3, -0.2, -0.5, 0.6, 1.5, 3.0},
+                                      {0.1, 0.2, 0.15, 0.21, 0.7, 1.0}};
+    static sim_sample buf[6000];
+    const double dt = 0.002;
+    size_t i, k;
+    for (i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        const double *c = cases[i];
+        double p[12] = {c[0], c[1], 0, 0, c[4], c[4], c[2], c[3], 0, 0, c[5], c[5]};
+        double d0, dp, dm, w = 0.02, t_ref = -1.0;
+        int beyond = 0, j;
+        sim_traj tr;
+        d0 = reach_time(p, buf, 6000, &tr);
+        for (k = 0; k < tr.count; ++k) {
+            for (j = 0; j < 2; ++j) {
+                double ref = j ? buf[k].ref2 : buf[k].ref1, s = c[2 + j] >= c[j] ? 1.0 : -1.0;
+                beyond |= s * (ref - c[2 + j]) > 0.0;
+            }
+            if (t_ref < 0.0 && buf[k].ref1 == c[2] && buf[k].ref2 == c[3])
+                t_ref = buf[k].t;
+        }
+        CHECK(!beyond);
+        CHECK(t_ref >= 0.0 && d0 <= t_ref + 1e-9);
+        for (j = 0; j < 2; ++j)
+            p[8 + j] = c[2 + j] == c[j] ? 0.0 : (c[2 + j] > c[j] ? w : -w);
+        dp = reach_time(p, buf, 6000, &tr);
+        p[8] = -p[8];
+        p[9] = -p[9];
+        dm = reach_time(p, buf, 6000, &tr);
+        CHECK(d0 <= dp + w / c[5] + dt + 1e-9);
+        CHECK(d0 >= dp - dt - 1e-9);
+        CHECK(d0 <= dm + dt + 1e-9);
+        if (!(d0 <= dp + w / c[5] + dt + 1e-9 && d0 <= dm + dt + 1e-9))
+            fprintf(stderr, "  case %d: rest %.3f s, +%g %.3f s, -%g %.3f s\n", (int)i, d0, w,
+                    dp, w, dm);
+    }
 }
 
 static void test_determinism_and_steps(void)
@@ -163,8 +293,8 @@ static void table_frame(double d, double cx, double cy, double q1, double q2, do
 }
 
 /* Decoding by role gives exactly what the index-based decoding gave before (durations and end
- * states measured with the simulator before the change, same seeds): a parameter read from the
- * wrong place changes them. */
+ * states measured with the simulator before the change, same seeds; arm2's since re-measured
+ * with its fixed profile): a parameter read from the wrong place changes them. */
 static void test_role_decoding_matches_the_old_results(void)
 {
     struct ref {
@@ -179,10 +309,13 @@ static void test_role_decoding_matches_the_old_results(void)
          3.8599999999999617, 2.945769775461122, 0.0, 0.0},
         {SIM_WORLD_SOCCER, 7, "dribble_ball", {0, 0, 0, 0.2, 2, 1, 0.8, 0}, 8,
          3.559999999999968, 1.9400486704887179, 0.0, 0.0},
+        /* arm2: re-measured with the profile that lands on its target (was 1.5920000000000012,
+         * q 1.002522641163866, 0.5028255949812666 and 1.9040000000000015, q
+         * -0.5042993856043427, 0.6040164481018389); the other worlds are unchanged */
         {SIM_WORLD_ARM2, 1, "reach", {0, 0, 0, 0, 1, 1, 1, 0.5, 0, 0, 2, 2}, 12,
-         1.5920000000000012, 0.0, 1.002522641163866, 0.5028255949812666},
+         1.500000000000001, 0.0, 1.0019675527836833, 0.5024360975388005},
         {SIM_WORLD_ARM2, 2, "reach", {0.1, -0.2, 0.3, -0.4, 1.2, 0.9, -0.5, 0.6, 0.2, -0.1, 2.5, 1.5},
-         12, 1.9040000000000015, 0.0, -0.5042993856043427, 0.6040164481018389},
+         12, 1.8860000000000015, 0.0, -0.5042815318057555, 0.6035824194911523},
         {SIM_WORLD_KITCHEN, 3, "goto_pose", {0, 0, 0, 0, 0.8, 0, 0, 0}, 8,
          2.719999999999986, 0.7373782801201259, 1.203548595242789, -2.400803554780558},
         {SIM_WORLD_KITCHEN, 5, "goto_pose_arm", {0, 0, 0, 0.2, 1, -1, -1.57, 0.1, 1.2, -2.4, 0.5, -1.0},
@@ -312,6 +445,8 @@ int main(void)
     test_state_traj_advance();
     test_reach();
     test_reach_synchronised();
+    test_profile_lands_on_the_target();
+    test_reach_arrives_at_rest_without_a_penalty();
     test_determinism_and_steps();
     test_errors();
     test_param_counts_are_the_catalogue_s();

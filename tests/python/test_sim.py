@@ -44,6 +44,55 @@ def test_reach_ends_at_target_and_follows_profile() -> None:
     assert r.max_joint_speed[0] < 1.1  # cruise speed 1 rad/s respected
 
 
+#: strokes of the letters (F with joint 1 still, W, A) and two others, from rest: q1, q2, q1g, q2g,
+#: cruise speed, acceleration (both joints)
+STROKES = [(-0.4, -0.3, -0.4, 0.3, 1.0, 2.0), (-0.6, 0.9, -0.3, -0.3, 1.0, 2.0),
+           (-0.5, -0.3, 0.0, 0.9, 1.0, 2.0), (0.0, 0.0, 0.2, 0.1, 1.0, 2.0),
+           (0.3, -0.2, -0.5, 0.6, 1.5, 3.0)]
+
+
+def _reach(q1: float, q2: float, q1g: float, q2g: float, vc: float, acc: float,
+           dq1g: float = 0.0, dq2g: float = 0.0, seed: int = 2):
+    return World("arm2", seed=seed).execute(
+        "reach", [q1, q2, 0, 0, vc, vc, q1g, q2g, dq1g, dq2g, acc, acc], trajectory=True,
+        sample_period=0.0)
+
+
+@pytest.mark.parametrize("stroke", STROKES)
+def test_reach_to_rest_costs_only_the_braking(stroke: tuple[float, ...]) -> None:
+    """Arriving at rest is not penalised by the profile generator (issue 15): the reference lands
+    on the way-point at rest and never passes it, the goal test holds as soon as it is there,
+    and stopping costs at most what braking the last w = 0.02 rad/s costs by the trapezoid
+    (w/acc - w^2/(2 acc vc) <= w/acc) over arriving at w, plus one step of counting; arriving at
+    w against the travel (overshoot and return) is not faster than stopping. The explicit
+    profile overshot by 2-3 mrad and dithered back: 0.08-0.21 s more than arriving at 0.02."""
+    q1, q2, q1g, q2g, vc, acc = stroke
+    dt, w = 0.002, 0.02
+    rest = _reach(*stroke)
+    assert rest.success
+    tr = rest.trajectory
+    for j, (q, qg) in enumerate(((q1, q1g), (q2, q2g))):
+        ref = tr[f"ref{j + 1}"]
+        assert np.all(np.sign(qg - q or 1.0) * (ref - qg) <= 0.0), "the reference passed the target"
+        assert ref[-1] == qg
+    stopped = np.nonzero((tr["ref1"] == q1g) & (tr["ref2"] == q2g))[0]
+    assert stopped.size and rest.duration <= tr["t"][stopped[0]] + 1e-9
+    along = [0.0 if qg == q else math.copysign(w, qg - q) for q, qg in ((q1, q1g), (q2, q2g))]
+    fly = _reach(*stroke, along[0], along[1])
+    back = _reach(*stroke, -along[0], -along[1])
+    assert fly.success and back.success
+    assert fly.duration - dt - 1e-9 <= rest.duration <= fly.duration + w / acc + dt + 1e-9
+    assert rest.duration <= back.duration + dt + 1e-9
+
+
+def test_reach_profile_time_is_the_trapezoid_s() -> None:
+    """A 0.5 rad reach at 1 rad/s and 2 rad/s^2 from rest to rest: 0.5 / 1 + 1 / 2 = 1.0 s (it
+    took 1.092 s while the reference overshot and dithered); at 0.02 rad/s 0.9901 s by the
+    trapezoid, counted at the end of the 2 ms step that contains the arrival: 0.992 s."""
+    assert _reach(0.0, 0.0, 0.5, 0.0, 1.0, 2.0).duration == pytest.approx(1.0, abs=1e-9)
+    assert _reach(0.0, 0.0, 0.5, 0.0, 1.0, 2.0, 0.02).duration == pytest.approx(0.992, abs=1e-9)
+
+
 def test_reach_waypoint_speed_shortens_the_move() -> None:
     w = World("arm2", seed=1)
     stop = w.execute("reach", [0, 0, 0, 0, 1.5, 1.5, 1, 0.5, 0, 0, 3, 3]).duration
@@ -342,11 +391,15 @@ def test_grip_and_put_reach_world_targets_from_a_base_off_its_ideal_pose() -> No
 
 #: durations and end states (x, q1) of babbled episodes 0-3 (seed 77) of every action, measured
 #: with the simulator before it decoded parameters by the catalogue's roles (index-based, grip
-#: and put in the table frame d, cx, cy, q1, q2 drawn from the same random numbers)
+#: and put in the table frame d, cx, cy, q1, q2 drawn from the same random numbers; arm2 since
+#: re-measured with its fixed profile)
 BEFORE_ROLES = {
     ("soccer", "goto_pose"): [(4.40999999999995, 2.033726401943505, 0.0), (4.319999999999952, -2.185638823682328, 0.0), (9.249999999999847, -0.2630272041195246, 0.0), (8.939999999999854, 0.9424218834061647, 0.0)],
     ("soccer", "dribble_ball"): [(5.199999999999934, 2.3245491721004248, 0.0), (8.119999999999827, 4.412863494194024, 0.0), (6.469999999999862, 4.4185857824652395, 0.0), (7.5499999999998835, 0.9494324858526255, 0.0)],
-    ("arm2", "reach"): [(1.9600000000000015, 0.0, 0.2903568464417914), (2.0779999999999927, 0.0, -0.11047875740467625), (0.7700000000000006, 0.0, 0.13880066475596475), (1.7760000000000014, 0.0, 0.4735263077858427)],
+    # arm2: re-measured with the profile that lands on its way-point (issue 15; before it:
+    # (1.9600000000000015, 0.0, 0.2903568464417914), (2.0779999999999927, 0.0, -0.11047875740467625),
+    # (0.7700000000000006, 0.0, 0.13880066475596475), (1.7760000000000014, 0.0, 0.4735263077858427))
+    ("arm2", "reach"): [(1.9560000000000015, 0.0, 0.2895793233881516), (2.0779999999999927, 0.0, -0.11001207987773211), (0.7700000000000006, 0.0, 0.13880156164447577), (1.7640000000000013, 0.0, 0.47317382381820305)],
     ("kitchen", "goto_pose"): [(7.109999999999893, -0.876628000658807, 1.2018144745197015), (6.569999999999904, -0.12676751896077681, 1.2009015175562796), (9.54999999999984, 1.1750383224846204, 1.1993180518811313), (4.329999999999952, 1.040340503076816, 1.2002930154941671)],
     ("kitchen", "goto_pose_arm"): [(7.109999999999893, -0.8766118450881824, 0.13383965097522044), (6.569999999999904, -0.12678467004732533, -1.072455497534922), (9.54999999999984, 1.1750382256795104, 0.3089349168648887), (4.329999999999952, 1.0403363467115616, 0.7482681924106371)],
     ("kitchen", "grip"): [(4.109999999999957, 0.9846702030429275, 0.9405858088671177), (5.469999999999928, 1.1905457759985798, 0.9063882385807203), (4.819999999999942, 1.1652048456866453, 0.31235866812904334), (4.42999999999995, 0.9829936283932598, 1.278163402262571)],
