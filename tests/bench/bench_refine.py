@@ -168,8 +168,9 @@ def soccer_problem(rng: np.random.Generator) -> Any:
     from a random start to the ball) then dribbleBall to a pose before the goal; free: the
     approach heading (full circle, periodic) and speed in [0, 0.3]; random trees of 16..32
     leaves over the 5 goto_pose features."""
+    from random_trees import random_tree
+
     from subgoal.core.chain import ActionChain
-    from subgoal.core.model_format import random_tree
     from subgoal.core.tables import ModelTable
 
     chain = ActionChain(max_actions=2, max_ids=16)
@@ -209,7 +210,7 @@ def reach_problem(rng: np.random.Generator) -> Any:
     two cruise speeds (in [0.5, 2]), 10 in all; random trees of 16..32 leaves over the 10 reach
     features. Structured (affine features), so DEFAULT uses the branch and bound."""
     from subgoal.core.chain import ActionChain
-    from subgoal.core.model_format import random_tree
+
     from subgoal.core.tables import ModelTable
 
     chain = ActionChain(max_actions=5, max_ids=64)

@@ -2,10 +2,12 @@
 goto_pose features (python make_core_tables.py OUT6 OUT5)."""
 
 import sys
+from pathlib import Path
 
 import numpy as np
 
-from subgoal.core.model_format import random_tree
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+from random_trees import random_tree  # noqa: E402  (tests/python/random_trees.py)
 
 rng = np.random.default_rng(30)
 random_tree(rng, 6, 32, (0.0, 1.0), clamp=True, name="bench6").write(sys.argv[1])

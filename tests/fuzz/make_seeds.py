@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from subgoal.core.model_format import random_tree
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+from random_trees import random_tree  # noqa: E402  (tests/python/random_trees.py)
 
 out = Path(sys.argv[1])
 out.mkdir(parents=True, exist_ok=True)

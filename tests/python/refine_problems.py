@@ -9,9 +9,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from random_trees import random_tree
 
 from subgoal.core.chain import ActionChain
-from subgoal.core.model_format import random_tree
 from subgoal.core.tables import ModelTable
 
 BENCH_BOUND = {1: 0.5, 2: 0.25, 3: 0.75}

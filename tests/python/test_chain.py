@@ -11,7 +11,7 @@ import pytest
 from subgoal.core.catalogue import action_type, builtin_types
 from subgoal.core.chain import ActionChain
 from subgoal.errors import SubgoalError
-from subgoal.core.model_format import random_tree
+from random_trees import random_tree
 from paper_chain import soccer_example_chain
 from subgoal.core.tables import ModelTable
 

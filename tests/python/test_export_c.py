@@ -7,7 +7,7 @@ import subprocess
 import numpy as np
 
 from subgoal.cli import main as cli_main
-from subgoal.core.model_format import random_tree
+from random_trees import random_tree
 from subgoal.paths import REPO, build_dir
 
 MAIN_C = r"""

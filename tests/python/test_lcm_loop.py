@@ -411,8 +411,9 @@ def kitchen_models(tmp_path_factory) -> Path:
     values only steer the refinement)."""
     import numpy as np
 
+    from random_trees import random_tree
+
     from subgoal.core.catalogue import action_type
-    from subgoal.core.model_format import random_tree
 
     out = tmp_path_factory.mktemp("kitchen-models")
     rng = np.random.default_rng(4)

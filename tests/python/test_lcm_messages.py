@@ -24,7 +24,7 @@ from subgoal.core.chain import ActionChain
 from subgoal.errors import SubgoalError
 from subgoal.core.lcm_msgs import (action_request_t, action_status_t, chain_request_t, chain_result_t,
                               robot_state_t)
-from subgoal.core.model_format import random_tree
+from random_trees import random_tree
 from subgoal.core.tables import ModelTable
 
 TOP = Path(__file__).resolve().parents[2]

@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from subgoal.errors import SubgoalError
+from random_trees import random_tree
+
 from subgoal.core.model_format import (FORMAT_VERSION, HEADER_BYTES, LEAF, ModelTree, Node,
-                                       random_tree, to_c_source)
+                                       to_c_source)
 from subgoal.core.tables import ModelTable
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from subgoal.core.catalogue import action_type
 from subgoal.cli import main
-from subgoal.core.model_format import random_tree
+from random_trees import random_tree
 from subgoal.planning import plan_chain
 from subgoal.planning.anchoring import anchor
 from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,

@@ -12,7 +12,7 @@ import pytest
 from subgoal.core.chain import ActionChain
 from subgoal.cli import main
 from subgoal.errors import SubgoalError
-from subgoal.core.model_format import random_tree
+from random_trees import random_tree
 from refine_problems import random_problem, write_random_problem
 from subgoal.core.refine import commit, refine
 from subgoal.core.tables import ModelTable

@@ -40,11 +40,11 @@ except ImportError:  # pragma: no cover - older scikit-learn
     def _validate_data(est, *args, **kwargs):  # type: ignore[no-untyped-def]
         return est._validate_data(*args, **kwargs)
 
+from subgoal.core import _native
 from subgoal.learn import _shim
 from subgoal.learn._grow import TreeNode, grow
 from subgoal.core.model_format import LEAF, ModelTree, Node
 
-MAX_TABLE_DEPTH = 64  # SG_MODEL_MAX_DEPTH: longest root-to-leaf path, in nodes
 
 
 def estimated_error(n: int, v: int, abs_err_sum: float, multiplier: float = 1.0) -> float:
@@ -117,9 +117,10 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
                              f"{self.node_features!r}")
         if feature_names is not None and len(feature_names) != d:
             raise ValueError(f"{len(feature_names)} feature names for {d} features")
-        max_depth = MAX_TABLE_DEPTH if self.max_depth is None else int(self.max_depth)
-        if not 1 <= max_depth <= MAX_TABLE_DEPTH:
-            raise ValueError(f"max_depth must be in 1..{MAX_TABLE_DEPTH}, got {self.max_depth}")
+        limit = int(_native.lib().SG_MODEL_MAX_DEPTH)  # the longest root-to-leaf path, nodes
+        max_depth = limit if self.max_depth is None else int(self.max_depth)
+        if not 1 <= max_depth <= limit:
+            raise ValueError(f"max_depth must be in 1..{limit}, got {self.max_depth}")
         self.n_features_in_ = d
         self.feature_names_ = list(feature_names) if feature_names is not None else \
             [f"x{i}" for i in range(d)]

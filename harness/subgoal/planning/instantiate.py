@@ -134,9 +134,6 @@ Spec = Union[Bound, Free, Derived]
 Ref = tuple[int, float, float]
 
 
-def _wrap(a: float) -> float:
-    return (a + PI) % (2 * PI) - PI
-
 
 def _in_angular(v: float, f: Free) -> bool:
     if f.full_circle:

@@ -19,7 +19,6 @@ kitchen  tables 0, 1 of the state become "tableA" (access edge and grip side as 
 
 from __future__ import annotations
 
-import math
 from typing import Any, Mapping
 
 from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,
@@ -97,7 +96,3 @@ def planning_world(scenario: str) -> str:
     if scenario in ("kitchen1", "kitchen2"):
         return "kitchen"
     raise ValueError(f"scenario {scenario!r} has no planning domain")
-
-
-def wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi

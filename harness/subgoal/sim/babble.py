@@ -109,6 +109,8 @@ def _pose_pair(rng: np.random.Generator, start: tuple[float, float],
 
 
 def _wrap(a: float) -> float:
+    """The sampler's own wrap of a drawn heading (part of the sampler's definition: changing
+    it would change the babbled data; the library's wrap is sg_wrap_angle)."""
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
