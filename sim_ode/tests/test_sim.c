@@ -1,12 +1,16 @@
 /* C tests of the simulator API: physics sanity, determinism, step-wise execution, errors,
- * decoding by the catalogue's roles, world-frame grip and put; arm2's profile generator
- * (ctrl.h, internal) lands on its target. */
+ * decoding by the catalogue's roles, world-frame grip and put, every failure reason provoked
+ * and checked by its code, driving across +-pi; arm2's profile generator (ctrl.h, internal)
+ * lands on its target. */
 #include "check.h"
 #include "ctrl.h"
 #include "sim_ode/sim.h"
 #include "subgoal/catalogue.h"
 
 #include <string.h>
+
+#define TABLE_TOP 0.72 /* docs/sim.md: the tables' height */
+#define KIT_OPEN 0.14  /* the kitchen gripper's opening */
 
 static void test_reach(void)
 {
@@ -440,6 +444,207 @@ static void test_grip_put_world_frame(void)
     sim_world_destroy(w);
 }
 
+/* --- every way an action can fail, each provoked and checked by its code -------------------- */
+
+static void expect_failure(const char *what, sim_status st, const sim_result *r, sim_failure f)
+{
+    CHECK_EQ_INT(st, SIM_OK);
+    CHECK(!r->success);
+    if (r->failure != f)
+        fprintf(stderr, "  %s: failure %s, expected %s\n", what, sim_failure_name(r->failure),
+                sim_failure_name(f));
+    CHECK_EQ_INT(r->failure, f);
+}
+
+static void test_failure_reasons(void)
+{
+    sim_world *w;
+    sim_result r;
+    sim_options o;
+    sim_state s;
+    sim_status st;
+    /* timeout: a 3 m drive with a 0.5 s limit ends exactly at the limit; an abort is one too */
+    {
+        const double p[8] = {0, 0, 0, 0, 3, 0, 0, 0};
+        int running = 0;
+        sim_options_default(SIM_WORLD_SOCCER, &o);
+        o.time_limit = 0.5;
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, &o, 1, &w), SIM_OK);
+        st = sim_execute(w, "goto_pose", p, 8, 0, NULL, &r);
+        expect_failure("timeout", st, &r, SIM_FAIL_TIMEOUT);
+        CHECK_NEAR(r.duration, 0.5, 1e-9);
+        CHECK(strstr(sim_last_error(w), "time limit") != NULL);
+        CHECK_EQ_INT(sim_action_begin(w, "goto_pose", p, 8, 0, NULL), SIM_OK);
+        CHECK_EQ_INT(sim_action_step(w, 10, &running), SIM_OK);
+        CHECK(running);
+        CHECK_EQ_INT(sim_action_abort(w), SIM_OK);
+        CHECK_EQ_INT(sim_action_result(w, &r), SIM_OK);
+        CHECK_EQ_INT(r.failure, SIM_FAIL_TIMEOUT);
+        CHECK_NEAR(r.duration, 0.1, 1e-9);
+        CHECK_EQ_INT(sim_action_abort(w), SIM_E_IDLE);
+        sim_world_destroy(w);
+    }
+    /* collision: the kitchen base drives into table 0 (its edge at x = 1.6) */
+    {
+        const double p[8] = {1.0, 0, 0, 0.3, 2.0, 0, 0, 0};
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, NULL, 1, &w), SIM_OK);
+        st = sim_execute(w, "goto_pose", p, 8, 0, NULL, &r);
+        expect_failure("collision", st, &r, SIM_FAIL_COLLISION);
+        CHECK(r.duration < 1.5);
+        CHECK(r.final_state.x > 1.6 - 0.26 - 0.05 && r.final_state.x < 1.6); /* at the edge */
+        sim_world_destroy(w);
+    }
+    /* ball_lost: a fast, sharp turn with the ball in the dribbler (limits raised) */
+    {
+        const double p[8] = {0, 0, 0, 0.3, -2, 0, 3.1, 0};
+        double ex, ey;
+        sim_options_default(SIM_WORLD_SOCCER, &o);
+        o.dribble_v_max = 5.0;
+        o.dribble_acc = 50.0;
+        o.dribble_lat_acc = 50.0;
+        o.dribble_omega_max = 20.0;
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, &o, 1, &w), SIM_OK);
+        st = sim_execute(w, "dribble_ball", p, 8, 0, NULL, &r);
+        expect_failure("ball_lost", st, &r, SIM_FAIL_BALL_LOST);
+        ex = r.final_state.ball[0] - r.final_state.x;
+        ey = r.final_state.ball[1] - r.final_state.y;
+        CHECK(sqrt(ex * ex + ey * ey) > 0.10 && sqrt(ex * ex + ey * ey) < 0.25); /* just lost */
+        sim_world_destroy(w);
+    }
+    /* blowup: absurd gains; the world then needs a reset */
+    {
+        const double p[12] = {0, 0, 0, 0, 1, 1, 1, 0.5, 0, 0, 2, 2};
+        sim_options_default(SIM_WORLD_ARM2, &o);
+        o.gain_scale = 1e6;
+        o.torque_scale = 1e6;
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_ARM2, &o, 1, &w), SIM_OK);
+        st = sim_execute(w, "reach", p, 12, 0, NULL, &r);
+        expect_failure("blowup", st, &r, SIM_FAIL_BLOWUP);
+        CHECK(r.duration < 0.02);
+        CHECK_EQ_INT(sim_world_advance(w, 1), SIM_E_NEEDS_RESET);
+        CHECK_EQ_INT(sim_execute(w, "reach", p, 12, 0, NULL, &r), SIM_E_NEEDS_RESET);
+        CHECK_EQ_INT(sim_world_reset(w, 1), SIM_OK);
+        CHECK_EQ_INT(sim_world_advance(w, 1), SIM_OK);
+        sim_world_destroy(w);
+    }
+    /* joint_limit: joint 1 fast to 2.88 rad and on at 4 rad/s: it runs into its stop at 2.9 */
+    {
+        const double p[12] = {0, 0, 0, 0, 4, 1, 2.88, 0.0, 4.0, 0, 30, 2};
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_ARM2, NULL, 1, &w), SIM_OK);
+        st = sim_execute(w, "reach", p, 12, 0, NULL, &r);
+        expect_failure("joint_limit", st, &r, SIM_FAIL_JOINT_LIMIT);
+        CHECK(fabs(r.final_state.q[0]) > 2.9 - 0.005 - 1e-9 && r.duration < 2.0);
+        sim_world_destroy(w);
+    }
+    /* grasp: the cup floats above the table at the target and falls while the arm reaches;
+     * the fingers close where it was */
+    {
+        const double p[7] = {1.0, 0, 0, 1.80, -0.05, 1.2, -2.4};
+        sim_options_default(SIM_WORLD_KITCHEN, &o);
+        o.noise_scale = 0.0;
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, &o, 1, &w), SIM_OK);
+        sim_world_get_state(w, &s);
+        s.x = 1.0;
+        s.y = 0.0;
+        s.phi = 0.0;
+        s.cups[0].x = 1.80;
+        s.cups[0].y = -0.05;
+        s.cups[0].z = 0.92;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        st = sim_execute(w, "grip", p, 7, SIM_FROM_CURRENT, NULL, &r);
+        expect_failure("grasp", st, &r, SIM_FAIL_GRASP);
+        CHECK_EQ_INT(r.final_state.held_cup, -1);
+        CHECK(r.final_state.grip == 0.0);
+        CHECK(r.duration < 4.0); /* the fingers closed at once, 0.14 m at 0.1 m/s */
+        CHECK_NEAR(r.final_state.cups[0].z, TABLE_TOP + 0.06, 0.03);
+        /* unreachable: a place point over the table but 1.5 m from the base */
+        sim_world_get_state(w, &s);
+        s.held_cup = 0;
+        s.grip = 0.08;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        {
+            const double q[7] = {1.0, 0, 0, 2.35, 0.0, s.q[0], s.q[1]};
+            st = sim_execute(w, "put", q, 7, SIM_FROM_CURRENT, NULL, &r);
+            expect_failure("unreachable", st, &r, SIM_FAIL_UNREACHABLE);
+            CHECK(r.duration < 0.1);
+            CHECK(strstr(sim_last_error(w), "workspace") != NULL);
+        }
+        /* precondition: grip while holding a cup */
+        CHECK_EQ_INT(sim_execute(w, "grip", p, 7, SIM_FROM_CURRENT, NULL, &r), SIM_E_PRECONDITION);
+        CHECK(strstr(sim_last_error(w), "already holds") != NULL);
+        /* precondition: put with the gripper empty */
+        sim_world_get_state(w, &s);
+        s.held_cup = -1;
+        s.grip = KIT_OPEN;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_execute(w, "put", p, 7, SIM_FROM_CURRENT, NULL, &r), SIM_E_PRECONDITION);
+        CHECK(strstr(sim_last_error(w), "no cup") != NULL);
+        /* precondition: 0.9 m from the edge (allowed: 0.35-0.85 from the current state) */
+        s.x = 1.6 - 0.9;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_execute(w, "grip", p, 7, SIM_FROM_CURRENT, NULL, &r), SIM_E_PRECONDITION);
+        s.x = 1.6 - 0.84;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_action_begin(w, "grip", p, 7, SIM_FROM_CURRENT, NULL), SIM_OK);
+        CHECK_EQ_INT(sim_action_abort(w), SIM_OK);
+        sim_world_destroy(w);
+    }
+    /* precondition: dribbling without the ball in the dribbler */
+    {
+        const double p[8] = {0, 0, 0, 0.2, 2, 1, 0.8, 0};
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, NULL, 1, &w), SIM_OK);
+        CHECK_EQ_INT(sim_execute(w, "dribble_ball", p, 8, SIM_FROM_CURRENT, NULL, &r),
+                     SIM_E_PRECONDITION);
+        CHECK(strstr(sim_last_error(w), "within 0.06 m") != NULL);
+        sim_world_destroy(w);
+    }
+}
+
+/* The names of the failures, each its own, in the order of sim_failure; others "unknown". */
+static void test_failure_names(void)
+{
+    static const char *const names[SIM_FAIL_END_] = {"none", "timeout", "ball_lost", "collision",
+                                                     "blowup", "unreachable", "grasp",
+                                                     "joint_limit"};
+    int f;
+    for (f = 0; f < (int)SIM_FAIL_END_; ++f)
+        CHECK(strcmp(sim_failure_name((sim_failure)f), names[f]) == 0);
+    CHECK(strcmp(sim_failure_name(SIM_FAIL_END_), "unknown") == 0);
+    CHECK(strcmp(sim_failure_name((sim_failure)-1), "unknown") == 0);
+    CHECK(strcmp(sim_strerror(SIM_E_PRECONDITION), sim_strerror(SIM_E_STATE)) != 0);
+    CHECK(strcmp(sim_strerror((sim_status)999), "unknown sim_status") == 0);
+}
+
+/* Driving along -x, where headings cross +-pi: from heading -3.1 (just past -pi) to a goal
+ * 2 m ahead with goal heading pi. The steering error and the goal heading must be wrapped, or
+ * the robot turns the long way round; it takes what the mirror image along +x takes. */
+static void test_drive_across_pi(void)
+{
+    const double minus[8] = {0, 0, -3.1, 0, -2, 0, SG_PI, 0};
+    const double plus[8] = {0, 0, -3.1 + SG_PI, 0, 2, 0, 0, 0};
+    double d[2];
+    int k;
+    for (k = 0; k < 2; ++k) {
+        sim_world *w;
+        sim_result r;
+        sim_state s;
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, NULL, 11, &w), SIM_OK);
+        sim_world_get_state(w, &s);
+        s.ball_present = 0;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_execute(w, "goto_pose", k ? plus : minus, 8, SIM_FROM_PARAMS, NULL, &r),
+                     SIM_OK);
+        CHECK(r.success);
+        CHECK(fabs(sg_wrap_angle(r.final_state.phi - (k ? 0.0 : SG_PI))) < 0.2 + 0.02);
+        CHECK(fabs(r.final_state.x - (k ? 2.0 : -2.0)) < 0.1);
+        d[k] = r.duration;
+        sim_world_destroy(w);
+    }
+    if (!(fabs(d[0] - d[1]) < 0.3))
+        fprintf(stderr, "  along -x %.3f s, along +x %.3f s\n", d[0], d[1]);
+    CHECK(fabs(d[0] - d[1]) < 0.3);
+}
+
 int main(void)
 {
     test_state_traj_advance();
@@ -452,5 +657,8 @@ int main(void)
     test_param_counts_are_the_catalogue_s();
     test_role_decoding_matches_the_old_results();
     test_grip_put_world_frame();
+    test_failure_reasons();
+    test_failure_names();
+    test_drive_across_pi();
     return check_summary("test_sim");
 }

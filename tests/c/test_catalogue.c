@@ -523,6 +523,22 @@ static void test_angles(void)
     CHECK_NEAR(sg_wrap_angle(3.5), 3.5 - SG_TWO_PI, 1e-12);
     CHECK_NEAR(sg_wrap_angle(-7.0), -7.0 + SG_TWO_PI, 1e-12);
     CHECK_NEAR(sg_wrap_angle(nextafter(SG_PI, 4.0)), -SG_PI, 1e-15);
+    /* just below -pi the shift by pi and a turn rounds onto +pi: the result must still be in
+     * [-pi, pi), as for every double within 64 ulps of an odd multiple of pi */
+    CHECK(sg_wrap_angle(nextafter(-SG_PI, -4.0)) == -SG_PI);
+    {
+        const double odd[6] = {SG_PI, -SG_PI, 3 * SG_PI, -3 * SG_PI, 101 * SG_PI, -101 * SG_PI};
+        int b, k, outside = 0;
+        for (b = 0; b < 6; ++b) {
+            double lo = odd[b], hi = odd[b];
+            for (k = 0; k < 64; ++k) {
+                double wl = sg_wrap_angle(lo = nextafter(lo, -INFINITY));
+                double wh = sg_wrap_angle(hi = nextafter(hi, INFINITY));
+                outside += !(wl >= -SG_PI && wl < SG_PI) + !(wh >= -SG_PI && wh < SG_PI);
+            }
+        }
+        CHECK_EQ_INT(outside, 0);
+    }
     for (i = 0; i < 2000; ++i) {
         double a = uni(-1e6, 1e6), w = sg_wrap_angle(a);
         CHECK(w >= -SG_PI && w < SG_PI);

@@ -1,5 +1,6 @@
 /* Model tables: validation faults (one per code), prediction, clamping, batch; format versions 1
- * and 2 (the resolution). */
+ * and 2 (the resolution); the walk exactly at split thresholds and clamp bounds; the limits
+ * (depth, feature count, point clamps); every status code's name and text. */
 #include <string.h>
 
 #include "check.h"
@@ -171,19 +172,215 @@ static void test_versions(void)
     CHECK(strcmp(sg_strerror(SG_E_MODEL_RESOLUTION), "unknown status code") != 0);
 }
 
-static void test_crc(void)
+/* The walk exactly at a split threshold: "x <= t" goes left (docs/model-format.md), the next
+ * double above t goes right, on both levels of the small table; and the clamp bounds
+ * themselves. leaf_of, predict and predict_batch agree. */
+static void test_threshold_ties(void)
 {
-    /* the standard check value of CRC-32 */
-    CHECK_EQ_INT(sg_crc32("123456789", 9), 0xCBF43926u);
+    sg_model m;
+    struct {
+        double x0, x1;
+        uint32_t leaf;
+        double y;
+    } cases[8];
+    const double up5 = nextafter(5.0, INFINITY), up3 = nextafter(3.0, INFINITY);
+    sg_real rows[16], out[8], y;
+    size_t i, done = 0;
+    uint32_t leaf;
+    /* node0: x0 <= 5 ? leaf 0 (1 + 2 x0) : node2; node2: x1 <= 3 ? leaf 1 (10 - x0 + x1)
+     * : leaf 2 (0.5 x1); both features clamped to [0, 10] */
+    cases[0].x0 = 5.0, cases[0].x1 = 7.0, cases[0].leaf = 0, cases[0].y = 11.0;
+    cases[1].x0 = up5, cases[1].x1 = 3.0, cases[1].leaf = 1, cases[1].y = 10.0 - up5 + 3.0;
+    cases[2].x0 = up5, cases[2].x1 = up3, cases[2].leaf = 2, cases[2].y = 0.5 * up3;
+    cases[3].x0 = nextafter(5.0, 0.0), cases[3].x1 = 9.0, cases[3].leaf = 0;
+    cases[3].y = 1.0 + 2.0 * nextafter(5.0, 0.0);
+    cases[4].x0 = 10.0, cases[4].x1 = 3.0, cases[4].leaf = 1, cases[4].y = 3.0; /* clamp hi */
+    cases[5].x0 = 10.5, cases[5].x1 = 10.0, cases[5].leaf = 2, cases[5].y = 5.0; /* clamped */
+    cases[6].x0 = 0.0, cases[6].x1 = 0.0, cases[6].leaf = 0, cases[6].y = 1.0;   /* clamp lo */
+    cases[7].x0 = -1e300, cases[7].x1 = 12.0, cases[7].leaf = 0, cases[7].y = 1.0;
+    CHECK_EQ_INT(sg_model_view(g_table, g_size, &m), SG_OK);
+    for (i = 0; i < 8; ++i) {
+        const sg_real row[2] = {cases[i].x0, cases[i].x1};
+        rows[2 * i] = row[0];
+        rows[2 * i + 1] = row[1];
+        CHECK_EQ_INT(sg_model_leaf_of(&m, row, 2, &leaf), SG_OK);
+        CHECK_EQ_INT(leaf, cases[i].leaf);
+        CHECK_EQ_INT(sg_model_predict(&m, row, 2, &y), SG_OK);
+        CHECK_NEAR(y, cases[i].y, 0.0);
+    }
+    CHECK_EQ_INT(sg_model_predict_batch(&m, rows, 8, 2, out, &done), SG_OK);
+    CHECK_EQ_INT(done, 8);
+    for (i = 0; i < 8; ++i)
+        CHECK_NEAR(out[i], cases[i].y, 0.0);
 }
 
+/* --- tables of any shape: a chain of splits, many features, point clamps ----------------- */
+
+static unsigned char g_big[8192];
+
+/* A version-1 table without clamping (or, with clamp_lo/clamp_hi, every feature clamped to that
+ * range) whose tree is a chain of n_splits splits on feature 0 at thresholds 0, 1, 2, ...: split
+ * k's left child is leaf k, its right child split k + 1, the last right child leaf n_splits.
+ * Leaf k predicts k + sum of the features. Returns the size, 0 if it does not fit. */
+static size_t chain_table(uint32_t n_features, uint32_t n_splits, int clamp, double clamp_lo,
+                          double clamp_hi)
+{
+    const uint32_t nn = 2u * n_splits + 1u, nl = n_splits + 1u, nc = nl * (n_features + 1u);
+    const size_t size = 64 + (clamp ? 16u * n_features : 0u) + 24u * nn + 8u * nc;
+    unsigned char *p, *t = g_big;
+    uint32_t i, k;
+    if (size > sizeof g_big)
+        return 0;
+    memset(t, 0, size);
+    memcpy(t, "SGMT", 4);
+    tb_u16(t + 4, 1);
+    tb_u16(t + 6, clamp ? SG_MODEL_FLAG_CLAMP : 0u);
+    tb_u32(t + 8, (uint32_t)size);
+    tb_u32(t + 16, n_features);
+    tb_u32(t + 20, nn);
+    tb_u32(t + 24, nl);
+    tb_u32(t + 28, nc);
+    memcpy(t + 32, "chain", 5);
+    p = t + 64;
+    for (i = 0; clamp && i < n_features; ++i, p += 16) {
+        tb_f64(p, clamp_lo);
+        tb_f64(p + 8, clamp_hi);
+    }
+    /* preorder: split 0, leaf 0, split 1, leaf 1, ..., split n-1, leaf n-1, leaf n */
+    for (k = 0; k < n_splits; ++k) {
+        unsigned char *split = p + 24u * (2u * k), *leaf = p + 24u * (2u * k + 1u);
+        tb_u32(split, 0);
+        tb_u32(split + 4, 2u * k + 1u);
+        tb_u32(split + 8, 2u * k + 2u);
+        tb_f64(split + 16, (double)k);
+        tb_u32(leaf, (uint32_t)-1);
+        tb_u32(leaf + 4, k);
+    }
+    tb_u32(p + 24u * (2u * n_splits), (uint32_t)-1);
+    tb_u32(p + 24u * (2u * n_splits) + 4, n_splits);
+    p += 24u * nn;
+    for (k = 0; k < nl; ++k) {
+        tb_f64(p, (double)k);
+        p += 8;
+        for (i = 0; i < n_features; ++i, p += 8)
+            tb_f64(p, 1.0);
+    }
+    tb_fix_crc(t, size);
+    return size;
+}
+
+static void test_limits(void)
+{
+    sg_model m;
+    sg_real x[SG_MODEL_MAX_FEATURES + 1], y = 0;
+    size_t size, i;
+    uint32_t leaf = 99;
+    for (i = 0; i <= SG_MODEL_MAX_FEATURES; ++i)
+        x[i] = 0.0;
+    /* a chain of SG_MODEL_MAX_DEPTH - 1 splits is exactly SG_MODEL_MAX_DEPTH deep: valid; one
+     * split more is too deep */
+    size = chain_table(1, SG_MODEL_MAX_DEPTH - 1u, 0, 0.0, 0.0);
+    CHECK(size > 0);
+    CHECK_EQ_INT(sg_model_view(g_big, size, &m), SG_OK);
+    CHECK_EQ_INT(m.depth, SG_MODEL_MAX_DEPTH);
+    x[0] = 1e9; /* right at every split: the deepest leaf */
+    CHECK_EQ_INT(sg_model_leaf_of(&m, x, 1, &leaf), SG_OK);
+    CHECK_EQ_INT(leaf, SG_MODEL_MAX_DEPTH - 1u);
+    x[0] = 7.0; /* exactly at split 7's threshold: its left leaf */
+    CHECK_EQ_INT(sg_model_leaf_of(&m, x, 1, &leaf), SG_OK);
+    CHECK_EQ_INT(leaf, 7);
+    CHECK_EQ_INT(sg_model_predict(&m, x, 1, &y), SG_OK);
+    CHECK_NEAR(y, 14.0, 0.0);
+    size = chain_table(1, SG_MODEL_MAX_DEPTH, 0, 0.0, 0.0);
+    CHECK_EQ_INT(sg_model_view(g_big, size, &m), SG_E_MODEL_DEPTH);
+    /* SG_MODEL_MAX_FEATURES features are allowed, one more is not */
+    size = chain_table(SG_MODEL_MAX_FEATURES, 1, 0, 0.0, 0.0);
+    CHECK_EQ_INT(sg_model_view(g_big, size, &m), SG_OK);
+    CHECK_EQ_INT(m.n_features, SG_MODEL_MAX_FEATURES);
+    x[0] = 0.0;
+    x[SG_MODEL_MAX_FEATURES - 1] = 2.5;
+    CHECK_EQ_INT(sg_model_predict(&m, x, SG_MODEL_MAX_FEATURES, &y), SG_OK);
+    CHECK_NEAR(y, 2.5, 0.0); /* leaf 0: 0 + sum */
+    size = chain_table(SG_MODEL_MAX_FEATURES + 1u, 1, 0, 0.0, 0.0);
+    CHECK_EQ_INT(sg_model_view(g_big, size, &m), SG_E_MODEL_FEATURE);
+    /* a clamp range of one point (lo == hi) is valid and pins the feature */
+    size = chain_table(2, 3, 1, 1.5, 1.5);
+    CHECK_EQ_INT(sg_model_view(g_big, size, &m), SG_OK);
+    x[0] = -4.0;
+    x[1] = 9.0;
+    CHECK_EQ_INT(sg_model_leaf_of(&m, x, 2, &leaf), SG_OK);
+    CHECK_EQ_INT(leaf, 2); /* 1.5 > 0, > 1, <= 2 */
+    CHECK_EQ_INT(sg_model_predict(&m, x, 2, &y), SG_OK);
+    CHECK_NEAR(y, 2.0 + 3.0, 0.0);
+    size = chain_table(2, 3, 1, 1.5, nextafter(1.5, 0.0));
+    CHECK_EQ_INT(sg_model_view(g_big, size, &m), SG_E_MODEL_CLAMP);
+}
+
+static void test_crc(void)
+{
+    /* the standard check value of CRC-32, and the empty input */
+    CHECK_EQ_INT(sg_crc32("123456789", 9), 0xCBF43926u);
+    CHECK_EQ_INT(sg_crc32("", 0), 0u);
+    CHECK_EQ_INT(sg_crc32("a", 1), 0xE8B7BE43u);
+}
+
+/* Every status code of subgoal/base.h, as spelled there. */
+#define CODE(c) {c, #c}
+static const struct {
+    sg_status code;
+    const char *name;
+} k_codes[] = {
+    CODE(SG_OK), CODE(SG_E_NULL), CODE(SG_E_ARGUMENT), CODE(SG_E_WORKSPACE),
+    CODE(SG_E_ALIGNMENT), CODE(SG_E_CAPACITY), CODE(SG_E_NONFINITE_INPUT),
+    CODE(SG_E_MODEL_MAGIC), CODE(SG_E_MODEL_VERSION), CODE(SG_E_MODEL_TRUNCATED),
+    CODE(SG_E_MODEL_SIZE), CODE(SG_E_MODEL_CRC), CODE(SG_E_MODEL_CHILD), CODE(SG_E_MODEL_FEATURE),
+    CODE(SG_E_MODEL_NONFINITE), CODE(SG_E_MODEL_LEAF), CODE(SG_E_MODEL_CLAMP),
+    CODE(SG_E_MODEL_EMPTY), CODE(SG_E_MODEL_FLAGS), CODE(SG_E_MODEL_DEPTH),
+    CODE(SG_E_MODEL_RESOLUTION), CODE(SG_E_UNKNOWN_ACTION), CODE(SG_E_DUPLICATE),
+    CODE(SG_E_NO_MODEL), CODE(SG_E_FEATURE_COUNT), CODE(SG_E_RANGE_INVERTED),
+    CODE(SG_E_RANGE_EMPTY), CODE(SG_E_UNDEFINED_ID), CODE(SG_E_PARAM_COUNT), CODE(SG_E_BAD_TYPE),
+    CODE(SG_E_FEATURES), CODE(SG_E_MODEL_NONFINITE_OUT), CODE(SG_E_FREE_COUNT), CODE(SG_E_BUDGET),
+    CODE(SG_E_INFEASIBLE), CODE(SG_E_NOT_CONVERGED), CODE(SG_E_STRUCTURE), CODE(SG_E_MSG_DECODE),
+    CODE(SG_E_MSG_VERSION), CODE(SG_E_MSG_INVALID), CODE(SG_E_MSG_CAPACITY), CODE(SG_E_MSG_NAME),
+    CODE(SG_E_MSG_ENUM), CODE(SG_E_MSG_BUFFER), CODE(SG_E_MSG_TYPE), CODE(SG_E_MSG_STALE),
+    CODE(SG_E_EXEC_PHASE), CODE(SG_E_EXEC_STEP), CODE(SG_E_EXEC_DURATION),
+    CODE(SG_E_EXEC_NONFINITE_SUM), CODE(SG_E_EXEC_STATE)};
+#undef CODE
+#define N_CODES (sizeof k_codes / sizeof k_codes[0])
+
+/* Every code has its own name (the enumerator's spelling) and its own text; codes that do not
+ * exist say so (sg_strerror's "unknown status code", sg_status_name's "SG_E_UNKNOWN"). */
 static void test_strerror(void)
 {
-    int code;
-    for (code = 0; code < SG_STATUS_END_; ++code)
-        CHECK(sg_strerror((sg_status)code) != NULL);
-    CHECK(strcmp(sg_status_name(SG_E_MODEL_CRC), "SG_E_MODEL_CRC") == 0);
-    CHECK(strcmp(sg_strerror((sg_status)12345), "unknown status code") == 0);
+    const char *const unknown = "unknown status code";
+    size_t i, j;
+    int code, listed = 0;
+    for (i = 0; i < N_CODES; ++i) {
+        const char *name = sg_status_name(k_codes[i].code), *text = sg_strerror(k_codes[i].code);
+        if (strcmp(name, k_codes[i].name) != 0)
+            fprintf(stderr, "status %d: name %s, not %s\n", (int)k_codes[i].code, name,
+                    k_codes[i].name);
+        CHECK(strcmp(name, k_codes[i].name) == 0);
+        CHECK(strcmp(text, unknown) != 0 && strlen(text) > 5 && strcmp(text, name) != 0);
+        for (j = 0; j < i; ++j) {
+            CHECK(k_codes[j].code != k_codes[i].code);
+            CHECK(strcmp(sg_strerror(k_codes[j].code), text) != 0);
+        }
+    }
+    CHECK_EQ_INT(k_codes[N_CODES - 1].code + 1, SG_STATUS_END_); /* the list is complete */
+    for (code = -3; code < SG_STATUS_END_ + 3; ++code) {
+        int known = 0;
+        for (i = 0; i < N_CODES; ++i)
+            known |= (int)k_codes[i].code == code;
+        listed += known;
+        if (!known) {
+            CHECK(strcmp(sg_strerror((sg_status)code), unknown) == 0);
+            CHECK(strcmp(sg_status_name((sg_status)code), "SG_E_UNKNOWN") == 0);
+        }
+    }
+    CHECK_EQ_INT(listed, (int)N_CODES);
+    CHECK(strcmp(sg_strerror((sg_status)12345), unknown) == 0);
+    CHECK(strcmp(sg_status_name((sg_status)12345), "SG_E_UNKNOWN") == 0);
 }
 
 int main(void)
@@ -192,6 +389,8 @@ int main(void)
     test_faults();
     test_predict();
     test_versions();
+    test_threshold_ties();
+    test_limits();
     test_crc();
     test_strerror();
     return check_summary("test_model");
