@@ -41,7 +41,18 @@ def test_fit_and_predict(tmp_path, capsys):
     assert pred.names == ["pred"] and len(pred.data) == 1000
     expect = ModelTable.load(out).predict(test.data[:, :5])
     np.testing.assert_array_equal(pred.data[:, 0], expect)
-    assert np.mean(np.abs(expect - test.data[:, 5])) < 0.6
+    # The test MAE against independent references on the same split: the noise floor (the MAE
+    # of the generating function itself, tests/fixtures/weka/make_data.py: noise sd 0.3) and
+    # WEKA 3.8.7's M5P with its default options (weka_results.json: 0.375). The learner must
+    # leave at most 3/4 of WEKA's excess over the floor (it leaves about 2/3): a learner much
+    # worse than M5P (no pruning, smoothing with k = 15, leaves of 30 rows) fails here.
+    X = test.data[:, :5]
+    truth = np.where(X[:, 0] < 5.0, 2.0 * X[:, 1] + X[:, 2], 20.0 - 3.0 * X[:, 1] + 0.5 * X[:, 3])
+    truth = truth + np.where(X[:, 4] > 7.0, 4.0, 0.0)
+    floor = np.mean(np.abs(truth - test.data[:, 5]))
+    weka = json.loads((FIX / "weka_results.json").read_text())["datasets"]["synthetic"]["test_mae"]
+    mae = np.mean(np.abs(expect - test.data[:, 5]))
+    assert 0.2 < floor < mae <= floor + 0.75 * (weka - floor), (floor, mae, weka)
 
 
 def test_options(tmp_path, capsys):

@@ -217,31 +217,53 @@ def test_committed_models_are_valid():
         assert np.all(np.any(slopes != 0, axis=1)), f"{path}: constant leaves"
 
 
+# Runs the babble CLI with a real SIGINT, sent to itself after a fixed number of rows: iter_babble
+# is wrapped so that right after babble_to_csv has written and flushed the chunks holding the
+# first INTERRUPT_AFTER episodes, the process signals itself. With 2 worker processes still
+# babbling later chunks, the interrupt arrives at the same row on every machine (before, the
+# test interrupted on a timer and skipped whenever 2 cores had finished first).
+_INTERRUPTED_BABBLE = """
+import os, signal, sys
+import subgoal.sim.babble as babble
+from subgoal.cli import main
+
+limit = int(os.environ["INTERRUPT_AFTER"])
+real = babble.iter_babble
+
+
+def interrupted(*args, **kw):
+    done = 0
+    for part in real(*args, **kw):
+        yield part                      # the caller writes and flushes it before asking again
+        done += len(part)
+        if done >= limit:
+            os.kill(os.getpid(), signal.SIGINT)
+
+
+babble.iter_babble = interrupted
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def test_babble_sigint_keeps_finished_rows_and_resumes(tmp_path):
-    import signal
+    import os
     import subprocess
     import sys
-    import time
 
     out, ref = tmp_path / "i.csv", tmp_path / "ref.csv"
-    n = 600
-    cmd = [sys.executable, "-m", "subgoal.cli", "babble", "--world", "arm2", "--action", "reach",
-           "--episodes", str(n), "--seed", "5", "--workers", "2", "--quiet", "--out", str(out)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and proc.poll() is None:
-        if out.exists() and out.read_text().count("\n") > 40:
-            break
-        time.sleep(0.02)
-    proc.send_signal(signal.SIGINT)
-    err = proc.communicate(timeout=60)[1].decode()
+    n, after = 160, 40          # 5 chunks of 8 episodes, then the interrupt
+    cmd = [sys.executable, "-c", _INTERRUPTED_BABBLE, "babble", "--world", "arm2", "--action",
+           "reach", "--episodes", str(n), "--seed", "5", "--workers", "2", "--quiet", "--out",
+           str(out)]
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, timeout=120,
+                          env={**os.environ, "INTERRUPT_AFTER": str(after)})
+    err = proc.stderr.decode()
+    assert proc.returncode == 130 and "babble: interrupted" in err, err
     kept = out.read_text()
-    assert kept.endswith("\n")
-    rows = kept.count("\n") - 1
-    if proc.returncode == 0:
-        pytest.skip("babbling finished before the interrupt arrived")
-    assert proc.returncode == 130 and "interrupted" in err and 40 <= rows < n
-    babble_to_csv(out, "arm2", "reach", n, seed=5, processes=1, progress=False)
+    assert kept.endswith("\n") and kept.count("\n") - 1 == after   # header + the finished rows
+    assert [int(line.split(",")[0]) for line in kept.splitlines()[1:]] == list(range(after))
+    # resuming appends the rest; the file is the uninterrupted run's, byte for byte
+    assert babble_to_csv(out, "arm2", "reach", n, seed=5, processes=1, progress=False) == n - after
     babble_to_csv(ref, "arm2", "reach", n, seed=5, processes=2, progress=False)
     assert out.read_bytes() == ref.read_bytes()
     assert out.read_text().startswith(kept)

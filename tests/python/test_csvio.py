@@ -1,0 +1,92 @@
+"""The learner's CSV files (subgoal.learn.csvio) beyond the CLI tests: blank lines, spaces, an
+empty table, line numbers after a quoted line break, errors naming line and column, atomic
+writes that leave no temporary, the predictions' digits and the model sidecar."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from subgoal.learn.csvio import (DataError, atomic_write_bytes, read_csv, read_sidecar,
+                                 sidecar_path, write_model, write_predictions)
+
+
+def table(tmp_path: Path, text: str):
+    p = tmp_path / "t.csv"
+    p.write_text(text)
+    return read_csv(p)
+
+
+def test_reading(tmp_path: Path) -> None:
+    t = table(tmp_path, "a,b\n1,2\n\n3,4e1\n")          # a blank line is skipped
+    assert t.names == ["a", "b"] and t.data.tolist() == [[1.0, 2.0], [3.0, 40.0]]
+    assert t.data.dtype == np.float64 and t.column("b") == 1 and t.path.endswith("t.csv")
+    t = table(tmp_path, " a , b \n -1 , 2.5 \n")         # spaces around names and numbers
+    assert t.names == ["a", "b"] and t.data.tolist() == [[-1.0, 2.5]]
+    t = table(tmp_path, "a\n1\n\n2\n")                   # one column: blank lines still skip
+    assert t.data.tolist() == [[1.0], [2.0]]
+    t = table(tmp_path, "a,b\n")                         # a header alone: no rows
+    assert t.data.shape == (0, 2)
+    t = table(tmp_path, "a,b\n1,2\n,\n")                 # a line of empty cells is blank
+    assert t.data.shape == (1, 2)
+    with pytest.raises(DataError, match=r"t.csv: unknown column 'c' \(columns: a, b\)"):
+        t.column("c")
+
+
+@pytest.mark.parametrize("text,message", [
+    ("a\n1\n,\n", r"t.csv:3: column 'a': empty cell"),
+    ("a,\n1,2\n", r"t.csv:1: column 2 has an empty name"),
+    ("x, 2\n1,2\n", r"t.csv:1: the first line must name the columns; column 2 is the number '2'"),
+    ("a,b,a\n1,2,3\n", r"t.csv:1: column name 'a' appears twice \(columns 1 and 3\)"),
+    ("a,b\n1,2\n3,4,5\n", r"t.csv:3: 3 cells, expected 2 \(a, b\)"),
+    ("a,b\n1,2\n3\n", r"t.csv:3: 1 cells, expected 2"),
+    ("a,b\n1,inf\n", r"t.csv:2: column 2 'b': 'inf' is not a finite number"),
+    ("a,b\n1,-nan\n", r"t.csv:2: column 2 'b': '-nan' is not a finite number"),
+    ("a,b\n1, \n", r"t.csv:2: column 2 'b': empty cell"),
+    ("a,b\n 1x,2\n", r"t.csv:2: column 1 'a': '1x' is not a number"),
+    ('"a\nb",c\n1,2\nx,3\n', r"t.csv:4: column 1 'a\\nb': 'x' is not a number"),
+    ("", r"t.csv: empty file"),
+])
+def test_reading_errors(tmp_path: Path, text: str, message: str) -> None:
+    with pytest.raises(DataError, match=message):
+        table(tmp_path, text)
+
+
+def test_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(DataError, match=r"nothing.csv: no such file"):
+        read_csv(tmp_path / "nothing.csv")
+
+
+def test_writing(tmp_path: Path) -> None:
+    p = tmp_path / "p.csv"
+    write_predictions(p, np.array([0.1, 1 / 3, 2.0, -1e-300]))
+    assert p.read_text() == "pred\n0.10000000000000001\n0.33333333333333331\n2\n-1e-300\n"
+    assert read_csv(p).data[:, 0].tolist() == [0.1, 1 / 3, 2.0, -1e-300]   # exact round trip
+    atomic_write_bytes(p, b"new")
+    assert p.read_bytes() == b"new" and sorted(x.name for x in tmp_path.iterdir()) == ["p.csv"]
+    with pytest.raises(OSError):
+        atomic_write_bytes(tmp_path / "no" / "dir" / "x", b"x")
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["p.csv"]   # no temporary left
+
+
+def test_sidecar(tmp_path: Path) -> None:
+    m = tmp_path / "m.sgmt"
+    assert sidecar_path(m) == tmp_path / "m.sgmt.json" and read_sidecar(m) is None
+    write_model(m, b"SGMT...", {"features": ["x0", "x1"], "target": "y"})
+    assert m.read_bytes() == b"SGMT..."
+    assert read_sidecar(m) == {"features": ["x0", "x1"], "target": "y"}
+    assert (tmp_path / "m.sgmt.json").read_text().endswith("}\n")
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["m.sgmt", "m.sgmt.json"]
+    side = tmp_path / "m.sgmt.json"
+    side.write_text('{\n "a": 1,\n}')
+    with pytest.raises(DataError, match=r"m.sgmt.json:3: not valid JSON: Expecting property"):
+        read_sidecar(m)
+    for bad in ("[1]", '{"features": 3}', '{"target": "y"}'):
+        side.write_text(bad)
+        with pytest.raises(DataError, match="expected an object with a 'features' list"):
+            read_sidecar(m)
+    side.write_text(json.dumps({"features": []}))
+    assert read_sidecar(m) == {"features": []}

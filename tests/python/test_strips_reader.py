@@ -1,0 +1,192 @@
+"""The STRIPS reader (subgoal.planning.strips) beyond test_planning_pddl.py: every refusal of a
+domain or problem text with its file, line and column, the token positions across lines, tabs
+and comments, typed lists, constants, the type hierarchy, grounding and its errors, and the
+problem text the anchoring writes."""
+
+from __future__ import annotations
+
+import pytest
+
+from subgoal.planning.strips import (PddlError, Sym, SList, fact_str, parse_domain,
+                                     parse_problem, parse_sexprs, problem_text)
+
+DOMAIN = """(define (domain d) (:requirements :strips :typing) (:types place - object table - place cup)
+ (:constants Home - place)
+ (:predicates (at ?p - place) (on ?c - cup ?t - table) (free))
+ (:action Go :parameters (?a ?b - place) :precondition (and (at ?a)) :effect (and (at ?b) (not (at ?a)))))"""
+PROBLEM = """(define (problem p) (:domain d) (:objects t1 - table C1 - cup hall)
+ (:init (at home) (on c1 t1))
+ (:goal (and (at t1) (free))))"""
+
+
+def test_a_domain_and_a_problem_read() -> None:
+    d = parse_domain(DOMAIN, "d.pddl")
+    assert d.name == "d" and d.source == "d.pddl"
+    assert d.types == {"object": None, "place": "object", "table": "place", "cup": "object"}
+    assert d.constants == {"home": "place"} and d.display["home"] == "Home"
+    assert d.predicates == {"at": ["place"], "on": ["cup", "table"], "free": []}
+    go = d.actions["go"]
+    assert (go.name, go.display, go.params) == ("go", "Go", [("?a", "place"), ("?b", "place")])
+    assert [(a.predicate, a.args) for a in go.pre] == [("at", ("?a",))]
+    assert [(a.predicate, a.args) for a in go.add] == [("at", ("?b",))]
+    assert [(a.predicate, a.args) for a in go.delete] == [("at", ("?a",))]
+    p = parse_problem(PROBLEM, d, "p.pddl")
+    assert (p.name, p.domain, p.source) == ("p", "d", "p.pddl")
+    assert p.objects == {"t1": "table", "c1": "cup", "hall": "object"}
+    assert p.init == {("at", "home"), ("on", "c1", "t1")} and p.goal == {("at", "t1"), ("free",)}
+    assert d.display["c1"] == "C1"
+    # a goal of one atom needs no (and ...); an empty one is no goal at all
+    assert parse_problem("(define (problem q) (:domain d) (:goal (at home)))", d).goal == {
+        ("at", "home")}
+    assert parse_problem("(define (problem q) (:domain d) (:goal ()))", d).goal == frozenset()
+
+
+def test_types_and_grounding() -> None:
+    d = parse_domain(DOMAIN)
+    assert d.is_subtype("table", "place") and d.is_subtype("table", "object")
+    assert d.is_subtype("table", "table") and d.is_subtype("unknown", "object")
+    assert not d.is_subtype("cup", "place") and not d.is_subtype("place", "table")
+    assert not d.is_subtype("unknown", "place")
+    cyclic = parse_domain("(define (domain c) (:types a - b b - a) (:predicates (p))"
+                          " (:action x :effect (p)))")
+    assert not cyclic.is_subtype("a", "cup") and cyclic.is_subtype("a", "b")
+    p = parse_problem(PROBLEM, d)
+    s = d.ground("GO", ("HOME", "T1"), p, index=3)
+    assert (s.index, s.action, s.display, s.args, str(s)) == (3, "go", "Go", ("home", "t1"),
+                                                              "(Go home t1)")
+    assert s.pre == {("at", "home")} and s.add == {("at", "t1")} and s.delete == {("at", "home")}
+    for args, message in [(("home",), r"\(Go home\): takes 2 arguments"),
+                          (("home", "mars"), r"\(Go home mars\): unknown object 'mars'"),
+                          (("home", "c1"), r"c1 is a cup, not a place"),
+                          (("home", "hall"), r"hall is a object, not a place")]:
+        with pytest.raises(ValueError, match=message):
+            d.ground("go", args, p)
+    with pytest.raises(ValueError, match=r"domain d: no action 'fly' \(it has Go\)"):
+        d.ground("fly", ("home", "t1"), p)
+    nullary = parse_domain("(define (domain n) (:predicates (p)) (:action Wait :effect (p)))")
+    assert str(nullary.ground("wait", (), parse_problem(
+        "(define (problem q) (:domain n) (:goal (p)))", nullary))) == "(Wait)"
+
+
+def test_token_positions_across_lines_tabs_and_comments() -> None:
+    text = "; a comment with ( and )\n(define\t(domain x) ; more )\n\n  (:predicates (p))  )"
+    [top] = parse_sexprs(text)
+    assert isinstance(top, SList) and (top.line, top.col) == (2, 1)
+    define, head, preds = top.items
+    assert define == Sym("define", "define", 2, 2)
+    assert isinstance(head, SList) and (head.line, head.col) == (2, 9)
+    assert head.items[1] == Sym("x", "x", 2, 17)
+    assert isinstance(preds, SList) and (preds.line, preds.col) == (4, 3)
+    assert preds.items[0] == Sym(":predicates", ":predicates", 4, 4)
+    assert parse_sexprs("(A;b\nc)")[0].items == [Sym("a", "A", 1, 2), Sym("c", "c", 2, 1)]  # type: ignore[union-attr]
+    assert parse_sexprs("") == [] and parse_sexprs("; only (a comment)") == []
+
+
+DOMAIN_ERRORS = [
+    ("(define (domain d)))", (1, 20), "unbalanced ')'"),
+    ("foo (define (domain d))", (1, 1), "symbol 'foo' outside any '(...)'"),
+    ("", (1, 1), "no '(define (domain ...) ...)' found"),
+    ("(define (domain d) (:action a)) (x)", (1, 33), "text after the end of the definition"),
+    ("(definx (domain d))", (1, 1), "expected (define ...)"),
+    ("(define)", (1, 1), "expected (define ...)"),
+    ("((define) (domain d))", (1, 1), "expected (define ...)"),
+    ("(define (problem d) (:action a))", (1, 9), "expected (domain NAME)"),
+    ("(define (domain) (:action a))", (1, 9), "expected (domain NAME)"),
+    ("(define (domain (d)) (:action a))", (1, 17), "expected a domain name, got a list"),
+    ("(define (domain d) foo)", (1, 20), "expected a section such as (:predicates ...) in '(...)', got 'foo'"),
+    ("(define (domain d) (actions))", (1, 20), "expected a section such as (:predicates ...)"),
+    ("(define (domain d) ())", (1, 20), "expected a section such as (:predicates ...)"),
+    ("(define (domain d) ((:types)))", (1, 20), "expected a section such as (:predicates ...)"),
+    ("(define (domain d) (:requirements (:strips)))", (1, 35), "expected a requirement, got a list"),
+    ("(define (domain d) (:types ?x))", (1, 28), "expected a name, got the variable '?x'"),
+    ("(define (domain d) (:types a -))", (1, 30), "'-' must be followed by a type"),
+    ("(define (domain d) (:types - a))", (1, 28), "'-' without names before it"),
+    ("(define (domain d) (:types a - (either b c)))", (1, 32), "expected a type ('either' types"),
+    ("(define (domain d) (:constants ?c))", (1, 32), "expected a name, got the variable '?c'"),
+    ("(define (domain d) (:predicates ()))", (1, 33), "empty predicate"),
+    ("(define (domain d) (:predicates (p) (p)))", (1, 38), "predicate p declared twice"),
+    ("(define (domain d) (:predicates (p x)))", (1, 36), "expected a variable ?name, got 'x'"),
+    ("(define (domain d) (:predicates p))", (1, 33), "expected a predicate (name ?arg - type ...)"),
+    ("(define (domain d) (:predicates (p)) (:action))", (1, 38), "(:action NAME ...) needs a name"),
+    ("(define (domain d) (:predicates (p)) (:action a :parameters))", (1, 38),
+     "action a: keys and values must come in pairs"),
+    ("(define (domain d) (:predicates (p)) (:action a :pre (p)))", (1, 49), "action a: unknown key :pre"),
+    ("(define (domain d) (:predicates (p)) (:action a :parameters (?x - thing) :effect (p)))",
+     (1, 61), "action a: undeclared type thing"),
+    ("(define (domain d) (:predicates (p)) (:action a :effect (p)) (:action a :effect (p)))",
+     (1, 62), "action a defined twice"),
+    ("(define (domain d) (:predicates (p ?x)) (:action a :parameters (?x) :effect (p)))",
+     (1, 77), "action a: (p ...) takes 1 arguments, got 0"),
+    ("(define (domain d) (:predicates (p ?x)) (:action a :parameters (?x) :effect (p k)))",
+     (1, 80), "action a: unknown constant k"),
+    ("(define (domain d) (:predicates (p)) (:action a :effect (not (p) (p))))", (1, 57),
+     "(not ...) takes one atom"),
+    ("(define (domain d) (:predicates (p)) (:action a :effect (and ())))", (1, 62),
+     "empty an effect atom"),
+    ("(define (domain d) (:predicates (p)) (:action a :effect ((p))))", (1, 58),
+     "expected a predicate name, got a list"),
+    ("(define (domain d) (:predicates (p)) (:action a :effect (not (or (p)))))", (1, 62),
+     "action a: 'or' is not allowed here"),
+    ("(define (domain d) (:functions (f)))", (1, 21), "section :functions is not supported"),
+    ("; c (\n(define (domain d) ; x )\n\t(:predicates (p)) (:bad))", (3, 21),
+     "section :bad is not supported"),
+]
+
+
+@pytest.mark.parametrize("text,where,message", DOMAIN_ERRORS)
+def test_domain_refusals(text: str, where: tuple[int, int], message: str) -> None:
+    with pytest.raises(PddlError) as e:
+        parse_domain(text, "x.pddl")
+    assert (e.value.source, e.value.line, e.value.col) == ("x.pddl", *where), str(e.value)
+    assert e.value.message.startswith(message), e.value.message
+    assert str(e.value) == f"x.pddl:{where[0]}:{where[1]}: {e.value.message}"
+
+
+PROBLEM_ERRORS = [
+    ("(define (problem p) (:objects a - place) (:goal (at a)))", (1, 18), "problem p has no :domain"),
+    ("(define (problem p) (:domain d))", (1, 18), "problem p has no :goal"),
+    ("(define (problem p) (:domain) (:goal (free)))", (1, 21), "problem is for domain ?, not d"),
+    ("(define (problem p) (:domain e) (:goal (free)))", (1, 21), "problem is for domain e, not d"),
+    ("(define (problem p) (:domain d) (:objects a - thing) (:goal (free)))", (1, 43),
+     "object a: undeclared type thing"),
+    ("(define (problem p) (:domain d) (:objects a b a - place) (:goal (free)))", (1, 47),
+     "object a declared twice"),
+    ("(define (problem p) (:domain d) (:init (near home)) (:goal (free)))", (1, 40),
+     "undeclared predicate near (domain d)"),
+    ("(define (problem p) (:domain d) (:init (at)) (:goal (free)))", (1, 40),
+     "(at ...) takes 1 arguments, got 0"),
+    ("(define (problem p) (:domain d) (:init (at nowhere)) (:goal (free)))", (1, 44),
+     "unknown object nowhere"),
+    ("(define (problem p) (:domain d) (:objects c - cup) (:init (at c)) (:goal (free)))",
+     (1, 63), "c is a cup, but (at ...) wants a place"),
+    ("(define (problem p) (:domain d) (:goal (free) (free)))", (1, 33),
+     "(:goal ...) takes one condition"),
+    ("(define (problem p) (:domain d) (:metric minimize) (:goal (free)))", (1, 34),
+     "section :metric is not supported"),
+    ("(define (problem p) (:domain d) (:init (at ?x)) (:goal (free)))", (1, 44),
+     "unknown object ?x"),
+    ("(define (domain p) (:domain d))", (1, 9), "expected (problem NAME)"),
+]
+
+
+@pytest.mark.parametrize("text,where,message", PROBLEM_ERRORS)
+def test_problem_refusals(text: str, where: tuple[int, int], message: str) -> None:
+    d = parse_domain(DOMAIN)
+    with pytest.raises(PddlError) as e:
+        parse_problem(text, d, "p.pddl")
+    assert (e.value.source, e.value.line, e.value.col) == ("p.pddl", *where), str(e.value)
+    assert e.value.message.startswith(message), e.value.message
+
+
+def test_problem_text_and_facts() -> None:
+    text = problem_text("n", "d", {"a": "place", "b": "place", "c": "cup"},
+                        [("at", "a"), ("free",)], [("at", "b")], comment="x\ny")
+    assert text == ("; x\n; y\n(define (problem n) (:domain d)\n  (:objects a b - place c - cup)\n"
+                    "  (:init\n    (at a)\n    (free)\n  )\n  (:goal (and (at b))))\n")
+    assert problem_text("n", "d", {}, [], []).startswith("(define (problem n) (:domain d)")
+    assert fact_str(("at", "a"), {"a": "A"}) == "(at A)" and fact_str(("free",)) == "(free)"
+    # what problem_text writes reads back
+    d = parse_domain(DOMAIN)
+    p = parse_problem(problem_text("n", "d", {"t1": "table", "c1": "cup"},
+                                   [("on", "c1", "t1"), ("at", "home")], [("at", "t1")]), d)
+    assert p.init == {("on", "c1", "t1"), ("at", "home")} and p.goal == {("at", "t1")}
