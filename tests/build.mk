@@ -92,3 +92,6 @@ bench-executive: $(SG_SRC)
 	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -O2 -I$(SG_INC) -Ilibsubgoal/src \
 	  tests/bench/bench_executive.c $(SG_SRC) -lm -o $(BUILD)/bench-bin/bench_executive
 	$(BUILD)/bench-bin/bench_executive models $(BUILD)/bench/executive.json
+
+# Mutation testing of the C code (issue 18): make mutate-c (tests/mutation/README.md).
+include tests/mutation/c.mk

@@ -20,8 +20,10 @@ def machine() -> dict[str, object]:
                 break
     except OSError:
         pass
+    # the load average when the bench ends: figures measured beside other work read differently
+    load = [round(x, 2) for x in os.getloadavg()] if hasattr(os, "getloadavg") else None
     return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "system": platform.platform()}
+            "system": platform.platform(), "load_1_5_15_min": load}
 
 
 def merge(fragments: Path, out: Path) -> dict[str, object]:
@@ -57,7 +59,9 @@ def main(argv: list[str]) -> int:
     fragments, out = Path(argv[0]), Path(argv[1])
     report = merge(fragments, out)
     print_table(report)
-    print(f"written: {out}  (machine: {report['machine']['cpu']}, {report['machine']['cores']} cores)")
+    m = report["machine"]
+    assert isinstance(m, dict)
+    print(f"written: {out}  (machine: {m['cpu']}, {m['cores']} cores, load {m['load_1_5_15_min']})")
     return 0
 
 
