@@ -27,6 +27,27 @@ static void tb_f64(unsigned char *p, double d)
 /* Recomputes the CRC after a test has edited the bytes. */
 static void tb_fix_crc(unsigned char *t, size_t size) { tb_u32(t + 12, sg_crc32(t + 16, size - 16)); }
 
+/* Writes the 64-byte version-1 header of a table of nf features, nn nodes and nl leaves
+ * (clamped or not, type name `type`) after zeroing the whole table; returns its size. The
+ * payload (clamp ranges, nodes, coefficients) starts at t + 64. */
+static size_t tb_header(unsigned char *t, uint32_t nf, uint32_t nn, uint32_t nl, int clamp,
+                        const char *type)
+{
+    const uint32_t nc = nl * (nf + 1u);
+    const size_t size = 64u + (clamp ? 16u * nf : 0u) + 24u * nn + 8u * (size_t)nc;
+    memset(t, 0, size);
+    memcpy(t, "SGMT", 4);
+    tb_u16(t + 4, 1);
+    tb_u16(t + 6, clamp ? SG_MODEL_FLAG_CLAMP : 0u);
+    tb_u32(t + 8, (uint32_t)size);
+    tb_u32(t + 16, nf);
+    tb_u32(t + 20, nn);
+    tb_u32(t + 24, nl);
+    tb_u32(t + 28, nc);
+    memcpy(t + 32, type, strlen(type) < 32 ? strlen(type) : 31);
+    return size;
+}
+
 /* The table used across the C tests: 2 features, clamp [0, 10] each,
  *   node0: x0 <= 5 ? node1 : node2
  *   node1: leaf 0: 1 + 2 x0 + 0 x1
@@ -37,23 +58,13 @@ static void tb_fix_crc(unsigned char *t, size_t size) { tb_u32(t + 12, sg_crc32(
 static size_t tb_small_table(unsigned char *t)
 {
     const size_t nf = 2, nn = 5, nl = 3, nc = nl * (nf + 1);
-    const size_t size = 64 + 16 * nf + 24 * nn + 8 * nc;
+    const size_t size = tb_header(t, nf, nn, nl, 1, "goto_pose");
     unsigned char *p;
     static const double coef[9] = {1, 2, 0, 10, -1, 1, 0, 0, 0.5};
     static const int feat[5] = {0, -1, 1, -1, -1};
     static const uint32_t a[5] = {1, 0, 3, 1, 2}, b[5] = {2, 0, 4, 0, 0};
     static const double thr[5] = {5, 0, 3, 0, 0};
     size_t i;
-    memset(t, 0, size);
-    memcpy(t, "SGMT", 4);
-    tb_u16(t + 4, 1);
-    tb_u16(t + 6, SG_MODEL_FLAG_CLAMP);
-    tb_u32(t + 8, (uint32_t)size);
-    tb_u32(t + 16, (uint32_t)nf);
-    tb_u32(t + 20, (uint32_t)nn);
-    tb_u32(t + 24, (uint32_t)nl);
-    tb_u32(t + 28, (uint32_t)nc);
-    memcpy(t + 32, "goto_pose", 9);
     p = t + 64;
     for (i = 0; i < nf; ++i) {
         tb_f64(p, 0.0);

@@ -231,16 +231,7 @@ static size_t chain_table(uint32_t n_features, uint32_t n_splits, int clamp, dou
     uint32_t i, k;
     if (size > sizeof g_big)
         return 0;
-    memset(t, 0, size);
-    memcpy(t, "SGMT", 4);
-    tb_u16(t + 4, 1);
-    tb_u16(t + 6, clamp ? SG_MODEL_FLAG_CLAMP : 0u);
-    tb_u32(t + 8, (uint32_t)size);
-    tb_u32(t + 16, n_features);
-    tb_u32(t + 20, nn);
-    tb_u32(t + 24, nl);
-    tb_u32(t + 28, nc);
-    memcpy(t + 32, "chain", 5);
+    tb_header(t, n_features, nn, nl, clamp, "chain");
     p = t + 64;
     for (i = 0; clamp && i < n_features; ++i, p += 16) {
         tb_f64(p, clamp_lo);

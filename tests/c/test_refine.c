@@ -17,18 +17,8 @@ static size_t make_table(unsigned char *t, uint32_t nf, uint32_t nn, const int *
                          const double *coef, const double *clamp)
 {
     size_t nc = (size_t)nl * (nf + 1u);
-    size_t size = 64u + (clamp ? 16u * nf : 0u) + 24u * nn + 8u * nc, i;
-    unsigned char *p;
-    memset(t, 0, size);
-    memcpy(t, "SGMT", 4);
-    tb_u16(t + 4, 1);
-    tb_u16(t + 6, clamp ? SG_MODEL_FLAG_CLAMP : 0u);
-    tb_u32(t + 8, (uint32_t)size);
-    tb_u32(t + 16, nf);
-    tb_u32(t + 20, nn);
-    tb_u32(t + 24, nl);
-    tb_u32(t + 28, (uint32_t)nc);
-    p = t + 64;
+    size_t size = tb_header(t, nf, nn, nl, clamp != NULL, ""), i;
+    unsigned char *p = t + 64;
     if (clamp)
         for (i = 0; i < 2u * nf; ++i, p += 8)
             tb_f64(p, clamp[i]);
