@@ -645,6 +645,292 @@ static void test_drive_across_pi(void)
     CHECK(fabs(d[0] - d[1]) < 0.3);
 }
 
+/* --- the explicit profile, goal conditions, parameter and state checks, table geometry ------- */
+
+/* The explicit profile (exact_end 0, the kitchen's) with a cruise speed below the target
+ * velocity (a synchronised joint that must arrive late but fast), both directions, from rest,
+ * where the travel leaves room to speed up onto the target velocity (w^2 / (2 acc) <= D): it
+ * cruises at vc, then speeds up so that it crosses the target at about w (within two steps of
+ * acceleration: the curve is read where the step starts), never changing its velocity by more
+ * than acc dt in a step; it arrives within a few steps of the trapezoid. A profile that only
+ * cruised at vc would jump from vc to w at the target and arrive late. */
+static void test_explicit_profile_speeds_up_onto_the_target_velocity(void)
+{
+    static const double D[] = {0.05, 0.3, 1.2}, W[] = {0.3, 0.6}, VC[] = {0.1, 0.2};
+    static const double ACC[] = {1.0, 2.5};
+    const double dt = 0.01, p0 = 0.3;
+    size_t a, b, c, e;
+    int sg, n_cases = 0;
+    for (a = 0; a < 3; ++a) for (b = 0; b < 2; ++b) for (c = 0; c < 2; ++c)
+    for (e = 0; e < 2; ++e) for (sg = -1; sg <= 1; sg += 2) {
+        double T = trapezoid_time(D[a], 0.0, W[b], VC[c], ACC[e]), target = p0 + sg * D[a];
+        double vp = 0.0;
+        sim_profile pr;
+        int n = 0, jump = 0;
+        if (W[b] * W[b] / (2.0 * ACC[e]) > D[a])
+            continue;
+        sim_profile_init(&pr, p0, 0.0, target, sg * W[b], VC[c], ACC[e]);
+        while (!pr.arrived && n < 100000) {
+            vp = pr.v;
+            sim_profile_step(&pr, dt);
+            ++n;
+            jump |= !pr.arrived && fabs(pr.v - vp) > ACC[e] * dt * (1.0 + 1e-9);
+        }
+        ++n_cases;
+        CHECK(pr.arrived);
+        CHECK(!jump);
+        CHECK(pr.v == sg * W[b]);
+        CHECK(fabs(vp - sg * W[b]) <= 2.0 * ACC[e] * dt + 1e-9);
+        CHECK(T > 0.0 && n * dt >= T - 1e-9 && n * dt <= T + 3.0 * dt + 1e-9);
+        if (!(fabs(vp - sg * W[b]) <= 2.0 * ACC[e] * dt + 1e-9 && n * dt <= T + 3.0 * dt + 1e-9))
+            fprintf(stderr, "  D %g w %g vc %g acc %g: crossed at %.4f, %d steps, trapezoid %.3f\n",
+                    D[a], sg * W[b], VC[c], ACC[e], vp, n, T);
+    }
+    CHECK(n_cases >= 30);
+}
+
+/* The goal speed counts within its tolerance only (docs/sim.md: 0.2 m/s soccer, 0.1 m/s
+ * kitchen). A base at its top speed with a goal at rest closer than its braking distance
+ * (soccer: 2 m/s, 0.5 m ahead, braking 2 m/s^2 needs 1 m; kitchen: 0.9 m/s, 0.2 m, 0.8 m/s^2
+ * needs 0.5 m) passes the goal point fast: that is not arriving; it comes back and ends there
+ * slow. */
+static void test_goal_speed_within_its_tolerance(void)
+{
+    const double soccer[8] = {0, 0, 0, 2.0, 0.5, 0, 0, 0};
+    const double kitchen[8] = {0, 0, 0, 0.9, 0.2, 0, 0, 0};
+    int k;
+    for (k = 0; k < 2; ++k) {
+        const double *p = k ? kitchen : soccer;
+        sim_world_kind kind = k ? SIM_WORLD_KITCHEN : SIM_WORLD_SOCCER;
+        double tol_v = k ? 0.1 : 0.2, tol_x = k ? 0.06 : 0.08;
+        sim_world *w;
+        sim_result r;
+        sim_state s;
+        CHECK_EQ_INT(sim_world_create(kind, NULL, 4, &w), SIM_OK);
+        sim_world_get_state(w, &s);
+        s.ball_present = 0;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_execute(w, "goto_pose", p, 8, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+        CHECK(r.success);
+        CHECK(fabs(r.final_state.v) < tol_v);
+        CHECK(fabs(r.final_state.x - p[4]) < tol_x + 0.02); /* + the 5 mm pose noise */
+        CHECK(r.max_speed > 1.5 * tol_v);
+        sim_world_destroy(w);
+    }
+}
+
+/* The goal heading is compared wrapped: a base at rest on its goal point with heading pi - 0.05
+ * and goal heading -pi + 0.05 (0.1 rad apart across +-pi, inside the 0.2 rad tolerance) has
+ * arrived at once, as has its mirror image. Noiseless, so the measured heading is the true one. */
+static void test_goal_heading_near_pi_is_reached(void)
+{
+    const double h[2] = {SG_PI - 0.05, -SG_PI + 0.05};
+    sim_options o;
+    int k;
+    sim_options_default(SIM_WORLD_SOCCER, &o);
+    o.noise_scale = 0.0;
+    for (k = 0; k < 2; ++k) {
+        const double p[8] = {0.5, 0.2, h[k], 0, 0.5, 0.2, h[1 - k], 0};
+        sim_world *w;
+        sim_result r;
+        sim_state s;
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, &o, 2, &w), SIM_OK);
+        sim_world_get_state(w, &s);
+        s.ball_present = 0;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_execute(w, "goto_pose", p, 8, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+        CHECK(r.success);
+        CHECK(r.duration == 0.0);
+        CHECK_NEAR(sg_wrap_angle(r.final_state.phi - h[k]), 0.0, 1e-6);
+        sim_world_destroy(w);
+    }
+}
+
+/* A start heading outside [-pi, pi) is wrapped: the action runs exactly (bit for bit, same
+ * seed) as from the wrapped heading, for goto_pose and dribble_ball (whose ball is put in the
+ * dribbler along the start heading) and headings several turns away. */
+static void test_start_heading_is_wrapped(void)
+{
+    static const double turns[3] = {1.0, -2.0, 15.0};
+    int i, k;
+    for (k = 0; k < 2; ++k)
+        for (i = 0; i < 3; ++i) {
+            const char *action = k ? "dribble_ball" : "goto_pose";
+            double p[8] = {0, 0, 0.4, 0.2, 1.5, 0.5, 0.8, 0};
+            sim_result r[2];
+            int j;
+            for (j = 0; j < 2; ++j) {
+                sim_world *w;
+                sim_state s;
+                double a = 0.4 + turns[i] * SG_TWO_PI;
+                p[2] = j ? sg_wrap_angle(a) : a;
+                CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, NULL, 6, &w), SIM_OK);
+                if (!k) {
+                    sim_world_get_state(w, &s);
+                    s.ball_present = 0;
+                    CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+                }
+                CHECK_EQ_INT(sim_execute(w, action, p, 8, SIM_FROM_PARAMS, NULL, &r[j]), SIM_OK);
+                sim_world_destroy(w);
+            }
+            CHECK(r[0].success && r[1].success);
+            CHECK(r[0].duration == r[1].duration);
+            CHECK(memcmp(&r[0].final_state, &r[1].final_state, sizeof r[0].final_state) == 0);
+        }
+}
+
+/* Goal speeds beyond the world's limit are refused with their code (goto_pose: 2 m/s soccer,
+ * 0.9 m/s kitchen; dribble_ball: the dribble limit, 1 m/s by default); the limit itself is
+ * accepted. */
+static void test_goal_speed_limits(void)
+{
+    static const struct {
+        sim_world_kind kind;
+        const char *action;
+        double vmax;
+        size_t n;
+    } cases[] = {{SIM_WORLD_SOCCER, "goto_pose", 2.0, 8},
+                 {SIM_WORLD_SOCCER, "dribble_ball", 1.0, 8},
+                 {SIM_WORLD_KITCHEN, "goto_pose", 0.9, 8},
+                 {SIM_WORLD_KITCHEN, "goto_pose_arm", 0.9, 12}};
+    size_t i;
+    for (i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        double p[12] = {0, 0, 0, 0, 1.0, 0, 0, 0, 0, 0, 0, 0};
+        sim_world *w;
+        if (cases[i].n == 12) { /* goto_pose_arm: then the arm's start and goal posture */
+            p[8] = p[10] = 1.2;
+            p[9] = p[11] = -2.4;
+        }
+        CHECK_EQ_INT(sim_world_create(cases[i].kind, NULL, 1, &w), SIM_OK);
+        p[7] = cases[i].vmax + 0.05; /* vg */
+        CHECK_EQ_INT(sim_action_begin(w, cases[i].action, p, cases[i].n, SIM_FROM_PARAMS, NULL),
+                     SIM_E_PARAM_RANGE);
+        CHECK(strstr(sim_last_error(w), "speeds") != NULL);
+        p[7] = cases[i].vmax;
+        CHECK_EQ_INT(sim_action_begin(w, cases[i].action, p, cases[i].n, SIM_FROM_PARAMS, NULL),
+                     SIM_OK);
+        CHECK_EQ_INT(sim_action_abort(w), SIM_OK);
+        sim_world_destroy(w);
+    }
+}
+
+/* dribble_ball from the current state needs the ball within 0.06 m of the holding point: 0.08 m
+ * ahead (or 0.07 m beside) it is refused, 0.04 m ahead accepted. */
+static void test_dribble_needs_the_ball_in_the_dribbler(void)
+{
+    static const double off[3][2] = {{0.08, 0.0}, {0.0, 0.07}, {0.04, 0.0}};
+    const double p[8] = {0, 0, 0, 0, 2, 0, 0, 0};
+    int i;
+    for (i = 0; i < 3; ++i) {
+        sim_status want = i < 2 ? SIM_E_PRECONDITION : SIM_OK;
+        sim_world *w;
+        sim_state s;
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_SOCCER, NULL, 1, &w), SIM_OK);
+        sim_world_get_state(w, &s);
+        s.x = s.y = s.phi = 0.0;
+        s.ball_present = 1;
+        s.ball[0] = off[i][0];
+        s.ball[1] = off[i][1];
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_action_begin(w, "dribble_ball", p, 8, SIM_FROM_CURRENT, NULL), want);
+        if (want != SIM_OK)
+            CHECK(strstr(sim_last_error(w), "within 0.06 m") != NULL);
+        else
+            CHECK_EQ_INT(sim_action_abort(w), SIM_OK);
+        sim_world_destroy(w);
+    }
+}
+
+/* A kitchen state holding a cup that does not exist is refused: the held index must be below
+ * the number of cups (-1: none). */
+static void test_held_cup_index_is_checked(void)
+{
+    sim_world *w;
+    sim_state s;
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, NULL, 1, &w), SIM_OK);
+    CHECK_EQ_INT(sim_default_state(SIM_WORLD_KITCHEN, &s), SIM_OK);
+    s.grip = 0.08;
+    s.n_cups = 1;
+    s.held_cup = 1;
+    CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_E_STATE);
+    s.n_cups = 2;
+    s.cups[1] = s.cups[0];
+    s.cups[1].y = -0.2;
+    s.held_cup = 2;
+    CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_E_STATE);
+    s.held_cup = 1;
+    CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+    CHECK_EQ_INT(sim_world_get_state(w, &s), SIM_OK);
+    CHECK_EQ_INT(s.held_cup, 1);
+    sim_world_destroy(w);
+}
+
+/* grip and put measure the edge of the table the base faces: the nearest along its heading. A
+ * second table behind table 0 (its -x edge at 3.1 m, 2.1 m from the base), whichever its index,
+ * does not hide table 0's edge 0.6 m ahead. */
+static void test_nearest_table_edge(void)
+{
+    const double grip[7] = {1.0, 0.0, 0.0, 1.80, -0.05, 1.2, -2.4};
+    sim_options o;
+    int k;
+    sim_options_default(SIM_WORLD_KITCHEN, &o);
+    o.noise_scale = 0.0;
+    for (k = 0; k < 2; ++k) {
+        sim_world *w;
+        sim_result r;
+        sim_state s;
+        CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, &o, 1, &w), SIM_OK);
+        sim_world_get_state(w, &s);
+        s.tables[1] = s.tables[0];
+        s.tables[1].x = 3.5;
+        if (k) { /* the far table first */
+            sim_table t = s.tables[0];
+            s.tables[0] = s.tables[1];
+            s.tables[1] = t;
+        }
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_execute(w, "grip", grip, 7, SIM_FROM_PARAMS, NULL, &r), SIM_OK);
+        CHECK(r.success);
+        CHECK_EQ_INT(r.final_state.held_cup, 0);
+        /* from the current state too: the base stands 0.6 m before table 0's edge */
+        sim_world_get_state(w, &s);
+        s.held_cup = -1;
+        s.grip = KIT_OPEN;
+        s.lift = 0.0; /* the slider reads a little below its stop */
+        s.cups[0].x = 1.80;
+        s.cups[0].y = -0.05;
+        s.cups[0].z = TABLE_TOP + 0.06;
+        CHECK_EQ_INT(sim_world_set_state(w, &s), SIM_OK);
+        CHECK_EQ_INT(sim_action_begin(w, "grip", grip, 7, SIM_FROM_CURRENT, NULL), SIM_OK);
+        CHECK_EQ_INT(sim_action_abort(w), SIM_OK);
+        sim_world_destroy(w);
+    }
+}
+
+/* A place point must lie over a table with room for the cup (0.04 m inside its edges): table 0
+ * spans x 1.6-2.4, y -0.6-0.6; 2 cm beside its -x edge or its +y side is not over it, 2 cm
+ * inside either leaves the cup overhanging; 5 cm inside is over it. */
+static void test_point_beside_a_table_is_not_over_it(void)
+{
+    static const double pts[][3] = {/* tx, ty, accepted */
+                                    {1.58, 0.0, 0}, {1.62, 0.0, 0}, {1.65, 0.0, 1},
+                                    {1.85, 0.62, 0}, {1.85, 0.58, 0}, {1.85, 0.55, 1}};
+    sim_world *w;
+    size_t i;
+    CHECK_EQ_INT(sim_world_create(SIM_WORLD_KITCHEN, NULL, 1, &w), SIM_OK);
+    for (i = 0; i < sizeof pts / sizeof pts[0]; ++i) {
+        const double put[7] = {1.6 - 0.5, pts[i][1] * 0.5, 0.0, pts[i][0], pts[i][1], 0.3, -1.0};
+        sim_status want = pts[i][2] != 0.0 ? SIM_OK : SIM_E_PARAM_RANGE;
+        sim_status st = sim_action_begin(w, "put", put, 7, SIM_FROM_PARAMS, NULL);
+        CHECK_EQ_INT(st, want);
+        if (st == SIM_OK)
+            CHECK_EQ_INT(sim_action_abort(w), SIM_OK);
+        else
+            CHECK(strstr(sim_last_error(w), "not on a table") != NULL);
+    }
+    sim_world_destroy(w);
+}
+
 int main(void)
 {
     test_state_traj_advance();
@@ -660,5 +946,14 @@ int main(void)
     test_failure_reasons();
     test_failure_names();
     test_drive_across_pi();
+    test_explicit_profile_speeds_up_onto_the_target_velocity();
+    test_goal_speed_within_its_tolerance();
+    test_goal_heading_near_pi_is_reached();
+    test_start_heading_is_wrapped();
+    test_goal_speed_limits();
+    test_dribble_needs_the_ball_in_the_dribbler();
+    test_held_cup_index_is_checked();
+    test_nearest_table_edge();
+    test_point_beside_a_table_is_not_over_it();
     return check_summary("test_sim");
 }

@@ -432,8 +432,13 @@ def test_kitchen_boundary_binds_measured_state_through_affine_refs(tmp_path, kit
                 "5"], tmp_path / "kctl.err", "sg_controller: 4 models")
     try:
         lc = lcm.LCM(url)
-        states: list[robot_state_t] = []
-        lc.subscribe(lcm_io.CHANNEL_STATE, lambda c, d: states.append(lcm_io.decode(c, d)))
+        # the end state of step 1 as the executor reports it: its final status carries the state
+        # the action ended in, the one the controller binds (docs/lcm-loop.md). Not the last
+        # state broadcast seen here: on a loaded machine this process can miss that datagram.
+        ends: list[robot_state_t] = []
+        lc.subscribe(lcm_io.CHANNEL_ACTION_STATUS, lambda c, d: ends.extend(
+            m.state for m in [lcm_io.decode(c, d)] if m.request_id == 1001 and m.step == 0
+            and m.status == action_status_t.STATUS_SUCCEEDED))
         run = lcm_run.prepare("kitchen1", 0, seed=0)
         req = lcm_run.chain_request_of(run, 1001, eval_budget=300)
         res = lcm_run.run_over_lcm(lc, run, 1001, eval_budget=300, timeout=30)
@@ -442,7 +447,9 @@ def test_kitchen_boundary_binds_measured_state_through_affine_refs(tmp_path, kit
     assert codes == (0, 0)
     assert res.n_steps == 4 and res.step_status[0] == chain_result_t.STEP_SUCCEEDED, \
         lcm_io.result_table(res)
-    last = [s for s in states if s.request_id == 1001 and s.step == 0][-1]
+    assert ends, "no SUCCEEDED status of step 1 received"
+    assert all(e.encode() == ends[0].encode() for e in ends)   # copies say the same
+    last = ends[0]
     ids = {req.id[k]: k for k in range(req.n_ids)}
 
     def bound(a: int, j: int, measured: float) -> float:
