@@ -10,6 +10,7 @@ equivalent. tests/mutation/README.md describes the format and the kill tests.
     python tests/mutation/run_c_mutants.py --part controller
     python tests/mutation/run_c_mutants.py --only chain-03 link-07
     python tests/mutation/run_c_mutants.py --check     # anchors still unique? nothing run
+    python tests/mutation/run_c_mutants.py --survivors # only the last full run's survivors
 
 How it works:
   1. The repository's files (git ls-files: tracked and untracked-not-ignored, as they are in the
@@ -27,6 +28,11 @@ How it works:
   5. build/reports/mutation.{md,json}: killed / valid per part and per operator, every survivor
      with its line and diff and, where the mutant file explains it, why it is equivalent;
      build/reports/mutation-c-summary.json the numbers `make bench` picks up (a full run only).
+  6. --survivors re-runs only the survivors of the last full run (build/reports/mutation.json)
+     after tests were added, and writes the full report again: the other mutants keep their
+     results (added tests cannot revive a killed mutant; a changed source would need a full
+     run, so a changed mutated file is refused), the meta says when and at which commit the
+     survivors ran.
 """
 
 from __future__ import annotations
@@ -364,6 +370,9 @@ def write_reports(doc: dict[str, Any], ms: list[Mutant], meta: dict[str, Any], o
          f", {meta['jobs']} workers, wall time {meta['wall_s'] / 60:.1f} min "
          f"(setup and baseline {meta['setup_s'] / 60:.1f} min). Mutants: "
          f"tests/mutation/c_mutants.json; how: tests/mutation/README.md.", "",
+         *[f"Survivors run again with the tests of {r['date']}, commit {r['commit']}"
+           f"{' + working-tree changes' if r['dirty'] else ''}: {r['killed']} of {r['mutants']} "
+           f"killed ({r['wall_s'] / 60:.1f} min).\n" for r in meta.get("survivors_rerun", [])],
          "| part | mutants | valid | killed | survived | of which equivalent | kill rate | "
          "without equivalent |", "|---|---|---|---|---|---|---|---|"]
     for name, t in [*parts.items(), ("all", total)]:
@@ -417,6 +426,45 @@ def write_reports(doc: dict[str, Any], ms: list[Mutant], meta: dict[str, Any], o
     return report
 
 
+def git_state() -> tuple[str, bool]:
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=TOP, capture_output=True,
+                            text=True).stdout.strip()
+    dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=TOP,
+                                capture_output=True, text=True).stdout.strip())
+    return commit, dirty
+
+
+def load_previous(reports: Path) -> dict[str, Any]:
+    """The last full run's report (the one mutation-c-summary.json was written with)."""
+    path, summary = reports / "mutation.json", reports / "mutation-c-summary.json"
+    if not path.exists() or not summary.exists():
+        raise SystemExit(f"--survivors: no full run to continue ({path}, {summary})")
+    doc = json.loads(path.read_text())
+    if json.loads(summary.read_text()).get("_meta", {}).get("date") != doc["meta"]["date"]:
+        raise SystemExit(f"--survivors: {path} is a partial run; run the full set first")
+    return doc
+
+
+def restore_previous(previous: dict[str, Any], mutants: list[Mutant]) -> list[Mutant]:
+    """Gives every mutant its earlier result; returns the survivors, to be run again. A mutated
+    file that changed since (its diff differs) would make the old results stale: refused."""
+    rows = {r["id"]: r for r in previous["mutants"]}
+    again = []
+    for m in mutants:
+        r = rows.get(m.id)
+        if r is None or m.status == "stale":
+            raise SystemExit(f"--survivors: {m.id} is new or stale since the full run; run it all")
+        text = (TOP / m.file).read_text()
+        if r["diff"] and diff_of(m, text) != r["diff"]:
+            raise SystemExit(f"--survivors: {m.file} changed around {m.id} since the full run")
+        m.status, m.killed_by, m.failing = r["status"], r["killed_by"], list(r["failing"])
+        m.seconds, m.detail = float(r["seconds"]), r["detail"]
+        if m.status == "survived":
+            m.status = "pending"
+            again.append(m)
+    return again
+
+
 # --- main --------------------------------------------------------------------------------------------
 
 def main(argv: list[str]) -> int:
@@ -429,8 +477,12 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--reuse", action="store_true",
                     help="keep the copies of an earlier run (quicker; only for working on tests: "
                          "the copies then hold the sources of that run plus changed test files)")
+    ap.add_argument("--survivors", action="store_true",
+                    help="only the survivors of the last full run; then its report is rewritten")
     ap.add_argument("--python", default=sys.executable, help="the Python that runs pytest")
     args = ap.parse_args(argv)
+    commit, dirty = git_state()     # what is copied now, not what HEAD is when the run ends
+    previous = load_previous(TOP / "build" / "reports") if args.survivors else None
 
     doc, mutants = load(MUTANTS_FILE)
     stale = []
@@ -453,6 +505,10 @@ def main(argv: list[str]) -> int:
         raise SystemExit(f"unknown or stale ids: {sorted(set(args.only) - {m.id for m in chosen})}"
                          f"{'' if set(args.only) <= known else ' (unknown)'}")
     full = not args.part and not args.only
+    if previous is not None:
+        if args.part or args.only:
+            raise SystemExit("--survivors runs every survivor of the last full run: no --part/--only")
+        chosen = restore_previous(previous, mutants)
     for s in stale:
         print(f"run_c_mutants: stale, not run: {s}", file=sys.stderr)
 
@@ -527,14 +583,16 @@ def main(argv: list[str]) -> int:
     for t in threads:
         t.join()
 
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=TOP, capture_output=True,
-                            text=True).stdout.strip()
-    dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=TOP,
-                                capture_output=True, text=True).stdout.strip())
     meta = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "commit": commit,
             "dirty": dirty, "jobs": jobs, "wall_s": time.monotonic() - t_start,
             "setup_s": setup_s, "baseline": base_info, "format_version": FORMAT_VERSION,
             "stale": stale}
+    if previous is not None:
+        rerun = {"date": meta["date"], "commit": commit, "dirty": dirty, "mutants": len(chosen),
+                 "killed": sum(m.status == "killed" for m in chosen), "wall_s": meta["wall_s"]}
+        meta = {**previous["meta"], "survivors_rerun": [
+            *previous["meta"].get("survivors_rerun", []), rerun]}
+        chosen = mutants        # the whole set, the earlier results kept
     report_set = chosen + [m for m in mutants if m.status == "stale"] if full else chosen
     report = write_reports(doc, report_set, meta, TOP / "build" / "reports", full)
     print()
