@@ -12,6 +12,7 @@ cores.
     python tests/mutation/run_python_mutants.py --part statistics --jobs 1
     python tests/mutation/run_python_mutants.py --sample 40  # a fixed, spread subset (CI)
     python tests/mutation/run_python_mutants.py --pin        # re-pin the list after source edits
+    python tests/mutation/run_python_mutants.py --survivors  # the last full run's survivors again
     python tests/mutation/run_python_mutants.py --list       # the mutants, nothing run
 
 How it works:
@@ -29,6 +30,9 @@ How it works:
      test executing it, lets it survive. The original file is restored after each mutant.
   5. build/reports/mutation_python.{md,json}: killed / valid per part, every survivor with its
      diff and, where the json explains it, why it is equivalent.
+  6. --survivors runs only the last full run's survivors (and the mutants no test executed) after
+     tests were added, and writes the full report again: the others keep their results (a test
+     added cannot revive a killed mutant); refused when the pinned list changed since that run.
 
 Operators: cmp_negate (< to >=, == to !=, in to not in, ...), cmp_boundary (< to <=, >= to >),
 arith (+ -, * /, // *, % //, ** *, | &, augmented too), unary_drop (-x to x), not_drop,
@@ -801,6 +805,30 @@ def run_mutants(jobs: list[dict[str, Any]], workers: list[Worker],
     return results
 
 
+def _git_commit() -> str:
+    return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=TOP, capture_output=True,
+                          text=True).stdout.strip()
+
+
+def _previous_full_run(reports: Path, config: dict[str, Any]
+                       ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    """The last full run's report and the results it keeps: every mutant it killed (or that
+    timed out). Survivors and mutants no test executed are run again."""
+    path = reports / "mutation_python.json"
+    if not path.exists():
+        raise SystemExit(f"mutate: --survivors: no earlier run ({path})")
+    doc = json.loads(path.read_text())
+    if doc["meta"].get("subset"):
+        raise SystemExit(f"mutate: --survivors: {path} is a subset run; run the full set first")
+    if doc["meta"].get("list_version") != config.get("list_version"):
+        raise SystemExit(f"mutate: --survivors: {path} ran list version "
+                         f"{doc['meta'].get('list_version')}, the list is at "
+                         f"{config.get('list_version')}: run the full set")
+    kept = {r["id"]: {"id": r["id"], "status": r["status"], "seconds": r.get("seconds", 0.0)}
+            for r in doc["mutants"] if r["status"] in ("killed", "timeout")}
+    return doc, kept
+
+
 # --- the report --------------------------------------------------------------------------------
 
 def unified(m: Mutant, root: Path) -> str:
@@ -874,6 +902,9 @@ def markdown(doc: dict[str, Any]) -> str:
              f"{'; subset: ' + meta['subset'] if meta.get('subset') else ''}. "
              "Killed: a selected test failed, or the run timed out. Score = killed / valid; "
              "'without equivalent' leaves the survivors explained as equivalent out.", "",
+             *[f"Survivors run again with the tests of {r['date']} (commit {r['commit']}, "
+               f"{r['baseline_tests']} tests): {r['killed']} of {r['mutants']} killed "
+               f"({r['seconds']:.0f} s).\n" for r in meta.get("survivors_rerun", [])],
              "| part | valid | killed (timeouts) | survived | no test runs it | equivalent | "
              "score | without equivalent |", "|---|---|---|---|---|---|---|---|"]
     for name, p in doc["parts"].items():
@@ -914,6 +945,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--verbose", action="store_true", help="one line per mutant")
     ap.add_argument("--baseline", help="reuse this baseline json (from an earlier run's copy)")
     ap.add_argument("--out-dir", default=None, help="default: BUILD/reports")
+    ap.add_argument("--survivors", action="store_true",
+                    help="only the last full run's survivors; then its report is rewritten")
     args = ap.parse_args(argv)
     config = json.loads(LIST_FILE.read_text())
     t_start = time.monotonic()
@@ -945,6 +978,16 @@ def main(argv: list[str] | None = None) -> int:
         ids = set(p.read_text().split()) if p.exists() else set(args.ids.split(","))
         mutants = [m for m in mutants if m.id in ids]
         subset = f"{len(mutants)} listed mutants"
+    previous: dict[str, Any] | None = None
+    kept: dict[str, dict[str, Any]] = {}
+    all_mutants = mutants
+    if args.survivors:
+        if subset or args.sample or drift:
+            raise SystemExit("mutate: --survivors continues a full run: no --part/--ids/--sample, "
+                             "and the pinned list must be unchanged")
+        previous, kept = _previous_full_run(Path(args.out_dir) if args.out_dir
+                                            else Path(args.build).resolve() / "reports", config)
+        mutants = [m for m in mutants if m.valid and m.id not in kept]
     if args.sample and args.sample < len(mutants):
         step = len(mutants) / args.sample
         mutants = [mutants[int(i * step)] for i in range(args.sample)]
@@ -999,6 +1042,14 @@ def main(argv: list[str] | None = None) -> int:
     meta = {"generator_version": GENERATOR_VERSION, "list_version": config.get("list_version"),
             "jobs": len(copies), "seconds": time.monotonic() - t_start, "subset": subset,
             "list_drift": drift, "baseline_tests": len(base)}
+    if previous is not None:
+        rerun = {"date": time.strftime("%Y-%m-%dT%H:%M:%S"), "commit": _git_commit(),
+                 "mutants": len(mutants), "seconds": meta["seconds"], "baseline_tests": len(base),
+                 "killed": sum(r["status"] in ("killed", "timeout") for r in results.values())}
+        meta = {**previous["meta"], "survivors_rerun": [
+            *previous["meta"].get("survivors_rerun", []), rerun]}
+        results = {**kept, **results}
+        mutants = all_mutants
     out_dir = Path(args.out_dir) if args.out_dir else build / "reports"
     doc = report(mutants, results, config, out_dir, meta, TOP)
     for name, p in doc["parts"].items():
