@@ -57,12 +57,12 @@ def run() -> lcm_run.EpisodeRun:
 class Controller:
     """sg_controller on its own network; this process plays the executor and the host."""
 
-    def __init__(self, work: Path, models: Path, *args: str) -> None:
+    def __init__(self, work: Path, models: Path, *args: str, world: str | None = "soccer") -> None:
         self.url = udpm_url(next(_ports))
         self.err, self.stats_path = work / "ctl.err", work / "ctl.json"
         self.p = _start([str(CONTROLLER), "--lcm-url", self.url, "--models", str(models),
-                         "--world", "soccer", "--stats", str(self.stats_path), *args], self.err,
-                        "models, chain")
+                         *(["--world", world] if world else []), "--stats", str(self.stats_path),
+                         *args], self.err, "models, chain")
         self.lc = lcm.LCM(self.url)
         self.requests: list[tuple[float, action_request_t]] = []
         self.results: list[chain_result_t] = []
@@ -82,9 +82,12 @@ class Controller:
             self.lc.handle_timeout(10)
 
     def publish(self, run: lcm_run.EpisodeRun, rid: int, budget: int = 300,
-                age_s: float = 0.0) -> None:
+                age_s: float = 0.0, models: list[str] | None = None) -> None:
         req = lcm_run.chain_request_of(run, rid, eval_budget=budget)
         req.utime = lcm_io.now_utime() - int(age_s * 1e6)
+        if models is not None:      # name each action's model (stem or type name)
+            req.model_name = [lcm_io.pack_name(n) for n in models] + list(
+                req.model_name[len(models):])
         self.lc.publish(lcm_io.CHANNEL_CHAIN_REQUEST, req.encode())
 
     def final(self, rid: int, after: int = 0, timeout: float = 10.0) -> chain_result_t:
@@ -168,10 +171,69 @@ def test_budget_limit_reserved_id_age_and_repeats(ctl: Controller, run) -> None:
     assert ctl.final(12, after=n).status == R.STATUS_SUCCEEDED
     ctl.pump(0.2)
     assert len(ctl.requests) == sent  # nothing sent for the copies
+    # a late copy of the finished chain's last status is a duplicate: never taken again
+    ctl.status(ctl.request(12, 1)[1], action_status_t.STATUS_SUCCEEDED)
+    ctl.pump(0.2)
     st = ctl.stop()
     cr = st["chain_requests"]
     assert (cr["received"], cr["accepted"], cr["repeats"], cr["copies"]) == (5, 1, 2, 0), cr
     assert (st["chains"], st["succeeded"], st["rejected"]) == (1, 1, 2)
+    assert (st["status"]["take"], st["status"]["duplicate"]) == (2, 1), st["status"]
+
+
+def test_the_ring_remembers_the_last_8_answers_and_never_id_0(ctl: Controller, run) -> None:
+    """Final results of the last 8 answered requests (libsubgoal/controller/controller.h: SGC_RING) answer
+    their copies; answers under request id 0 (bytes without an id) take no place among them."""
+    for rid in range(41, 50):               # 9 answers: 49 pushes out the oldest, 41
+        ctl.publish(run, rid, budget=301)
+        assert ctl.final(rid).status == R.STATUS_REJECTED
+    n = len(ctl.results)
+    ctl.publish(run, 41, budget=301)        # judged again (and remembered again, over 42)
+    assert ctl.final(41, after=n).status == R.STATUS_REJECTED
+    ctl.lc.publish(lcm_io.CHANNEL_CHAIN_REQUEST, b"\x00 not a chain request")
+    assert text(ctl.final(0)).startswith("SG_E_MSG_TYPE")
+    n = len(ctl.results)
+    ctl.publish(run, 43, budget=301)        # now the oldest remembered: answered from the ring
+    assert ctl.final(43, after=n).status == R.STATUS_REJECTED
+    st = ctl.stop()
+    cr = st["chain_requests"]
+    assert (cr["received"], cr["repeats"], st["rejected"]) == (12, 1, 11), (cr, st["rejected"])
+
+
+def test_models_are_found_by_stem_and_by_unambiguous_type_name(tmp_path: Path, models: Path,
+                                                              run) -> None:
+    """Without --world a request may name a model by its type name when only one table has
+    that type; when two have it, the type name is refused (SG_E_NO_MODEL) and the stems work."""
+    import shutil
+
+    ctl = Controller(tmp_path, models, "--max-budget", "300", world=None)
+    try:
+        ctl.publish(run, 61, models=["goto_pose", "dribble_ball"])
+        for step in (0, 1):
+            ctl.status(ctl.request(61, step)[1], action_status_t.STATUS_SUCCEEDED)
+        assert ctl.final(61).status == R.STATUS_SUCCEEDED, text(ctl.final(61))
+    finally:
+        ctl.stop()
+    assert "ambiguous" not in ctl.err.read_text()
+    two = tmp_path / "two"
+    two.mkdir()
+    for name in ("soccer-goto_pose", "soccer-dribble_ball"):
+        shutil.copy(models / f"{name}.sgmt", two / f"{name}.sgmt")
+    shutil.copy(models / "soccer-goto_pose.sgmt", two / "house-goto_pose.sgmt")
+    (tmp_path / "b").mkdir()
+    ctl = Controller(tmp_path / "b", two, "--max-budget", "300", world=None)
+    try:
+        ctl.publish(run, 62, models=["goto_pose", "dribble_ball"])
+        res = ctl.final(62)
+        assert res.status == R.STATUS_REJECTED and text(res).startswith("SG_E_NO_MODEL"), text(res)
+        ctl.publish(run, 63, models=["house-goto_pose", "dribble_ball"])
+        for step in (0, 1):
+            ctl.status(ctl.request(63, step)[1], action_status_t.STATUS_SUCCEEDED)
+        assert ctl.final(63).status == R.STATUS_SUCCEEDED, text(ctl.final(63))
+    finally:
+        ctl.stop()
+    log = ctl.err.read_text()
+    assert "type name goto_pose is ambiguous" in log and "dribble_ball is ambiguous" not in log
 
 
 def test_unanswered_step_is_retransmitted_then_times_out(ctl: Controller, run) -> None:
@@ -186,7 +248,11 @@ def test_unanswered_step_is_retransmitted_then_times_out(ctl: Controller, run) -
     times = {m.attempt: t - t0 for t, m in ctl.requests if m.request_id == 21}
     assert sorted(times)[:4] == [0, 1, 2, 3], times
     assert 0.07 < times[1] < 0.25 and 0.25 < times[2] < 0.5 and 0.6 < times[3] < 0.95, times
+    # the executor answers after the chain timed out: a late duplicate, never taken
+    ctl.status(first, action_status_t.STATUS_SUCCEEDED)
+    ctl.pump(0.2)
     st = ctl.stop()
+    assert (st["status"]["take"], st["status"]["duplicate"]) == (0, 1), st["status"]
     assert st["retransmissions"] == len(times) - 1 and st["queries"] == 0, st
     assert st["requests_sent"] == len(times)
     assert (st["chains"], st["timed_out"], st["failed"], st["succeeded"]) == (1, 1, 0, 0)

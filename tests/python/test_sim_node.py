@@ -75,14 +75,14 @@ def sim_state(request_id: int, x: float, y: float, phi: float, ball: tuple[float
 class Node:
     """A sim_ode process and an LCM endpoint that records every status and state."""
 
-    def __init__(self, tmp: Path, world: str = "soccer") -> None:
+    def __init__(self, tmp: Path, world: str = "soccer", *args: str) -> None:
         # a large receive buffer: the node publishes states at up to 5000 per second
         self.url = f"udpm://239.255.76.67:{next(_ports)}?ttl=0&recv_buf_size=2097152"
         self.log = tmp / "sim.jsonl"
         self.err = tmp / "sim.err"
         self.f = open(self.err, "w")
         self.p = subprocess.Popen([str(SIM), "--world", world, "--lcm-url", self.url, "--seed",
-                                   "3", "--log", str(self.log)], stdout=subprocess.DEVNULL,
+                                   "3", "--log", str(self.log), *args], stdout=subprocess.DEVNULL,
                                   stderr=self.f)
         self.lc = lcm.LCM(self.url)
         self.statuses: list[Any] = []
@@ -302,3 +302,36 @@ def test_results_do_not_depend_on_the_time_between_requests(tmp_path) -> None:
                 n.p.wait()
     assert results[0] == results[1]
     assert results[0][0][4] > 0.5  # step 1 started at speed: nothing braked in between
+
+
+def test_final_status_echoes_the_latest_attempt(tmp_path) -> None:
+    """Copies that arrive while the step runs are answered RUNNING; the final status answers the
+    latest of them (the host's newest attempt), not the first. Paced to the wall clock, so the
+    2.5 s goto is surely still running when the copies come."""
+    node = Node(tmp_path, "soccer", "--realtime")
+    try:
+        no_ball(node, 5)
+        node.publish(REQ, request(111, 0, "goto_pose", GOTO))
+        node.wait(lambda: [m for m in node.of(111) if m.status == S.STATUS_RUNNING])
+        for a in (1, 2):
+            node.publish(REQ, request(111, 0, "goto_pose", GOTO, attempt=a))
+        fin = node.wait(lambda: node.final(111), timeout=15)[0]
+        assert fin.status == S.STATUS_SUCCEEDED and fin.attempt == 2, (fin.status, fin.attempt)
+        assert {m.attempt for m in node.of(111) if m.status == S.STATUS_RUNNING} >= {1, 2}
+    finally:
+        node.stop()
+
+
+def test_collision_is_reported_as_collision(tmp_path) -> None:
+    """The kitchen base driving into table 0 (its edge at x = 1.6 m) fails with REASON_COLLISION
+    on the wire, the simulator's own failure named, not folded into OTHER."""
+    node = Node(tmp_path, "kitchen")
+    try:
+        node.publish(REQ, request(121, 0, "goto_pose", [1.0, 0, 0, 0.3, 2.0, 0, 0, 0]))
+        fin = node.wait(lambda: node.final(121))[0]
+        assert fin.status == S.STATUS_FAILED and fin.reason == S.REASON_COLLISION, \
+            (fin.status, fin.reason, text_of(fin.reason_text))
+        assert "collided" in text_of(fin.reason_text)
+    finally:
+        node.stop()
+
