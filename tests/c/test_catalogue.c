@@ -743,6 +743,224 @@ static void test_type_check(void)
     }
 }
 
+/* --- reach's structure hook (sg_structure_fn) ------------------------------------------------ */
+
+/* The value of an affine map at the point x of the active variables (a constant: its offset). */
+static double affine_value(const sg_affine *m, const double *x)
+{
+    return m->var < 0 ? m->offset : sg_affine_at(m, x[m->var]);
+}
+
+/* reach's hook against its own feature map, at the box's corners and centre: where the hook
+ * claims the structure, every feature must be its affine map, bit for bit (catalogue.h). Returns
+ * the number of differences; *claimed receives the hook's answer. */
+static int reach_structure_diffs(const sg_affine *pm, const double *lo, const double *hi,
+                                 size_t n_var, int *claimed)
+{
+    sg_affine fm[SG_MAX_FEATURES];
+    int diffs = 0, pt;
+    *claimed = sg_type_reach.structure(&sg_type_reach, pm, lo, hi, n_var, fm);
+    if (!*claimed)
+        return 0;
+    for (pt = 0; pt < 3; ++pt) {
+        double x[4], p[12], f[10];
+        size_t v;
+        int j;
+        for (v = 0; v < n_var; ++v)
+            x[v] = pt == 0 ? lo[v] : (pt == 1 ? hi[v] : 0.5 * (lo[v] + hi[v]));
+        for (j = 0; j < 12; ++j)
+            p[j] = affine_value(&pm[j], x);
+        if (sg_action_features(&sg_type_reach, p, 12, f, 10) != SG_OK)
+            return diffs + 1;
+        for (j = 0; j < 10; ++j)
+            diffs += !(affine_value(&fm[j], x) == f[j]);
+    }
+    return diffs;
+}
+
+static void test_reach_structure(void)
+{
+    sg_affine pm[12];
+    const double lo[3] = {-2.0, 0.5, -3.0}, hi[3] = {-0.5, 2.0, 3.0};
+    int j, i, claimed, diffs = 0, n_claimed = 0, n_refused = 0;
+    /* joint 1 from 0.4 to 1.0, joint 2 from 0.2 back to -0.3: constants; dq1 = x2, dq2g =
+     * -x2 (both signs over the box: they enter signed, not as magnitudes) */
+    for (j = 0; j < 12; ++j) {
+        pm[j].var = -1;
+        pm[j].negate = 0;
+        pm[j].scale = 1.0;
+        pm[j].offset = 0.0;
+    }
+    pm[0].offset = 0.4;
+    pm[6].offset = 1.0;
+    pm[1].offset = 0.2;
+    pm[7].offset = -0.3;
+    pm[2].var = 2;
+    pm[9].var = 2;
+    pm[9].negate = 1;
+    pm[10].offset = -2.5; /* acc1 a negative constant: |acc1| = 2.5 */
+    pm[11].offset = 1.5;
+    /* vc1 = x0 over [-2, -0.5]: negative all over the box, so |vc1| = -x0 */
+    pm[4].var = 0;
+    /* vc2 = -(2 x1 - 5) over x1 in [0.5, 2]: 5 - 2 x1 in [1, 4], positive */
+    pm[5].var = 1;
+    pm[5].negate = 1;
+    pm[5].scale = 2.0;
+    pm[5].offset = -5.0;
+    CHECK_EQ_INT(reach_structure_diffs(pm, lo, hi, 3, &claimed), 0);
+    CHECK_EQ_INT(claimed, 1);
+    {
+        sg_affine fm[10];
+        CHECK_EQ_INT(sg_type_reach.structure(&sg_type_reach, pm, lo, hi, 3, fm), 1);
+        /* vc1 at x0 = -2 and -0.5: the magnitudes 2 and 0.5 */
+        CHECK(fm[3].var == 0 && sg_affine_at(&fm[3], -2.0) == 2.0 &&
+              sg_affine_at(&fm[3], -0.5) == 0.5);
+        /* vc2 at x1 = 0.5 and 2: 4 and 1 */
+        CHECK(fm[8].var == 1 && sg_affine_at(&fm[8], 0.5) == 4.0 && sg_affine_at(&fm[8], 2.0) == 1.0);
+        CHECK(fm[4].var == -1 && fm[4].offset == 2.5);
+        CHECK(fm[0].var == -1 && fm[0].offset == 1.0 - 0.4);
+        CHECK(fm[5].var == -1 && fm[5].offset == 0.2 - (-0.3));
+        /* joint 2 moves down: dqg along the travel is -dqg = x2 */
+        CHECK(fm[7].var == 2 && sg_affine_at(&fm[7], 1.5) == 1.5);
+    }
+    /* vc1 = x0 + 0.5 in [-1.5, 0]: exactly 0 at a range end, <= 0 everywhere: affine */
+    pm[4].offset = 0.5;
+    CHECK_EQ_INT(reach_structure_diffs(pm, lo, hi, 3, &claimed), 0);
+    CHECK_EQ_INT(claimed, 1);
+    pm[4].offset = 0.6; /* [-1.4, 0.1]: changes sign, not affine */
+    CHECK_EQ_INT(reach_structure_diffs(pm, lo, hi, 3, &claimed), 0);
+    CHECK_EQ_INT(claimed, 0);
+    /* random maps and boxes: wherever the hook claims the structure, it holds exactly */
+    for (i = 0; i < 3000; ++i) {
+        double rlo[3], rhi[3];
+        int d;
+        for (d = 0; d < 3; ++d) {
+            rlo[d] = uni(-3, 3);
+            rhi[d] = rlo[d] + uni(0.01, 3);
+        }
+        for (j = 0; j < 12; ++j) {
+            int moving = j == 0 || j == 1 || j == 6 || j == 7 ? 0 : uni(0, 1) < 0.7;
+            pm[j].var = moving ? (int32_t)uni(0, 2.999) : -1;
+            pm[j].negate = uni(0, 1) < 0.5;
+            pm[j].scale = (uni(0, 1) < 0.5 ? -1.0 : 1.0) * uni(0.1, 3);
+            pm[j].offset = uni(-3, 3);
+        }
+        if (i % 4 == 0 && pm[4].var >= 0) /* vc1 exactly 0 at a range end: one sign */
+            pm[4].offset = -pm[4].scale * (i % 8 == 0 ? rlo[pm[4].var] : rhi[pm[4].var]);
+        if (i % 7 == 0) /* no motion on joint 1 */
+            pm[6].offset = pm[0].offset;
+        diffs += reach_structure_diffs(pm, rlo, rhi, 3, &claimed);
+        n_claimed += claimed;
+        n_refused += !claimed;
+    }
+    CHECK_EQ_INT(diffs, 0);
+    CHECK(n_claimed > 100 && n_refused > 100); /* both outcomes exercised */
+}
+
+/* --- sg_action_features' checks and the registry ---------------------------------------------- */
+
+/* A user feature map that is not finite for some finite parameters: a product that overflows,
+ * a root of a negative number. */
+static sg_status feat_overflow(const sg_action_type *t, const sg_real *p, sg_real *f)
+{
+    (void)t;
+    f[0] = p[0] * p[1];
+    f[1] = sqrt(p[1]);
+    return SG_OK;
+}
+
+static void test_features_checks(void)
+{
+    sg_action_type t = user_type();
+    double p[12] = {0}, f[SG_MAX_FEATURES];
+    /* goto_pose with the goal 1e200 from the start: the distance's square overflows, so the
+     * distance is +inf for finite parameters */
+    p[4] = 1e200;
+    CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, p, 8, f, 5), SG_E_FEATURES);
+    p[0] = -1e150;
+    p[4] = 1e150; /* 2e150, squared 4e300: finite */
+    CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, p, 8, f, 5), SG_OK);
+    CHECK_NEAR(f[0], 2e150, 1e136);
+    CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, p, 8, f, 4), SG_E_FEATURE_COUNT);
+    p[3] = INFINITY; /* a non-finite parameter is an input error, not a feature error */
+    CHECK_EQ_INT(sg_action_features(&sg_type_goto_pose, p, 8, f, 5), SG_E_NONFINITE_INPUT);
+    p[3] = 0.0;
+    /* a user map: +inf and NaN outputs are refused, finite ones pass */
+    t.features = feat_overflow;
+    p[0] = 1e200;
+    p[1] = 1e200;
+    CHECK_EQ_INT(sg_action_features(&t, p, 7, f, 2), SG_E_FEATURES); /* 1e400 */
+    p[0] = 2.0;
+    p[1] = -1.0;
+    CHECK_EQ_INT(sg_action_features(&t, p, 7, f, 2), SG_E_FEATURES); /* sqrt(-1) */
+    p[1] = 4.0;
+    CHECK_EQ_INT(sg_action_features(&t, p, 7, f, 2), SG_OK);
+    CHECK(f[0] == 8.0 && f[1] == 2.0);
+    CHECK_EQ_INT(sg_action_features(NULL, p, 7, f, 2), SG_E_NULL);
+}
+
+static void test_registry_capacity(void)
+{
+    const sg_action_type *slots[9], *found = NULL;
+    const sg_action_type sentinel = {"sentinel", 0, NULL, 0, NULL, NULL, NULL, NULL};
+    sg_registry reg;
+    sg_action_type u = user_type(), v = user_type();
+    size_t n, i;
+    v.name = "user8";
+    (void)sg_builtin_types(&n);
+    CHECK_EQ_INT(n, 6);
+    /* the six built-ins in exactly six slots; then the registry is full. Slots past the
+     * capacity stay untouched (the array is longer than the capacity given) */
+    for (i = 0; i < 9; ++i)
+        slots[i] = &sentinel;
+    CHECK_EQ_INT(sg_registry_init(&reg, slots, 6), SG_OK);
+    CHECK_EQ_INT(sg_registry_add_builtins(&reg), SG_OK);
+    CHECK_EQ_INT(reg.count, 6);
+    CHECK_EQ_INT(sg_registry_add(&reg, &u), SG_E_CAPACITY);
+    CHECK_EQ_INT(reg.count, 6);
+    CHECK(slots[6] == &sentinel);
+    CHECK_EQ_INT(sg_registry_find(&reg, "user7", &found), SG_E_UNKNOWN_ACTION);
+    CHECK(found == NULL);
+    CHECK_EQ_INT(sg_registry_find(&reg, "put", &found), SG_OK);
+    CHECK(found == &sg_type_put);
+    /* one user type, then the built-ins exactly fill the remaining six of seven */
+    CHECK_EQ_INT(sg_registry_init(&reg, slots, 7), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, &u), SG_OK);
+    CHECK_EQ_INT(sg_registry_add_builtins(&reg), SG_OK);
+    CHECK_EQ_INT(reg.count, 7);
+    CHECK(slots[0] == &u && slots[1] == &sg_type_goto_pose && slots[6] == &sg_type_put);
+    CHECK_EQ_INT(sg_registry_add(&reg, &v), SG_E_CAPACITY);
+    CHECK(slots[7] == &sentinel);
+    /* one slot short: refused, and none is added */
+    for (i = 0; i < 9; ++i)
+        slots[i] = &sentinel;
+    CHECK_EQ_INT(sg_registry_init(&reg, slots, 5), SG_OK);
+    CHECK_EQ_INT(sg_registry_add_builtins(&reg), SG_E_CAPACITY);
+    CHECK_EQ_INT(reg.count, 0);
+    CHECK(slots[0] == &sentinel);
+    CHECK_EQ_INT(sg_registry_init(&reg, slots, 7), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, &u), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, &v), SG_OK);
+    CHECK_EQ_INT(sg_registry_add_builtins(&reg), SG_E_CAPACITY); /* 5 left of 7 */
+    CHECK_EQ_INT(reg.count, 2);
+    CHECK(slots[2] == &sentinel);
+    /* capacity 1: the first type fits, the second does not */
+    for (i = 0; i < 9; ++i)
+        slots[i] = &sentinel;
+    CHECK_EQ_INT(sg_registry_init(&reg, slots, 1), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, &v), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, &u), SG_E_CAPACITY);
+    CHECK_EQ_INT(reg.count, 1);
+    CHECK(slots[0] == &v && slots[1] == &sentinel);
+    CHECK_EQ_INT(sg_registry_add(&reg, &v), SG_E_DUPLICATE); /* a duplicate says so, full or not */
+    /* capacity 0 (no slots at all): nothing fits */
+    CHECK_EQ_INT(sg_registry_init(&reg, NULL, 0), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, &u), SG_E_CAPACITY);
+    CHECK_EQ_INT(sg_registry_add_builtins(&reg), SG_E_CAPACITY);
+    CHECK_EQ_INT(reg.count, 0);
+    CHECK_EQ_INT(sg_registry_init(&reg, NULL, 1), SG_E_NULL);
+}
+
 /* The built-in layouts: docs/actions.md, one row per parameter. */
 static void test_builtin_layouts(void)
 {
@@ -990,6 +1208,33 @@ static void test_default_rules(void)
         CHECK_EQ_INT(sg_chain_add_action_refs(c, &sg_type_goto_pose_arm, NULL, refs, 12), SG_OK);
         CHECK_EQ_INT(sg_chain_default_x(c, x, 1), SG_OK);
         CHECK_NEAR(x[0], 0.3, 1e-15);
+        /* the start posture a free id above the goal's: q1g (id 15) comes first in the
+         * decision vector and holds q1 (id 30, MIDPOINT [2, 3]) at its default, the middle
+         * 2.5 (inside q1g's [-4, 4]: not clamped); q2g holds q2 bound at -0.5 */
+        sg_chain_clear(c);
+        for (j = 1; j <= 4; ++j)
+            sg_chain_bind(c, j, 0.0);
+        CHECK_EQ_INT(sg_chain_set_free(c, 30, 2.0, 3.0, 0), SG_OK);
+        sg_chain_bind(c, 6, -0.5);
+        sg_chain_bind(c, 11, 1.0);
+        sg_chain_bind(c, 12, 1.0);
+        sg_chain_bind(c, 13, 0.0);
+        sg_chain_bind(c, 14, 0.0);
+        CHECK_EQ_INT(sg_chain_set_free(c, 15, -4.0, 4.0, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c, 16, -1.0, 0.0, 0), SG_OK);
+        for (j = 0; j < 12; ++j) {
+            refs[j].id = ids[j];
+            refs[j].scale = 1.0;
+            refs[j].offset = 0.0;
+        }
+        refs[8].id = 30;
+        CHECK_EQ_INT(sg_chain_add_action_refs(c, &sg_type_goto_pose_arm, NULL, refs, 12), SG_OK);
+        CHECK_EQ_INT(sg_chain_free_index(c, 15), 0);
+        CHECK_EQ_INT(sg_chain_free_index(c, 30), 2);
+        CHECK_EQ_INT(sg_chain_default_x(c, x, 3), SG_OK);
+        CHECK_NEAR(x[0], 2.5, 0.0);
+        CHECK_NEAR(x[1], -0.5, 0.0);
+        CHECK_NEAR(x[2], 2.5, 0.0);
     }
     /* the first parameter with a VALUE or HOLD rule decides, in action then parameter order */
     {
@@ -1057,6 +1302,9 @@ int main(void)
     test_grip_put();
     test_angles();
     test_type_check();
+    test_reach_structure();
+    test_features_checks();
+    test_registry_capacity();
     test_builtin_layouts();
     test_default_rules();
     return check_summary("test_catalogue");

@@ -245,10 +245,65 @@ static void test_free_order_random(void)
     }
 }
 
+/* Boundaries of the chain: a workspace of exactly sg_chain_size, the empty cost range at the
+ * end, features that overflow for finite parameters. */
+static void test_chain_boundaries(void)
+{
+    sg_chain *c = NULL;
+    unsigned char table[512];
+    size_t tsize = tb_small_table(table), need = sg_chain_size(2, 3);
+    sg_model m2;
+    const int32_t ids[2] = {1, 2};
+    sg_real x[1] = {0.3}, total = -1.0, per[2] = {-1.0, -1.0};
+    CHECK_EQ_INT(sg_model_view(table, tsize, &m2), SG_OK);
+    CHECK(need <= sizeof g_mem && need % SG_ALIGN == 0u);
+    /* exactly the size asked for is enough; a byte less is not */
+    CHECK_EQ_INT(sg_chain_init(g_mem, need - 1u, 2, 3, &c), SG_E_WORKSPACE);
+    CHECK(c == NULL);
+    CHECK_EQ_INT(sg_chain_init(g_mem, need, 2, 3, &c), SG_OK);
+    CHECK(c != NULL);
+    CHECK_EQ_INT(sg_chain_init(g_mem, sg_chain_size(0, 0), 0, 0, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_mem, need, 2, 3, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 0.5), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_lift, &m2, ids, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_lift, &m2, ids, 2), SG_OK);
+    /* features (1.0, 0.3): leaf 0, 1 + 2 * 1.0 = 3 per action */
+    CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, per, 2), SG_OK);
+    CHECK_NEAR(total, 6.0, 1e-12);
+    /* [first, first + count) within [0, n_actions): empty ranges anywhere, the end included,
+     * cost 0 and write no per-action value */
+    CHECK_EQ_INT(sg_chain_cost_range(c, 2, 0, x, 1, &total, per), SG_OK);
+    CHECK(total == 0.0);
+    CHECK(per[0] == 3.0 && per[1] == 3.0);
+    CHECK_EQ_INT(sg_chain_cost_range(c, 0, 0, x, 1, &total, NULL), SG_OK);
+    CHECK(total == 0.0);
+    CHECK_EQ_INT(sg_chain_cost_range(c, 1, 1, x, 1, &total, per), SG_OK);
+    CHECK(total == 3.0 && per[0] == 3.0);
+    CHECK_EQ_INT(sg_chain_cost_range(c, 0, 2, x, 1, &total, NULL), SG_OK);
+    CHECK(total == 6.0);
+    CHECK_EQ_INT(sg_chain_cost_range(c, 3, 0, x, 1, &total, NULL), SG_E_ARGUMENT);
+    CHECK_EQ_INT(sg_chain_cost_range(c, 2, 1, x, 1, &total, NULL), SG_E_ARGUMENT);
+    CHECK_EQ_INT(sg_chain_cost_range(c, 0, 3, x, 1, &total, NULL), SG_E_ARGUMENT);
+    /* h = 1e308 is finite, its feature 2 h is not: the feature map failed (SG_E_FEATURES), not
+     * an input of the caller's (SG_E_NONFINITE_INPUT) */
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 1e308), SG_OK);
+    CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, NULL, 0), SG_E_FEATURES);
+    CHECK_EQ_INT(sg_chain_cost_range(c, 1, 1, x, 1, &total, NULL), SG_E_FEATURES);
+    CHECK_EQ_INT(sg_chain_cost_range(c, 2, 0, x, 1, &total, NULL), SG_OK); /* no action run */
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 5e307), SG_OK); /* 1e308: finite, clamped to 10 */
+    CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, NULL, 0), SG_OK);
+    /* features (10, 0.3): x0 > 5, x1 <= 3 -> leaf 1: 10 - 10 + 0.3 */
+    CHECK_NEAR(total, 0.6, 1e-12);
+    x[0] = INFINITY; /* a non-finite decision vector is the caller's input */
+    CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, NULL, 0), SG_E_NONFINITE_INPUT);
+}
+
 int main(void)
 {
     test_catalogue();
     test_chain_errors();
+    test_chain_boundaries();
     test_free_order_and_angles();
     test_free_order_random();
     return check_summary("test_chain");

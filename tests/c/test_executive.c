@@ -647,6 +647,56 @@ static void test_default_hold(void)
     CHECK_EQ_INT(s1.evaluations, 0);
 }
 
+/* The default strategy with the caller's values (o.x0): those values are used at every step in
+ * place of the default rules, each one following its id when the measured state binds ids
+ * before it. Free ids 5 (step 1's start speed, in [0, 1]), 11 (step 0's goal x, in [0, 5]) and
+ * 23 (step 1's goal heading, angular): x0 = (0.5, 2, 1.25). After step 0, committing binds id 11
+ * and the measured state binds id 5 (speed 0); id 23 is then the first free id and keeps its
+ * value 1.25 (not 0.5, id 5's; not 0, the default rule's). */
+static void test_default_fixed_values(void)
+{
+    sg_refine_options o;
+    sg_executive *ex;
+    sg_chain *c = NULL;
+    sg_exec_step s0, s1;
+    sg_state m;
+    uint32_t k;
+    const int32_t a0[8] = {1, 2, 3, 4, 11, 12, 13, 14}, a1[8] = {11, 12, 13, 5, 21, 22, 23, 24};
+    const sg_real x0[3] = {0.5, 2.0, 1.25};
+    int is_free = -1;
+    int32_t i;
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, EXEC_ACTIONS, EXEC_IDS, &c), SG_OK);
+    for (i = 1; i <= 4; ++i)
+        sg_chain_bind(c, i, 0.0);
+    CHECK_EQ_INT(sg_chain_set_free(c, 5, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 11, 0.0, 5.0, 0), SG_OK);
+    sg_chain_bind(c, 12, 0.0);
+    sg_chain_bind(c, 13, 0.0);
+    sg_chain_bind(c, 14, 0.0);
+    sg_chain_bind(c, 21, 6.0);
+    sg_chain_bind(c, 22, 1.0);
+    CHECK_EQ_INT(sg_chain_set_free(c, 23, -SG_PI, SG_PI, 1), SG_OK);
+    sg_chain_bind(c, 24, 0.0);
+    add_pose(c, &sg_type_goto_pose, &g_m_pose, a0);
+    add_pose(c, &sg_type_goto_pose, &g_m_pose, a1);
+    sg_refine_defaults(&o);
+    o.strategy = SG_STRATEGY_DEFAULT;
+    o.x0 = x0;
+    ex = new_exec(&o);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+    CHECK_EQ_INT(sg_exec_current(ex, &s0, &k), SG_OK);
+    CHECK(k == 0u && s0.params[4] == 2.0);
+    m = pose_state(2.25, 0.125, 0.0625, 0.0);
+    CHECK_EQ_INT(report(ex, 0, 1, 1.0, &m), SG_OK);
+    CHECK_EQ_INT(sg_exec_current(ex, &s1, &k), SG_OK);
+    CHECK_EQ_INT(k, 1);
+    CHECK(s1.params[0] == 2.25 && s1.params[1] == 0.125 && s1.params[2] == 0.0625);
+    CHECK(s1.params[3] == 0.0 && id_value(ex, 5, &is_free) == 0.0 && is_free == 0);
+    CHECK(s1.params[6] == 1.25);
+    CHECK_EQ_INT(s1.evaluations, 0);
+    CHECK_EQ_INT(sg_chain_n_free(sg_exec_chain(ex)), 1);
+}
+
 /* --- failures, phases, abort ------------------------------------------------------------------- */
 
 static void test_failures(void)
@@ -1078,6 +1128,7 @@ int main(void)
     test_partial_state();
     test_rerefine_reference();
     test_default_hold();
+    test_default_fixed_values();
     test_failures();
     test_wrong_step_phase_abort();
     test_determinism();

@@ -862,6 +862,189 @@ static void test_v2_fields(void)
         CHECK(st.value[v] == 0.0);
 }
 
+/* Limits at their ends: counts of exactly the capacity, the last printable character and DEL,
+ * adjacent duplicate ids, the last reason before OTHER, every array checked for finiteness, two
+ * joints, index 0 and long fields in reject texts, a negative prediction. */
+static void test_boundaries(void)
+{
+    subgoal_robot_state_t rs;
+    subgoal_action_status_t as;
+    subgoal_action_request_t ar;
+    subgoal_chain_result_t res;
+    sg_msg_error err, e;
+    sg_state st;
+    size_t len;
+    int32_t i;
+    char out[SG_MSG_NAME_BYTES], ref[SG_MSG_TEXT_BYTES + 32];
+    /* names: printable ASCII 0x20 .. 0x7e; DEL (0x7f) and controls are not */
+    {
+        uint8_t nm[SG_MSG_NAME_BYTES];
+        memset(nm, 0, sizeof nm);
+        nm[0] = 'a';
+        nm[1] = 0x7e;
+        nm[2] = 0x20;
+        CHECK_EQ_INT(sg_msg_get_name(nm, sizeof nm, out, sizeof out), SG_OK);
+        CHECK(strcmp(out, "a~ ") == 0);
+        nm[1] = 0x7f;
+        CHECK_EQ_INT(sg_msg_get_name(nm, sizeof nm, out, sizeof out), SG_E_MSG_NAME);
+        nm[1] = 0x1f;
+        CHECK_EQ_INT(sg_msg_get_name(nm, sizeof nm, out, sizeof out), SG_E_MSG_NAME);
+        nm[1] = 0x80;
+        CHECK_EQ_INT(sg_msg_get_name(nm, sizeof nm, out, sizeof out), SG_E_MSG_NAME);
+        soccer_request(&g_req);
+        g_req.model_name[1][0] = 'm';
+        g_req.model_name[1][1] = 0x7f;
+        CHECK_EQ_INT(sg_msg_check_chain_request(&g_req, &g_reg, &err), SG_E_MSG_NAME);
+        CHECK(strcmp(err.field, "model_name") == 0 && err.index == 1);
+    }
+    /* ids: a duplicate of the id just before is a duplicate too */
+    soccer_request(&g_req);
+    g_req.id[5] = g_req.id[4];
+    CHECK_EQ_INT(sg_msg_check_chain_request(&g_req, &g_reg, &err), SG_E_DUPLICATE);
+    CHECK(strcmp(err.field, "id") == 0 && err.index == 5);
+    soccer_request(&g_req);
+    g_req.id[1] = g_req.id[0];
+    CHECK_EQ_INT(decode_raw(&g_req, &err), SG_E_DUPLICATE);
+    CHECK_EQ_INT(err.index, 1);
+    /* robot states with exactly SG_MSG_MAX_JOINTS joints and SG_MSG_MAX_OBJECTS objects */
+    sg_msg_init_robot_state(&rs);
+    rs.n_joints = (int32_t)SG_MSG_MAX_JOINTS;
+    rs.n_objects = (int32_t)SG_MSG_MAX_OBJECTS;
+    for (i = 0; i < rs.n_objects; ++i) {
+        CHECK_EQ_INT(sg_msg_set_name(rs.object_name[i], SG_MSG_NAME_BYTES, "cup"), SG_OK);
+        rs.object_pos[i][0] = i;
+    }
+    for (i = 0; i < rs.n_joints; ++i) {
+        rs.q[i] = 0.125 * i;
+        rs.dq[i] = -0.125 * i;
+    }
+    CHECK_EQ_INT(sg_msg_check_robot_state(&rs, &err), SG_OK);
+    CHECK_EQ_INT(sg_msg_encode_robot_state(&rs, g_buf, sizeof g_buf, &len), SG_OK);
+    rs.n_objects = (int32_t)SG_MSG_MAX_OBJECTS + 1;
+    CHECK_EQ_INT(sg_msg_check_robot_state(&rs, &err), SG_E_MSG_CAPACITY);
+    CHECK(strcmp(err.field, "n_objects") == 0);
+    rs.n_objects = 0;
+    /* every joint array is checked: the last velocity not finite */
+    rs.dq[SG_MSG_MAX_JOINTS - 1u] = NAN;
+    CHECK_EQ_INT(sg_msg_check_robot_state(&rs, &err), SG_E_NONFINITE_INPUT);
+    CHECK(strcmp(err.field, "dq") == 0);
+    rs.dq[SG_MSG_MAX_JOINTS - 1u] = 0.0;
+    rs.dq[0] = -INFINITY;
+    CHECK_EQ_INT(sg_msg_check_robot_state(&rs, &err), SG_E_NONFINITE_INPUT);
+    CHECK(strcmp(err.field, "dq") == 0);
+    rs.dq[0] = 0.0;
+    rs.n_joints = 1;
+    rs.dq[1] = NAN; /* beyond n_joints: not read */
+    CHECK_EQ_INT(sg_msg_check_robot_state(&rs, &err), SG_OK);
+    rs.dq[1] = 0.0;
+    /* chain requests and action requests with exactly the capacity of actions and steps */
+    {
+        static const int32_t one[1] = {1};
+        sg_msg_init_chain_request(&g_req);
+        g_req.strategy = SUBGOAL_CHAIN_REQUEST_T_STRATEGY_DEFAULT;
+        set_id(&g_req, 1, 1, 0.0, 1.0, 0);
+        for (i = 0; i < (int32_t)SG_MSG_MAX_ACTIONS; ++i)
+            add_action(&g_req, "direct1", one, 1);
+        /* (no registry: direct1 is not a built-in of g_reg) */
+        CHECK_EQ_INT(sg_msg_check_chain_request(&g_req, NULL, &err), SG_OK);
+        g_req.n_actions = (int32_t)SG_MSG_MAX_ACTIONS + 1;
+        CHECK_EQ_INT(sg_msg_check_chain_request(&g_req, NULL, &err), SG_E_MSG_CAPACITY);
+        sg_msg_init_action_request(&ar);
+        ar.n_steps = (int32_t)SG_MSG_MAX_ACTIONS;
+        ar.step = ar.n_steps - 1;
+        ar.n_params = (int32_t)SG_MAX_PARAMS;
+        CHECK_EQ_INT(sg_msg_set_name(ar.action_type, SG_MSG_NAME_BYTES, "direct16"), SG_OK);
+        CHECK_EQ_INT(sg_msg_check_action_request(&ar, &err), SG_OK);
+    }
+    /* two joints are the arm's first two: q1, q2, dq1, dq2 measured */
+    sg_msg_init_robot_state(&rs);
+    rs.n_joints = 2;
+    rs.q[0] = 0.5;
+    rs.q[1] = -1.5;
+    rs.dq[0] = 0.25;
+    rs.dq[1] = -0.25;
+    sg_msg_state_of(&rs, &st);
+    CHECK_EQ_INT(st.valid, 0x1FEu); /* bits 1..8 */
+    CHECK(st.value[SG_VAR_Q1] == 0.5 && st.value[SG_VAR_Q2] == -1.5);
+    CHECK(st.value[SG_VAR_DQ1] == 0.25 && st.value[SG_VAR_DQ2] == -0.25);
+    /* reasons: NONE .. ABORTED and OTHER; ABORTED is the last before the gap */
+    sg_msg_init_action_status(&as);
+    as.step = 0;
+    as.status = SUBGOAL_ACTION_STATUS_T_STATUS_FAILED;
+    as.duration = 0.5;
+    as.reason = SUBGOAL_ACTION_STATUS_T_REASON_ABORTED;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_OK);
+    as.reason = SUBGOAL_ACTION_STATUS_T_REASON_OTHER;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_OK);
+    as.reason = SUBGOAL_ACTION_STATUS_T_REASON_ABORTED + 1;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_E_MSG_ENUM);
+    as.reason = SUBGOAL_ACTION_STATUS_T_REASON_NONE - 1;
+    CHECK_EQ_INT(sg_msg_check_action_status(&as, &err), SG_E_MSG_ENUM);
+    /* reject texts: index 0 is an index; a long text is cut at 63 characters and stays a valid
+     * NUL-terminated name (the reference: snprintf of the same pieces into 64 bytes) */
+    e.status = SG_E_DUPLICATE;
+    e.field = "id";
+    e.index = 0;
+    e.sub = -1;
+    sg_msg_result_reject(7, 1, e.status, &e, &res);
+    CHECK(strcmp((const char *)res.error_text, "SG_E_DUPLICATE id[0]") == 0);
+    e.status = SG_E_UNDEFINED_ID;
+    e.field = "param_id";
+    e.sub = 0;
+    sg_msg_result_reject(7, 1, e.status, &e, &res);
+    CHECK(strcmp((const char *)res.error_text, "SG_E_UNDEFINED_ID param_id[0][0]") == 0);
+    e.status = SG_E_RANGE_INVERTED;
+    e.field = "a_field_name_far_longer_than_the_sixty_three_characters_of_a_text";
+    e.index = 12;
+    e.sub = 3;
+    sg_msg_result_reject(7, 1, e.status, &e, &res);
+    (void)snprintf(ref, SG_MSG_TEXT_BYTES, "%s %s[%d][%d]", "SG_E_RANGE_INVERTED", e.field,
+                   (int)e.index, (int)e.sub);
+    CHECK_EQ_INT(strlen(ref), SG_MSG_TEXT_BYTES - 1u);
+    CHECK(memcmp(res.error_text, ref, SG_MSG_TEXT_BYTES) == 0);
+    CHECK_EQ_INT(res.error_text[SG_MSG_TEXT_BYTES - 1u], 0);
+    CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_OK);
+    CHECK_EQ_INT(sg_msg_encode_chain_result(&res, g_buf, sizeof g_buf, &len), SG_OK);
+}
+
+/* A model that predicts a negative duration (-2 + 0 p): the action request and the result carry
+ * 0 (durations are never negative on the wire) and pass their checks. */
+static void test_negative_prediction(void)
+{
+    static unsigned char t1[256];
+    static double chain_mem[1024];
+    const int32_t one[1] = {1};
+    sg_model m1;
+    sg_chain *c = NULL;
+    sg_refine_options o;
+    sg_executive *ex = NULL;
+    sg_exec_step s0;
+    subgoal_action_request_t ar;
+    subgoal_chain_result_t res;
+    sg_msg_error err;
+    size_t len = one_leaf_table(t1, 1, "direct1");
+    tb_f64(t1 + 64 + 16 + 24, -2.0); /* the leaf's constant */
+    tb_f64(t1 + 64 + 16 + 24 + 8, 0.0);
+    tb_fix_crc(t1, len);
+    CHECK_EQ_INT(sg_model_view(t1, len, &m1), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(chain_mem, sizeof chain_mem, 2, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m1, one, 1), SG_OK);
+    sg_refine_defaults(&o);
+    CHECK(sg_exec_size(2, 4, &o) <= sizeof g_exec_mem);
+    CHECK_EQ_INT(sg_exec_init(g_exec_mem, sizeof g_exec_mem, 2, 4, &o, &ex), SG_OK);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+    CHECK_EQ_INT(sg_exec_current(ex, &s0, NULL), SG_OK);
+    CHECK(s0.predicted == -2.0);
+    CHECK_EQ_INT(sg_msg_exec_action_request(ex, 5, 0, 1, &ar), SG_OK);
+    CHECK(ar.predicted_duration == 0.0);
+    CHECK_EQ_INT(sg_msg_check_action_request(&ar, &err), SG_OK);
+    CHECK_EQ_INT(sg_msg_encode_action_request(&ar, g_buf, sizeof g_buf, &len), SG_OK);
+    CHECK_EQ_INT(sg_msg_exec_result(ex, 5, 2, 1, NULL, &res), SG_OK);
+    CHECK(res.predicted_duration[0] == 0.0 && res.predicted_total == 0.0);
+    CHECK_EQ_INT(sg_msg_check_chain_result(&res, &err), SG_OK);
+}
+
 static void test_names(void)
 {
     uint8_t n[8];
@@ -891,5 +1074,7 @@ int main(void)
     test_controller_helpers();
     test_v2_fields();
     test_names();
+    test_boundaries();
+    test_negative_prediction();
     return check_summary("test_messages");
 }

@@ -438,6 +438,9 @@ static void test_errors(void)
     CHECK_EQ_INT(sg_refine(c, &o, g_ws, need - 1u, &r), SG_E_WORKSPACE);
     CHECK_EQ_INT(r.status, SG_E_WORKSPACE);
     CHECK(memcmp(x, def, sizeof def) == 0); /* errors leave the default values */
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, need, &r), SG_OK); /* exactly the size asked for */
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, need - 1u, &r), SG_E_WORKSPACE);
+    CHECK(memcmp(x, def, sizeof def) == 0); /* errors leave the default values */
     CHECK_EQ_INT(sg_refine(c, &o, (unsigned char *)g_ws + 4, sizeof g_ws - 8, &r), SG_E_ALIGNMENT);
     r.n_x = 2;
     CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_E_CAPACITY);
@@ -523,6 +526,743 @@ static void test_errors(void)
     CHECK(sg_is_direct_type(sg_direct_type(5)) && !sg_is_direct_type(&sg_type_goto_pose));
     CHECK(strcmp(sg_status_name(SG_E_STRUCTURE), "SG_E_STRUCTURE") == 0);
     CHECK(strcmp(sg_strerror(SG_E_STRUCTURE), "unknown status code") != 0);
+}
+
+/* --- start points and windows ------------------------------------------------------------- */
+
+static unsigned char g_t1f[256];
+
+/* One direct1 action over id 1, free in [lo, hi] (angular or not), cost 1 + slope * x. */
+static sg_chain *one_var_chain(sg_model *m, sg_real lo, sg_real hi, int angular, double slope)
+{
+    static const int f[1] = {-1};
+    static const uint32_t l[1] = {0}, rr[1] = {0};
+    static const double t[1] = {0};
+    double coef[2];
+    sg_chain *c = NULL;
+    const int32_t a[1] = {1};
+    coef[0] = 1.0;
+    coef[1] = slope;
+    CHECK_EQ_INT(sg_model_view(g_t1f, make_table(g_t1f, 1, 1, f, l, rr, t, 1, coef, NULL), m),
+                 SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 2, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, lo, hi, angular), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), m, a, 1), SG_OK);
+    return c;
+}
+
+/* The start point from an angular warm start x0 (moved by whole turns into the range when it
+ * has an image there, else clamped), as strategy DEFAULT returns it (x is the start point, no
+ * evaluation), and as an error returns a warm start given in place: the same value both ways. */
+static sg_real warm_start_of(sg_real lo, sg_real hi, int angular, sg_real x0)
+{
+    sg_model m;
+    sg_chain *c = one_var_chain(&m, lo, hi, angular, 0.0);
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[1], xin[1];
+    sg_refine_defaults(&o);
+    o.strategy = SG_STRATEGY_DEFAULT;
+    xin[0] = x0;
+    o.x0 = xin;
+    CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+    CHECK_EQ_INT(r.evaluations, 0);
+    xin[0] = x[0];
+    x[0] = x0; /* in place, and the workspace too small */
+    o.x0 = x;
+    memset(&r, 0, sizeof r);
+    r.x = x;
+    r.n_x = 1;
+    CHECK_EQ_INT(sg_refine(c, &o, g_ws, 8, &r), SG_E_WORKSPACE);
+    CHECK(x[0] == xin[0]);
+    return xin[0];
+}
+
+static void test_warm_start_angles(void)
+{
+    /* the range [4 - 2 pi, 5 - 2 pi] (4 - 2 pi is exact: Sterbenz): 4 lies exactly one turn
+     * above lo, so its image is lo itself */
+    const sg_real lo = 4.0 - SG_TWO_PI, hi = lo + 1.0;
+    CHECK(4.0 - lo == SG_TWO_PI);
+    CHECK(warm_start_of(lo, hi, 1, 4.0) == lo);
+    /* a turn and 0.25 below lo, and three turns and 0.25 above: lo + 0.25 */
+    CHECK_NEAR(warm_start_of(lo, hi, 1, lo + 0.25 - SG_TWO_PI), lo + 0.25, 1e-12);
+    CHECK_NEAR(warm_start_of(lo, hi, 1, lo + 0.25 + 3.0 * SG_TWO_PI), lo + 0.25, 1e-12);
+    CHECK_NEAR(warm_start_of(lo, hi, 1, lo + 0.25 - 5.0 * SG_TWO_PI), lo + 0.25, 1e-11);
+    /* inside: itself, bit for bit; the ends too */
+    CHECK(warm_start_of(lo, hi, 1, lo + 0.5) == lo + 0.5);
+    CHECK(warm_start_of(lo, hi, 1, hi) == hi);
+    /* no image in the range (3 is 2 above hi, 3.28 below lo + 2 pi): clamped */
+    CHECK(warm_start_of(0.0, 1.0, 1, 3.0) == 1.0);
+    /* not angular: plain clamping, no turns */
+    CHECK(warm_start_of(lo, hi, 0, 4.0) == hi);
+    CHECK(warm_start_of(lo, hi, 0, lo + 0.25 - SG_TWO_PI) == lo);
+    /* the full circle [-pi, pi]: 3 pi / 2 is -pi / 2 */
+    CHECK_NEAR(warm_start_of(-SG_PI, SG_PI, 1, 1.5 * SG_PI), -0.5 * SG_PI, 1e-12);
+    CHECK_NEAR(warm_start_of(-SG_PI, SG_PI, 1, -2.5 * SG_PI), -0.5 * SG_PI, 1e-12);
+}
+
+/* A horizon that reaches the end of the chain is one objective over the whole rest, exactly as
+ * SG_REFINE_HORIZON_ALL; a shorter one slides (docs/refine.md, "Strategies"). */
+static void test_horizon_reaching_the_end(void)
+{
+    sg_model m;
+    sg_chain *c = direct_chain(&m);
+    sg_refine_options o;
+    sg_refine_result r, rall;
+    sg_real x[3], xall[3];
+    uint32_t h;
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(c, &o, xall, 3, &rall), SG_OK);
+    CHECK_EQ_INT(rall.objectives, 1);
+    CHECK(rall.certified == 1 && rall.lower_bound > -INFINITY);
+    for (h = 2; h <= 3; ++h) { /* the current action and the next 2 (3): past the end */
+        o.horizon = h;
+        CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+        CHECK_EQ_INT(r.objectives, 1);
+        CHECK(memcmp(x, xall, sizeof x) == 0 && r.total == rall.total);
+        CHECK(r.evaluations == rall.evaluations && r.lower_bound == rall.lower_bound);
+    }
+    /* from action 1 the rest is one action: horizon 1 reaches the end, one objective with
+     * its lower bound */
+    o.first_action = 1;
+    o.horizon = 1;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK_EQ_INT(r.objectives, 1);
+    CHECK(r.lower_bound > -INFINITY && r.lower_bound <= r.total);
+    o.horizon = SG_REFINE_HORIZON_ALL;
+    CHECK_EQ_INT(run(c, &o, xall, 3, &rall), SG_OK);
+    CHECK(memcmp(x, xall, sizeof x) == 0 && r.evaluations == rall.evaluations);
+    /* horizon 0 over two actions slides: two objectives, no single bound */
+    o.first_action = 0;
+    o.horizon = 0;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK_EQ_INT(r.objectives, 2);
+    CHECK(r.lower_bound == -INFINITY);
+}
+
+/* The iterated local search's first line search of a variable tries its range ends first
+ * (docs/refine.md): with a budget of three evaluations (the start, lo, hi) a black-box search
+ * from the middle of [0, 10] on the cost 1 - x reaches hi. */
+static void test_ils_tries_range_ends_first(void)
+{
+    sg_model m;
+    sg_chain *c = one_var_chain(&m, 0.0, 10.0, 0, -1.0);
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[1];
+    const sg_real x0[1] = {5.0};
+    sg_refine_defaults(&o);
+    o.flags = SG_REFINE_FLAG_BLACK_BOX;
+    o.x0 = x0;
+    o.budget = 3;
+    CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+    CHECK(x[0] == 10.0 && r.total == -9.0);
+    CHECK_EQ_INT(r.evaluations, 3);
+    c = one_var_chain(&m, 0.0, 10.0, 0, 1.0); /* 1 + x: lo */
+    CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+    CHECK(x[0] == 0.0 && r.total == 1.0);
+}
+
+/* Constant parameters enter the structure as the chain computes them, scale * value + offset:
+ * a bound id referenced as 2 v + 0.5 (v = 3: parameter 6.5) and, greedy, an id chosen by the
+ * first objective referenced the same way, keep the direct types structured (EXACT solves and
+ * certifies them). Small table with x0 = 6.5 > 5: x1 <= 3 ? 3.5 + x1 : 0.5 x1, so the optimum is
+ * the first double past 3. */
+static void test_scaled_constants_structured(void)
+{
+    sg_model m;
+    sg_chain *c = NULL;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    const sg_param_ref refs[2] = {{1, 2.0, 0.5}, {2, 1.0, 0.0}};
+    const int32_t a1[1] = {1};
+    size_t size = tb_small_table(g_t1);
+    CHECK_EQ_INT(sg_model_view(g_t1, size, &m), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 3.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action_refs(c, sg_direct_type(2), &m, refs, 2), SG_OK);
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+    CHECK(r.certified == 1);
+    CHECK(x[0] == nextafter(3.0, INFINITY));
+    CHECK(r.total == 0.5 * nextafter(3.0, INFINITY));
+    /* greedy: a direct1 action first chooses id 1 in [2.5, 3] (cost 1 + 0 x: any value, its
+     * default 0 clamped to 2.5 stays), then the direct2 action sees 2 * 2.5 + 0.5 = 5.5 */
+    {
+        static const int f[1] = {-1};
+        static const uint32_t l[1] = {0}, rr[1] = {0};
+        static const double t[1] = {0}, coef[2] = {1.0, 0.0};
+        sg_model m1;
+        CHECK_EQ_INT(sg_model_view(g_t1f, make_table(g_t1f, 1, 1, f, l, rr, t, 1, coef, NULL),
+                                   &m1), SG_OK);
+        sg_chain_clear(c);
+        CHECK_EQ_INT(sg_chain_set_free(c, 1, 2.5, 3.0, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 10.0, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m1, a1, 1), SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action_refs(c, sg_direct_type(2), &m, refs, 2), SG_OK);
+        o.strategy = SG_STRATEGY_GREEDY;
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK_EQ_INT(r.objectives, 2);
+        CHECK(r.certified == 1);
+        CHECK(x[0] == 2.5 && x[1] == nextafter(3.0, INFINITY));
+    }
+}
+
+/* --- branch and bound: hand traces and honest bounds ------------------------------------------ */
+
+static unsigned char g_tbb[4][1024];
+
+/* A one-feature table from node rows {feature, left, right} and thresholds, leaves (c0, c1). */
+static void bb_table(sg_model *m, int k, uint32_t nn, const int *feat, const uint32_t *a,
+                     const uint32_t *b, const double *thr, uint32_t nl, const double *coef)
+{
+    CHECK_EQ_INT(sg_model_view(g_tbb[k], make_table(g_tbb[k], 1, nn, feat, a, b, thr, nl, coef, NULL),
+                               m), SG_OK);
+}
+
+/* Actions direct1 over id 1 free in [lo, hi], one per model. */
+static sg_chain *bb_chain(const sg_model *m, size_t n_models, sg_real lo, sg_real hi)
+{
+    sg_chain *c = NULL;
+    const int32_t a[1] = {1};
+    size_t i;
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, lo, hi, 0), SG_OK);
+    for (i = 0; i < n_models; ++i)
+        CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m[i], a, 1), SG_OK);
+    return c;
+}
+
+static sg_status bb_run(const sg_chain *c, sg_real x0, sg_real tolerance, uint32_t budget,
+                        uint32_t depth, sg_real *x, sg_refine_result *r)
+{
+    sg_refine_options o;
+    sg_real start[1];
+    start[0] = x0;
+    sg_refine_defaults(&o);
+    o.mode = SG_REFINE_EXACT;
+    o.x0 = start;
+    o.tolerance = tolerance;
+    o.budget = budget;
+    o.max_depth = depth;
+    return run(c, &o, x, 1, r);
+}
+
+static void test_bnb_traces(void)
+{
+    sg_model m[2];
+    sg_chain *c;
+    sg_refine_result r;
+    sg_real x[1];
+    uint32_t budget;
+    /* a box that starts exactly at a threshold reaches the left child (x <= t includes t):
+     * x in [5, 10], x <= 5 ? 0 : 10, from x0 = 10: the optimum is x = 5 */
+    {
+        static const int f[3] = {0, -1, -1};
+        static const uint32_t a[3] = {1, 0, 1}, b[3] = {2, 0, 0};
+        static const double t[3] = {5.0, 0, 0}, coef[4] = {0.0, 0.0, 10.0, 0.0};
+        bb_table(&m[0], 0, 3, f, a, b, t, 2, coef);
+        c = bb_chain(m, 1, 5.0, 10.0);
+        CHECK_EQ_INT(bb_run(c, 10.0, 1e-9, 4000, 128, x, &r), SG_OK);
+        CHECK(r.certified == 1 && x[0] == 5.0 && r.total == 0.0 && r.lower_bound == 0.0);
+    }
+    /* the shallowest straddled split first: x in [0, 10], x <= 5 ? (x <= 2 ? 1 : 3) : 4, from
+     * x0 = 10 (cost 4). The root [0, 10] (bound 1) splits at 5: [0, 5] (bound 1) first, (5, 10]
+     * (bound 4) waits; [0, 5] splits at 2: [0, 2] (bound 1, one leaf: its corner costs 1) first,
+     * (2, 5] (bound 3) waits; both waiting boxes are then pruned. 3 nodes visited */
+    {
+        static const int f[5] = {0, 0, -1, -1, -1};
+        static const uint32_t a[5] = {1, 2, 0, 1, 2}, b[5] = {4, 3, 0, 0, 0}; /* pre-order */
+        static const double t[5] = {5.0, 2.0, 0, 0, 0}, coef[6] = {1, 0, 3, 0, 4, 0};
+        bb_table(&m[0], 0, 5, f, a, b, t, 3, coef);
+        c = bb_chain(m, 1, 0.0, 10.0);
+        CHECK_EQ_INT(bb_run(c, 10.0, 1e-9, 4000, 128, x, &r), SG_OK);
+        CHECK(r.certified == 1 && r.total == 1.0 && x[0] >= 0.0 && x[0] <= 2.0);
+        CHECK_EQ_INT(r.nodes, 3);
+        CHECK(r.lower_bound == 1.0);
+    }
+    /* two actions on x in [0, 10]: A = x <= 5 ? x : k, B = 10 - x, from x0 = 6 (cost k + 4).
+     * The root splits at 5: [0, 5] has the (loose) bound 0 + 5 = 5, (5, 10] the bound k + 0 = k;
+     * [0, 5] goes first and its corner costs 10 (A + B = 10 all over it) */
+    {
+        static const int fa[3] = {0, -1, -1}, fb[1] = {-1};
+        static const uint32_t aa[3] = {1, 0, 1}, ba[3] = {2, 0, 0}, ab[1] = {0}, bb[1] = {0};
+        static const double ta[3] = {5.0, 0, 0}, tb[1] = {0}, cb[2] = {10.0, -1.0};
+        double ca[4] = {0.0, 1.0, 20.0, 0.0};
+        /* k = 20: (5, 10] with its bound 20 above the incumbent 10 is pruned unvisited: the
+         * root and [0, 5], 2 nodes; the optimum is 10 */
+        bb_table(&m[0], 0, 3, fa, aa, ba, ta, 2, ca);
+        bb_table(&m[1], 1, 1, fb, ab, bb, tb, 1, cb);
+        c = bb_chain(m, 2, 0.0, 10.0);
+        CHECK_EQ_INT(bb_run(c, 6.0, 1e-9, 4000, 128, x, &r), SG_OK);
+        CHECK(r.certified == 1 && r.total == 10.0 && r.lower_bound == 10.0);
+        CHECK_EQ_INT(r.nodes, 2);
+        /* k = 8: the optimum is 8 at x = 10, in the waiting box */
+        ca[2] = 8.0;
+        bb_table(&m[0], 0, 3, fa, aa, ba, ta, 2, ca);
+        CHECK_EQ_INT(bb_run(c, 6.0, 1e-9, 4000, 128, x, &r), SG_OK);
+        CHECK(r.certified == 1 && r.total == 8.0 && x[0] == 10.0 && r.lower_bound == 8.0);
+        CHECK_EQ_INT(r.nodes, 3);
+        /* with a tolerance of 0.5 the waiting box (bound 8 >= 10 - 0.5 * 10) is pruned: the
+         * result is 10 (within the tolerance: certified), and the bound is the pruned box's 8,
+         * not the incumbent's 10 (the optimum is 8) */
+        CHECK_EQ_INT(bb_run(c, 6.0, 0.5, 4000, 128, x, &r), SG_OK);
+        CHECK(r.certified == 1 && r.total == 10.0 && x[0] <= 5.0);
+        CHECK(r.lower_bound == 8.0);
+        CHECK_EQ_INT(r.nodes, 2);
+        /* every budget: the bound stays at or below the optimum 8, the result at or above */
+        for (budget = 1; budget <= 12; ++budget) {
+            sg_status st = bb_run(c, 6.0, 1e-9, budget, 128, x, &r);
+            CHECK(st == SG_OK || st == SG_E_NOT_CONVERGED);
+            CHECK(r.lower_bound <= 8.0 && r.total >= 8.0 && r.evaluations <= budget);
+            CHECK((st == SG_OK) == (r.certified == 1));
+            CHECK(r.certified == 0 || r.total == 8.0);
+        }
+    }
+    /* a tolerance of 1 (a gap of the whole incumbent accepted) with costs >= 0: the root's
+     * bound is within it of the start point, which is returned after one node. x <= 5 ? 1 : 2,
+     * from x0 = 10 (cost 2): the bound 1 is the root's, not the incumbent's 2 */
+    {
+        static const int f[3] = {0, -1, -1};
+        static const uint32_t a[3] = {1, 0, 1}, b[3] = {2, 0, 0};
+        static const double t[3] = {5.0, 0, 0}, coef[4] = {1.0, 0.0, 2.0, 0.0};
+        bb_table(&m[0], 0, 3, f, a, b, t, 2, coef);
+        c = bb_chain(m, 1, 0.0, 10.0);
+        CHECK_EQ_INT(bb_run(c, 10.0, 1.0, 4000, 128, x, &r), SG_OK);
+        CHECK(r.certified == 1 && x[0] == 10.0 && r.total == 2.0 && r.lower_bound == 1.0);
+        CHECK_EQ_INT(r.nodes, 1);
+        CHECK_EQ_INT(bb_run(c, 10.0, 1e-9, 4000, 128, x, &r), SG_OK);
+        CHECK(r.certified == 1 && x[0] <= 5.0 && r.total == 1.0 && r.lower_bound == 1.0);
+    }
+    /* max_depth 1: one frame, so the box [0, 5] of x <= 5 ? (x <= 2 ? 3 : 4) : 8 - 0.5 x cannot
+     * be split; from x0 = 7 (cost 4.5) the search still finds 3 at x = 10 in (5, 10], whose
+     * bound equals it, but the search did not finish: SG_E_NOT_CONVERGED, never certified
+     * (docs/refine.md: depth used up first), with the valid bound 3 */
+    {
+        static const int f[5] = {0, 0, -1, -1, -1};
+        static const uint32_t a[5] = {1, 2, 0, 1, 2}, b[5] = {4, 3, 0, 0, 0}; /* pre-order */
+        static const double t[5] = {5.0, 2.0, 0, 0, 0}, coef[6] = {3, 0, 4, 0, 8, -0.5};
+        bb_table(&m[0], 0, 5, f, a, b, t, 3, coef);
+        c = bb_chain(m, 1, 0.0, 10.0);
+        CHECK_EQ_INT(bb_run(c, 7.0, 1e-9, 4000, 1, x, &r), SG_E_NOT_CONVERGED);
+        CHECK(r.certified == 0 && r.total == 3.0 && r.lower_bound == 3.0);
+        CHECK_EQ_INT(bb_run(c, 7.0, 1e-9, 4000, 2, x, &r), SG_OK);
+        CHECK(r.certified == 1 && r.total == 3.0 && r.lower_bound == 3.0);
+    }
+}
+
+/* Random direct chains over up to 3 variables (refs the identity, so every feature is a
+ * variable), random trees with thresholds on a grid, optional clamps, range ends on thresholds
+ * sometimes: the cost is linear inside each cell of the grid of range ends, thresholds, the
+ * first doubles past them and the clamp bounds, so a brute force over that grid finds the
+ * optimum. Branch and bound: certified results are optimal within the tolerance, and for every
+ * budget and depth the bound is at or below the optimum and the result at or above it. */
+static uint64_t g_bb_rng = 0x9E3779B97F4A7C15ull;
+static double bb_uni(void)
+{
+    g_bb_rng ^= g_bb_rng << 13;
+    g_bb_rng ^= g_bb_rng >> 7;
+    g_bb_rng ^= g_bb_rng << 17;
+    return (double)(g_bb_rng >> 11) / 9007199254740992.0;
+}
+static uint32_t bb_below(uint32_t n) { return (uint32_t)(bb_uni() * n) % n; }
+
+static const double k_bb_thr[6] = {1.0, 2.5, 4.0, 5.0, 6.0, 7.5};
+
+typedef struct {
+    uint32_t nn, nl, nf;
+    int feat[15];
+    uint32_t a[15], b[15];
+    double thr[15], coef[8 * 3];
+} bb_tree;
+
+static uint32_t bb_gen(bb_tree *t, uint32_t depth)
+{
+    uint32_t idx = t->nn++;
+    if (depth >= 3u || t->nn + 2u > 15u || t->nl >= 7u || (depth > 0u && bb_uni() < 0.3)) {
+        uint32_t j, row = t->nl++;
+        static const double slopes[5] = {-1.0, -0.5, 0.0, 0.5, 1.0};
+        t->feat[idx] = -1;
+        t->a[idx] = row;
+        t->b[idx] = 0;
+        t->thr[idx] = 0.0;
+        t->coef[row * (t->nf + 1u)] = (double)bb_below(41) * 0.25;
+        for (j = 0; j < t->nf; ++j)
+            t->coef[row * (t->nf + 1u) + 1u + j] = slopes[bb_below(5)];
+        return idx;
+    }
+    t->feat[idx] = (int)bb_below(t->nf);
+    t->thr[idx] = k_bb_thr[bb_below(6)];
+    t->a[idx] = bb_gen(t, depth + 1u);
+    t->b[idx] = bb_gen(t, depth + 1u);
+    return idx;
+}
+
+static void test_bnb_random_against_brute_force(void)
+{
+    static const double clamp2[4] = {2.5, 7.5, 1.0, 6.0};
+    int trial, bad_opt = 0, bad_bound = 0, bad_other = 0, n_cert = 0, n_open = 0;
+    for (trial = 0; trial < 60; ++trial) {
+        sg_model m[3];
+        sg_chain *c = NULL;
+        uint32_t n_var = 1u + bb_below(3), n_act = 1u + bb_below(3), k, i;
+        double lo[3], hi[3], grid[3][32], best = INFINITY;
+        uint32_t ng[3];
+        CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
+        for (i = 0; i < n_var; ++i) {
+            lo[i] = bb_uni() < 0.5 ? 0.0 : k_bb_thr[bb_below(3)];
+            hi[i] = bb_uni() < 0.5 ? 10.0 : k_bb_thr[3u + bb_below(3)];
+            CHECK_EQ_INT(sg_chain_set_free(c, (int32_t)i + 1, lo[i], hi[i], 0), SG_OK);
+        }
+        for (k = 0; k < n_act; ++k) {
+            bb_tree t;
+            int32_t ids[2];
+            uint32_t nf = n_var > 1u && bb_uni() < 0.6 ? 2u : 1u;
+            int clamped = bb_uni() < 0.3;
+            memset(&t, 0, sizeof t);
+            t.nf = nf;
+            (void)bb_gen(&t, 0);
+            ids[0] = (int32_t)bb_below(n_var) + 1;
+            ids[1] = (int32_t)((uint32_t)(ids[0] - 1 + 1u + bb_below(n_var - 1u > 0u ? n_var - 1u : 1u)) % n_var) + 1;
+            CHECK_EQ_INT(sg_model_view(g_tbb[k], make_table(g_tbb[k], nf, t.nn, t.feat, t.a, t.b,
+                                                            t.thr, t.nl, t.coef,
+                                                            clamped ? clamp2 : NULL), &m[k]),
+                         SG_OK);
+            CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(nf), &m[k], ids, nf), SG_OK);
+        }
+        /* the grid: range ends, thresholds and clamp bounds inside, and the doubles after them */
+        for (i = 0; i < n_var; ++i) {
+            const double pts[10] = {1.0, 2.5, 4.0, 5.0, 6.0, 7.5, 2.5, 7.5, 1.0, 6.0};
+            uint32_t q;
+            ng[i] = 0;
+            grid[i][ng[i]++] = lo[i];
+            grid[i][ng[i]++] = hi[i];
+            for (q = 0; q < 10u; ++q)
+                if (pts[q] >= lo[i] && pts[q] <= hi[i]) {
+                    grid[i][ng[i]++] = pts[q];
+                    if (nextafter(pts[q], INFINITY) <= hi[i])
+                        grid[i][ng[i]++] = nextafter(pts[q], INFINITY);
+                }
+        }
+        {
+            uint32_t i0, i1, i2;
+            for (i0 = 0; i0 < ng[0]; ++i0)
+                for (i1 = 0; i1 < (n_var > 1u ? ng[1] : 1u); ++i1)
+                    for (i2 = 0; i2 < (n_var > 2u ? ng[2] : 1u); ++i2) {
+                        sg_real y[3], v;
+                        y[0] = grid[0][i0];
+                        y[1] = n_var > 1u ? grid[1][i1] : 0.0;
+                        y[2] = n_var > 2u ? grid[2][i2] : 0.0;
+                        if (sg_chain_cost(c, y, n_var, &v, NULL, 0) == SG_OK && v < best)
+                            best = v;
+                    }
+        }
+        {
+            static const uint32_t budgets[6] = {1, 3, 6, 10, 25, 4000};
+            static const uint32_t depths[3] = {1, 3, 128};
+            uint32_t bi, di;
+            for (bi = 0; bi < 6u; ++bi)
+                for (di = 0; di < 3u; ++di) {
+                    sg_refine_options o;
+                    sg_refine_result r;
+                    sg_real x[3];
+                    sg_status st;
+                    sg_refine_defaults(&o);
+                    o.mode = SG_REFINE_EXACT;
+                    o.budget = budgets[bi];
+                    o.max_depth = depths[di];
+                    o.tolerance = trial % 3 == 0 ? 0.05 : 1e-9;
+                    st = run(c, &o, x, n_var, &r);
+                    if (st != SG_OK && st != SG_E_NOT_CONVERGED) {
+                        ++bad_other;
+                        continue;
+                    }
+                    if (!(r.lower_bound <= best) || !(r.total >= best))
+                        ++bad_bound;
+                    if ((st == SG_OK) != (r.certified == 1) || r.evaluations > budgets[bi] ||
+                        !in_bounds(c, x))
+                        ++bad_other;
+                    if (r.certified) {
+                        ++n_cert;
+                        if (!(r.total - best <= o.tolerance * fabs(r.total) + 1e-12))
+                            ++bad_opt;
+                    } else {
+                        ++n_open;
+                    }
+                }
+        }
+    }
+    CHECK_EQ_INT(bad_opt, 0);
+    CHECK_EQ_INT(bad_bound, 0);
+    CHECK_EQ_INT(bad_other, 0);
+    CHECK(n_cert > 100 && n_open > 100);
+}
+
+/* --- exact line searches in mixed objectives ------------------------------------------------ */
+
+/* A type without structure (its feature map is not sg_direct_features and it has no hook): an
+ * objective containing it gets the iterated local search. */
+static const sg_param_info k_opaque_params[1] = {
+    {"p", "", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_VALUE, 0.0, -SG_UNLIMITED, SG_UNLIMITED}};
+static const char *const k_opaque_features[1] = {"p"};
+static sg_status opaque_features(const sg_action_type *t, const sg_real *p, sg_real *f)
+{
+    (void)t;
+    f[0] = p[0];
+    return SG_OK;
+}
+static const sg_action_type k_opaque = {"opaque", 1, k_opaque_params, 1, k_opaque_features,
+                                        opaque_features, NULL, NULL};
+
+/* The opaque action (its id bound) makes the objective unstructured; the direct actions' free
+ * variables get exact line searches, whose candidates are the range ends and both sides of the
+ * thresholds met on the way (docs/refine.md, "Mixed objectives"), so they reach their 1-D optima
+ * exactly:
+ *   action 1, direct2 over (x = id 31 in [0, 10], y = id 30 bound at 3):
+ *       y <= 3 ? (x <= 4 ? 5 - x : x) : 10 - x. y = 3 lies on the threshold, so the left subtree
+ *       counts: the optimum is x = 4 (cost 1), the last point on the <= side;
+ *   action 2, direct1 over z = id 32 in [0, 10]: z <= 4 ? 10 : z - 3: the optimum is the first
+ *       double past 4 (cost 1.0000000000000009). */
+static void test_mixed_line_search(void)
+{
+    static const int f1[5] = {1, 0, -1, -1, -1};
+    static const uint32_t a1[5] = {1, 2, 0, 1, 2}, b1[5] = {4, 3, 0, 0, 0};
+    static const double t1[5] = {3.0, 4.0, 0, 0, 0};
+    static const double c1[9] = {5, -1, 0, 0, 1, 0, 10, -1, 0};
+    static const int f2[3] = {0, -1, -1};
+    static const uint32_t a2[3] = {1, 0, 1}, b2[3] = {2, 0, 0};
+    static const double t2[3] = {4.0, 0, 0}, c2[4] = {10, 0, -3, 1};
+    static const int f0[1] = {-1};
+    static const uint32_t z0[1] = {0};
+    static const double t0[1] = {0}, c0[2] = {1.0, 0.0};
+    sg_model m0, m1, m2;
+    sg_chain *c = NULL;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2], per[3];
+    const int32_t i0[1] = {1}, i1[2] = {31, 30}, i2[1] = {32};
+    uint32_t seed;
+    CHECK_EQ_INT(sg_model_view(g_tbb[0], make_table(g_tbb[0], 1, 1, f0, z0, z0, t0, 1, c0, NULL),
+                               &m0), SG_OK);
+    CHECK_EQ_INT(sg_model_view(g_tbb[1], make_table(g_tbb[1], 2, 5, f1, a1, b1, t1, 3, c1, NULL),
+                               &m1), SG_OK);
+    CHECK_EQ_INT(sg_model_view(g_tbb[2], make_table(g_tbb[2], 1, 3, f2, a2, b2, t2, 2, c2, NULL),
+                               &m2), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 30, 3.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 31, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 32, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_opaque, &m0, i0, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m1, i1, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m2, i2, 1), SG_OK);
+    for (seed = 1; seed <= 4; ++seed) {
+        sg_refine_defaults(&o);
+        o.seed = seed;
+        o.budget = 300;
+        memset(&r, 0, sizeof r);
+        r.x = x;
+        r.n_x = 2;
+        r.per_action = per;
+        r.n_per_action = 3;
+        CHECK_EQ_INT(sg_refine(c, &o, g_ws, sizeof g_ws, &r), SG_OK);
+        CHECK(r.certified == 0); /* the local search, not the branch and bound */
+        CHECK(x[0] == 4.0 && per[1] == 1.0);
+        CHECK(x[1] == nextafter(4.0, INFINITY) && per[2] == nextafter(4.0, INFINITY) - 3.0);
+        CHECK(per[0] == 1.0);
+    }
+}
+
+/* --- the iterated local search's schedule and the GA's bounds -------------------------------- */
+
+/* A flat cost over one free variable in [0, 1] (a direct1 action, constant model), warm start
+ * 0.5. With the black-box flag the variable gets the sampled line search; nothing ever improves,
+ * so every evaluation follows from the schedule of docs/refine.md and refine_local.c:
+ *   start                                                                   1
+ *   first descent: range ends and 3 samples (5), then the pattern step of 0.1 of the range
+ *     both ways (2), halved on each failure and tried while above 1e-3 of the range:
+ *     0.05, 0.025, 0.0125, 0.00625, 0.003125, 0.0015625 (6 x 2)             19
+ *   stall = 1: one round without improvement: a full restart (one variable) evaluated (1),
+ *     then the same descent from there (19)                                 20
+ *   the final polish: the best point (1), then pattern steps from 2e-3 of the range, halved
+ *     while above 1e-7 of it: 2e-3 / 2^j for j = 0 .. 14 (15 x 2)           31
+ * in all 71. With a variable that only structured actions read (the objective made mixed by an
+ * opaque action over a bound id) the exact line search tries the range ends (2) and no
+ * thresholds (there are none); each round is a full restart (1) and that search (2), there is
+ * nothing to polish: 1 + 2 + 3 x stall. */
+static void test_ils_schedule(void)
+{
+    static const int f0[1] = {-1};
+    static const uint32_t z0[1] = {0};
+    static const double t0[1] = {0}, c0[2] = {2.0, 0.0};
+    const int32_t i0[1] = {1}, i1[1] = {2};
+    const sg_real x0[1] = {0.5};
+    sg_model m, mo;
+    sg_chain *c = NULL;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[1];
+    uint32_t seed, stall;
+    CHECK_EQ_INT(sg_model_view(g_tbb[0], make_table(g_tbb[0], 1, 1, f0, z0, z0, t0, 1, c0, NULL),
+                               &m), SG_OK);
+    CHECK_EQ_INT(sg_model_view(g_tbb[1], make_table(g_tbb[1], 1, 1, f0, z0, z0, t0, 1, c0, NULL),
+                               &mo), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m, i1, 1), SG_OK);
+    for (seed = 1; seed <= 3; ++seed) {
+        sg_refine_defaults(&o);
+        o.flags = SG_REFINE_FLAG_BLACK_BOX;
+        o.seed = seed;
+        o.stall = 1;
+        o.x0 = x0;
+        CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+        CHECK_EQ_INT(r.evaluations, 71);
+        CHECK(x[0] == 0.5 && r.total == 2.0); /* nothing was better than the start */
+    }
+    /* mixed: the opaque action first, over the bound id 1 */
+    sg_chain_clear(c);
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_opaque, &mo, i0, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m, i1, 1), SG_OK);
+    for (seed = 1; seed <= 3; ++seed)
+        for (stall = 1; stall <= 20; stall += 19) {
+            sg_refine_defaults(&o);
+            o.seed = seed;
+            o.stall = stall;
+            o.x0 = x0;
+            CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+            CHECK_EQ_INT(r.evaluations, 1 + 2 + 3 * stall);
+            CHECK(x[0] == 0.5 && r.total == 4.0);
+        }
+}
+
+/* Coordinate descent searches a variable again when an action it feeds changed. Mixed objective
+ * (the opaque action over a bound id), a direct2 action over x, y in [0, 10] from (0, 0):
+ *   y <= 5 ? 10 : (x <= 5 ? 5 : 0)
+ * x searched first (y = 0: flat in x) does not move; y moves to 10 (cost 5); that change makes x
+ * searched again, and it moves to 10 (cost 0). The exact line searches: x: hi (1); y: hi, 5 and
+ * the double after 5 (3); x: hi, 5, after 5 (3); y: lo, 5, after 5 (3): with the start 11
+ * evaluations (y first: 10). So a budget of 11 reaches the optimum 0 in either order. */
+static void test_ils_searches_again(void)
+{
+    static const int f[5] = {1, -1, 0, -1, -1};
+    static const uint32_t a[5] = {1, 0, 3, 1, 2}, b[5] = {2, 0, 4, 0, 0};
+    static const double t[5] = {5.0, 0, 5.0, 0, 0}, coef[9] = {10, 0, 0, 5, 0, 0, 0, 0, 0};
+    static const int f0[1] = {-1};
+    static const uint32_t z0[1] = {0};
+    static const double t0[1] = {0}, c0[2] = {1.0, 0.0};
+    const int32_t i0[1] = {1}, i1[2] = {2, 3};
+    sg_model m, mo;
+    sg_chain *c = NULL;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    uint32_t seed;
+    CHECK_EQ_INT(sg_model_view(g_tbb[0], make_table(g_tbb[0], 2, 5, f, a, b, t, 3, coef, NULL),
+                               &m), SG_OK);
+    CHECK_EQ_INT(sg_model_view(g_tbb[1], make_table(g_tbb[1], 1, 1, f0, z0, z0, t0, 1, c0, NULL),
+                               &mo), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 1, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 3, 0.0, 10.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_opaque, &mo, i0, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m, i1, 2), SG_OK);
+    for (seed = 1; seed <= 8; ++seed) {
+        sg_refine_defaults(&o);
+        o.seed = seed;
+        o.budget = 11;
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] > 5.0 && x[1] > 5.0 && r.total == 1.0);
+        CHECK(r.evaluations <= 11u);
+    }
+}
+
+/* The coordinates are visited in a random order per sweep: with a budget of two evaluations
+ * (the start, then the lower end of the first variable searched) on 1 + x0 + x1 from (0.5, 0.5),
+ * black box, exactly one variable moves to 0; over seeds, sometimes x0, sometimes x1. */
+static void test_ils_random_order(void)
+{
+    static const int f[1] = {-1};
+    static const uint32_t z[1] = {0};
+    static const double t[1] = {0}, coef[3] = {1.0, 1.0, 1.0};
+    const int32_t ids[2] = {1, 2};
+    const sg_real x0[2] = {0.5, 0.5};
+    sg_model m;
+    sg_chain *c = NULL;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    uint32_t seed, first0 = 0, first1 = 0;
+    CHECK_EQ_INT(sg_model_view(g_tbb[0], make_table(g_tbb[0], 2, 1, f, z, z, t, 1, coef, NULL),
+                               &m), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m, ids, 2), SG_OK);
+    for (seed = 1; seed <= 32; ++seed) {
+        sg_refine_defaults(&o);
+        o.flags = SG_REFINE_FLAG_BLACK_BOX;
+        o.seed = seed;
+        o.budget = 2;
+        o.x0 = x0;
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK((x[0] == 0.0 && x[1] == 0.5) || (x[0] == 0.5 && x[1] == 0.0));
+        CHECK(r.total == 1.5);
+        first0 += x[0] == 0.0;
+        first1 += x[1] == 0.0;
+    }
+    CHECK(first0 > 0u && first1 > 0u);
+}
+
+/* GA genes outside a range are clamped onto it, or wrapped on a full circle (docs/refine.md):
+ * on [0.5, 1.5] with the cost 1 + x, children beyond 0.5 land on it, so the GA ends exactly at
+ * 0.5, for a plain and for an angular range narrower than a turn. On the full circle [-pi, pi]
+ * with the cost lowest at the seam (x <= 0 ? 1 + x : 1 - x) children past an end re-enter at
+ * the other: none is put on an end, so the result is near the seam but never exactly +-pi. */
+static void test_ga_genes_in_range(void)
+{
+    static const int f[3] = {0, -1, -1};
+    static const uint32_t a[3] = {1, 0, 1}, b[3] = {2, 0, 0};
+    static const double t[3] = {0.0, 0, 0}, coef[4] = {1.0, 1.0, 1.0, -1.0};
+    sg_model m;
+    sg_chain *c;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[1];
+    const sg_real mid[1] = {1.0};
+    uint32_t seed;
+    int angular;
+    for (angular = 0; angular < 2; ++angular)
+        for (seed = 1; seed <= 4; ++seed) {
+            c = one_var_chain(&m, 0.5, 1.5, angular, 1.0);
+            sg_refine_defaults(&o);
+            o.mode = SG_REFINE_GA;
+            o.seed = seed;
+            o.budget = 400;
+            o.x0 = mid; /* not the default 0, which is moved onto 0.5 itself */
+            CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+            CHECK(x[0] == 0.5 && r.total == 1.5);
+        }
+    bb_table(&m, 0, 3, f, a, b, t, 2, coef);
+    c = bb_chain(&m, 1, -SG_PI, SG_PI);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, -SG_PI, SG_PI, 1), SG_OK);
+    for (seed = 1; seed <= 8; ++seed) {
+        sg_refine_defaults(&o);
+        o.mode = SG_REFINE_GA;
+        o.seed = seed;
+        o.budget = 400;
+        CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+        CHECK(x[0] > -SG_PI && x[0] < SG_PI);
+        CHECK(r.total < 1.0 - SG_PI + 0.1); /* near the seam */
+    }
 }
 
 /* --- structure hooks (subgoal/catalogue.h, sg_structure_fn) ------------------------------ */
@@ -826,6 +1566,67 @@ static void test_rule_whole_start(void)
     }
 }
 
+/* Only one variable still differs after the one-at-a-time pass, yet the start point as a whole
+ * was not tried: it must be. Cells x0 <= 0.5 ? (x1 <= 0.5 ? 10 : 11) : (x1 <= 0.5 ? 10 : 9.625),
+ * threshold 0.5: x0 back alone costs 11 (1.375 more: stays), then x1 back costs 10 (0.375:
+ * goes back), then the start (0, 0) costs 10 (0.375): taken. */
+static void test_rule_whole_start_after_one(void)
+{
+    static const int f[7] = {0, 1, -1, -1, 1, -1, -1};
+    static const uint32_t a[7] = {1, 2, 0, 1, 5, 2, 3}, b[7] = {4, 3, 0, 0, 6, 0, 0};
+    static const double t[7] = {0.5, 0.5, 0, 0, 0.5, 0, 0};
+    static const double coef[12] = {10, 0, 0, 11, 0, 0, 10, 0, 0, 9.625, 0, 0};
+    sg_model m;
+    sg_chain *c = rule_chain(&m, g_ta,
+                             tb_to_v2(g_ta, make_table(g_ta, 2, 7, f, a, b, t, 4, coef, NULL), 1.0));
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    size_t k;
+    for (k = 0; k < 4; ++k) {
+        rule_options(&o, &k_rule_configs[k], 0.5);
+        CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+        CHECK(x[0] == 0.0 && x[1] == 0.0);
+        CHECK_EQ_INT(r.reverted, 2);
+        CHECK(r.total == 10.0);
+    }
+}
+
+/* The rule over a window of two actions that read one variable each: 10 - 0.25 x1 and
+ * 10 - x2, resolution 1 each, accept_fraction 0.25: threshold 0.5. x1 goes back (0.25), x2
+ * stays at 1 (1.0): total 19. The workspace's previous contents must not matter (the same
+ * inputs give the same result): the same, bit for bit, whatever the bytes it held. */
+static void test_rule_two_actions_any_workspace(void)
+{
+    static const int f[1] = {-1};
+    static const uint32_t l[1] = {0}, rr[1] = {0};
+    static const double t[1] = {0}, ca[2] = {10.0, -0.25}, cb[2] = {10.0, -1.0};
+    static const unsigned char fills[4] = {0x00, 0x7f, 0xff, 0xc3};
+    sg_model m1, m2;
+    sg_chain *c = NULL;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[2];
+    const int32_t a1[1] = {1}, a2[1] = {2};
+    size_t k, fi;
+    CHECK_EQ_INT(sg_model_view(g_ta, tb_to_v2(g_ta, make_table(g_ta, 1, 1, f, l, rr, t, 1, ca, NULL), 1.0), &m1), SG_OK);
+    CHECK_EQ_INT(sg_model_view(g_tb, tb_to_v2(g_tb, make_table(g_tb, 1, 1, f, l, rr, t, 1, cb, NULL), 1.0), &m2), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 2, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m1, a1, 1), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(1), &m2, a2, 1), SG_OK);
+    for (k = 0; k < 4; ++k)
+        for (fi = 0; fi < 4; ++fi) {
+            const rule_config *q = &k_rule_configs[k];
+            rule_options(&o, q, 0.25);
+            memset(g_ws, fills[fi], sizeof g_ws);
+            CHECK_EQ_INT(run(c, &o, x, 2, &r), SG_OK);
+            CHECK(x[0] == 0.0);
+            CHECK(q->exact ? (x[1] == 1.0 && r.total == 19.0 && r.reverted == 1u) : x[1] > 0.5);
+        }
+}
+
 /* Each objective's threshold sums the resolutions of its own window's models: two direct1
  * actions 10 - 0.25 x (ids 1 and 2), the first table of resolution 0, the second of 1;
  * accept_fraction 0.5. Greedy: the first objective has threshold 0 (x1 moves to 1), the second
@@ -977,10 +1778,23 @@ int main(void)
     test_commit_compacts();
     test_firmware_loop();
     test_errors();
+    test_warm_start_angles();
+    test_horizon_reaching_the_end();
+    test_ils_tries_range_ends_first();
+    test_scaled_constants_structured();
+    test_bnb_traces();
+    test_bnb_random_against_brute_force();
+    test_mixed_line_search();
+    test_ils_schedule();
+    test_ils_searches_again();
+    test_ils_random_order();
+    test_ga_genes_in_range();
     test_structure_hooks();
     test_rule_below_and_above();
     test_rule_ties_and_sums();
     test_rule_whole_start();
+    test_rule_whole_start_after_one();
+    test_rule_two_actions_any_workspace();
     test_rule_per_window();
     test_rule_off_at_zero();
     test_rule_budget();
