@@ -90,3 +90,58 @@ def test_sidecar(tmp_path: Path) -> None:
             read_sidecar(m)
     side.write_text(json.dumps({"features": []}))
     assert read_sidecar(m) == {"features": []}
+
+
+def test_csv_errors_of_the_csv_module_name_the_line(tmp_path: Path) -> None:
+    """A field beyond the csv module's size limit is a csv.Error: in the header it is line 1,
+    in a data row that row's line."""
+    big = "a" * 200_000
+    with pytest.raises(DataError, match=r"t.csv:1: field larger than field limit"):
+        table(tmp_path, f"{big},b\n1,2\n")
+    with pytest.raises(DataError, match=r"t.csv:3: field larger than field limit"):
+        table(tmp_path, f"a,b\n1,2\n{big},3\n")
+
+
+def test_one_column_lines_and_cell_counts(tmp_path: Path) -> None:
+    """One column: an empty line is blank, a line of spaces is an empty cell (line 3); more
+    columns: a short line names its count, a line of only empty cells is blank."""
+    with pytest.raises(DataError, match=r"t.csv:3: column 'a': empty cell"):
+        table(tmp_path, "a\n1\n  \n")
+    with pytest.raises(DataError, match=r"t.csv:2: 3 cells, expected 2 \(a, b\)"):
+        table(tmp_path, "a,b\n1,,2\n")
+    assert table(tmp_path, "a,b\n , \n1,2\n").data.tolist() == [[1.0, 2.0]]
+    assert table(tmp_path, "a , b,c\n1,2,3\n").names == ["a", "b", "c"]
+    with pytest.raises(DataError, match=r"t.csv:1: column 1 has an empty name"):
+        table(tmp_path, " ,b\n1,2\n")
+    with pytest.raises(DataError, match=r"t.csv:2: column 1 'a': 'nan' is not a finite number"):
+        table(tmp_path, "a,b\nnan,1\n")
+    with pytest.raises(DataError, match=r"column 1 is the number '1e3'"):
+        table(tmp_path, "1e3,b\n1,2\n")
+
+
+def test_atomic_write_onto_a_directory_leaves_no_temporary(tmp_path: Path) -> None:
+    """The temporary is written, the rename onto a directory fails: the error propagates and
+    the temporary is removed (only the directory remains)."""
+    (tmp_path / "d").mkdir()
+    with pytest.raises(OSError):
+        atomic_write_bytes(tmp_path / "d", b"x")
+    assert [x.name for x in tmp_path.iterdir()] == ["d"] and not any((tmp_path / "d").iterdir())
+    atomic_write_bytes(str(tmp_path / "s.bin"), b"\x00\x01")   # a str path works too
+    assert (tmp_path / "s.bin").read_bytes() == b"\x00\x01"
+
+
+def test_sidecar_text_and_order(tmp_path: Path) -> None:
+    """The sidecar is the meta as JSON indented by 2 plus a newline, next to the table."""
+    m = tmp_path / "m.sgmt"
+    meta = {"features": ["x0"], "params": {"k": 8}}
+    write_model(str(m), b"T", meta)
+    assert (tmp_path / "m.sgmt.json").read_text() == json.dumps(meta, indent=2) + "\n"
+    assert read_sidecar(str(m)) == meta and sidecar_path("a/b.sgmt") == Path("a/b.sgmt.json")
+
+
+def test_is_number_returns_a_bool() -> None:
+    """The header check's helper answers True or False (its annotation), not something falsy."""
+    from subgoal.learn.csvio import _is_number
+
+    assert _is_number(" 1e3 ") is True and _is_number("-inf") is True
+    assert _is_number("x1") is False and _is_number("") is False
