@@ -25,8 +25,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hypothesis_settings import PROPERTY
-from subgoal.planning.causal_links import (CausalLink, InvalidPlan, Threat, causal_links,
-                                           linearisations)
+from subgoal.planning.causal_links import (CausalLink, CausalStructure, InvalidPlan, Threat,
+                                           causal_links, linearisations)
 from subgoal.planning.strips import GroundStep
 
 FACTS = [("p",), ("q",), ("at", "a"), ("at", "b"), ("r", "a", "b")]
@@ -164,3 +164,148 @@ def test_a_step_that_deletes_and_re_adds_a_fact() -> None:
     assert not cs.precedes(1, 2) and not cs.precedes(2, 1)   # the re-adding step is no threat
     assert (1, 2) in cs.unordered_pairs()
     assert linearisations(cs) == [[1, 2, 3, 4], [2, 1, 3, 4]]
+
+
+# --- the partial order alone: random orders of the steps, pseudo-steps, names and limits -------
+
+def bare(k: int) -> GroundStep:
+    return GroundStep(k, f"a{k}", f"A{k}", (), frozenset(), frozenset(), frozenset())
+
+
+def reduction(edges: set, size: int) -> list[tuple[int, int]]:
+    full = closure(edges, size)
+    return sorted((a, b) for a, b in full
+                  if not any((a, k) in full and (k, b) in full for k in range(size)))
+
+
+@st.composite
+def orders(draw: st.DrawFn) -> tuple[int, set]:
+    """A random partial order of n = 1..5 steps that need not follow the step numbers (step 1
+    may come after step 3): edges only forward along a random permutation, so it is acyclic."""
+    n = draw(st.integers(1, 5))
+    perm = draw(st.permutations(range(1, n + 1)))
+    pairs = [(perm[i], perm[j]) for i in range(n) for j in range(i + 1, n)]
+    return n, set(draw(st.lists(st.sampled_from(pairs), max_size=6))) if pairs else set()
+
+
+@PROPERTY
+@given(order=orders())
+def test_an_order_of_the_steps_in_any_numbering_matches_brute_force(order) -> None:
+    """The partial order's doc: 0 < every step < n + 1, any order between steps. Edges into
+    step 1 and out of step n count like the others; linearisations are all permutations that
+    respect the order, in lexicographic order, and unordered pairs are those without a path."""
+    n, between = order
+    edges = between | {(0, k) for k in range(1, n + 2)} | {(k, n + 1) for k in range(1, n + 1)}
+    cs = CausalStructure([bare(k) for k in range(1, n + 1)], [], [], reduction(edges, n + 2))
+    full = closure(edges, n + 2)
+    allowed = [list(p) for p in itertools.permutations(range(1, n + 1))
+               if all((p[j], p[i]) not in full for i in range(n) for j in range(i + 1, n))]
+    assert linearisations(cs) == allowed
+    for a in range(n + 2):
+        for b in range(n + 2):
+            assert cs.precedes(a, b) == ((a, b) in full)
+    assert cs.unordered_pairs() == [(a, b) for a in range(1, n + 1) for b in range(a + 1, n + 1)
+                                    if (a, b) not in full and (b, a) not in full]
+
+
+def test_steps_ordered_against_their_numbers() -> None:
+    """3 < 1 and 2 < 3 (against the numbering): the only linearisation is 2, 3, 1."""
+    edges = {(0, 2), (2, 3), (3, 1), (1, 4)}
+    cs = CausalStructure([bare(k) for k in (1, 2, 3)], [], [], sorted(edges))
+    assert linearisations(cs) == [[2, 3, 1]]
+    assert cs.unordered_pairs() == []
+    assert cs.precedes(3, 1) and not cs.precedes(1, 3)
+
+
+@pytest.mark.timeout(10)
+def test_precedes_visits_each_step_once() -> None:
+    """A ladder of 40 rungs (two steps each, every step before both of the next rung) has 2^40
+    paths from its bottom; `precedes` searching a step it cannot reach must visit each step once,
+    not each path (a search without its visited set never ends)."""
+    rungs = 40
+    n = 2 * rungs
+    edges = {(0, 1), (0, 2)} | {(k, n + 1) for k in (n - 1, n)}
+    for r in range(rungs - 1):
+        for a in (2 * r + 1, 2 * r + 2):
+            edges |= {(a, 2 * r + 3), (a, 2 * r + 4)}
+    cs = CausalStructure([bare(k) for k in range(1, n + 1)], [], [], sorted(edges))
+    assert not cs.precedes(1, 2)           # the two steps of the first rung: no path
+    assert not cs.precedes(1, 0)
+    assert cs.precedes(1, n) and cs.precedes(2, n + 1)
+
+
+def test_goal_and_names_of_the_pseudo_steps() -> None:
+    """Steps are 1..n, 0 the initial state and n + 1 the goal; listings name them so."""
+    cs = causal_links([bare(1), bare(2)], set(), set())
+    assert (cs.n, cs.goal) == (2, 3)
+    assert [cs.name(k) for k in range(4)] == ["init", "1", "2", "goal"]
+    empty = causal_links([], set(), set())
+    assert (empty.n, empty.goal) == (0, 1)
+    assert [empty.name(0), empty.name(1)] == ["init", "goal"]
+
+
+def test_the_empty_plan() -> None:
+    """No steps, no goal: the order is only init < goal; one (empty) linearisation; the goal's
+    facts come from the initial state."""
+    cs = causal_links([], set(), set())
+    assert (cs.links, cs.threats, cs.orderings) == ([], [], [(0, 1)])
+    assert cs.unordered_pairs() == [] and linearisations(cs) == [[]]
+    assert cs.describe() == "causal links:\nthreats: none\npartial order: init < goal"
+    p = ("p",)
+    cs = causal_links([], {p}, {p})
+    assert (cs.links, cs.orderings) == ([CausalLink(0, 1, p)], [(0, 1)])
+
+
+def test_describe_lists_links_threats_and_the_order() -> None:
+    """Step 2 re-adds (p) for step 3, step 4 deletes it after both of its links (promotions);
+    the display map respells facts, the pseudo-steps are named init and goal."""
+    p, q = ("p",), ("q",)
+    steps = [GroundStep(1, "a", "a", (), frozenset({p}), frozenset({q}), frozenset()),
+             GroundStep(2, "b", "b", (), frozenset(), frozenset({p}), frozenset({p})),
+             GroundStep(3, "c", "c", (), frozenset({p, q}), frozenset(), frozenset()),
+             GroundStep(4, "d", "d", (), frozenset(), frozenset(), frozenset({p}))]
+    assert causal_links(steps, {p}, {q}).describe({"p": "P"}) == "\n".join([
+        "causal links:",
+        "  init --(P)--> 1",
+        "     2 --(P)--> 3",
+        "     1 --(q)--> 3",
+        "     1 --(q)--> goal",
+        "threats:",
+        "  step 4 deletes (P) of link init->1: promotion, 1 < 4",
+        "  step 4 deletes (P) of link 2->3: promotion, 3 < 4",
+        "partial order: init < 1, init < 2, 1 < 3, 2 < 3, 3 < 4, 4 < goal"])
+
+
+def test_a_demotion_threat() -> None:
+    """Step 1 deletes (r), which step 2 adds again for step 3: step 1 must stay before the
+    producer (demotion, 1 < 2)."""
+    r = ("r",)
+    steps = [GroundStep(1, "a", "a", (), frozenset(), frozenset(), frozenset({r})),
+             GroundStep(2, "b", "b", (), frozenset(), frozenset({r}), frozenset()),
+             GroundStep(3, "c", "c", (), frozenset({r}), frozenset(), frozenset())]
+    cs = causal_links(steps, {r}, set())
+    assert cs.links == [CausalLink(2, 3, r)]
+    assert cs.threats == [Threat(1, CausalLink(2, 3, r), "demotion")]
+    assert cs.threats[0].ordering == (1, 2)
+    assert cs.orderings == [(0, 1), (1, 2), (2, 3), (3, 4)]
+    assert cs.describe().splitlines()[2:4] == ["threats:",
+                                               "  step 1 deletes (r) of link 2->3: demotion, 1 < 2"]
+
+
+def test_linearisations_stop_at_the_default_limit_of_1000() -> None:
+    """Seven unordered steps have 7! = 5040 orders: by default the first 1000 (lexicographic),
+    all of them with a limit above 5040."""
+    cs = causal_links([bare(k) for k in range(1, 8)], set(), set())
+    allowed = [list(p) for p in itertools.permutations(range(1, 8))]
+    assert linearisations(cs) == allowed[:1000]
+    assert linearisations(cs, limit=5041) == allowed
+    assert linearisations(cs, limit=999) == allowed[:999]
+
+
+def test_refusals_of_the_extractor() -> None:
+    """Steps out of order are refused; asking for a link that does not exist is a KeyError."""
+    with pytest.raises(ValueError, match="numbered 1..n in order"):
+        causal_links([bare(2)], set(), set())
+    cs = causal_links([bare(1)], set(), set())
+    with pytest.raises(KeyError, match="no causal link"):
+        cs.producer(1, ("p",))
