@@ -29,6 +29,7 @@ from tqdm import tqdm as _tqdm
 
 from subgoal.core import _native
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+from random_trees import random_tree  # noqa: E402  (tests/python/random_trees.py)
 from refine_problems import random_problem, relative_gap  # noqa: E402
 
 from subgoal.core.refine import Refiner, options  # noqa: E402
@@ -168,7 +169,6 @@ def soccer_problem(rng: np.random.Generator) -> Any:
     from a random start to the ball) then dribbleBall to a pose before the goal; free: the
     approach heading (full circle, periodic) and speed in [0, 0.3]; random trees of 16..32
     leaves over the 5 goto_pose features."""
-    from random_trees import random_tree
 
     from subgoal.core.chain import ActionChain
     from subgoal.core.tables import ModelTable
