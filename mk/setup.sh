@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs what `make` needs on a fresh Debian 12 machine: the Debian packages of DESIGN.md and a
+# Installs what `make` needs on a fresh Debian 12 machine: the Debian packages listed below and a
 # project venv (.venv/) with the harness installed in it. Idempotent and quick when all is there.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
