@@ -6,6 +6,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -131,11 +132,84 @@ def builtin_types() -> dict[str, ActionType]:
     return {a.name: a for a in (_from_c(arr[i]) for i in range(n[0]))}
 
 
+class UserTypesError(ValueError):
+    """A shared object of user action types cannot be loaded (one line: the file and why)."""
+
+
+# User types by name, and the types each loaded shared object gave (by resolved path). The
+# objects stay loaded for the life of the process: their types' feature maps live in them.
+_user_types: dict[str, ActionType] = {}
+_user_objects: dict[str, tuple[Any, tuple[str, ...]]] = {}
+
+
+def load_user_types(path: str | Path) -> tuple[str, ...]:
+    """Load the action types of a user's shared object: it exports `sg_user_types` (declared in
+    subgoal/catalogue.h, sg_builtin_types' contract). Every type passes sg_action_type_check and
+    may shadow neither a built-in type nor a type of another object; loading the same object
+    twice is a no-op. Returns the names of its types; afterwards action_type() and
+    type_by_name() find them."""
+    so = Path(path).resolve()
+    key = str(so)
+    if key in _user_objects:
+        return _user_objects[key][1]
+    if not so.is_file():
+        raise UserTypesError(f"{path}: no such file (user action types; built by `make build`?)")
+    try:
+        handle = ffi.dlopen(key)
+    except OSError as exc:
+        raise UserTypesError(f"{path}: cannot be loaded: {exc}") from None
+    try:
+        entry = handle.sg_user_types
+    except AttributeError:
+        raise UserTypesError(f"{path}: exports no function sg_user_types "
+                             f"(subgoal/catalogue.h)") from None
+    n = ffi.new("size_t *")
+    arr = entry(n)
+    if n[0] == 0 or arr == ffi.NULL:
+        raise UserTypesError(f"{path}: sg_user_types gave no types")
+    L = _native.lib()
+    loaded: dict[str, ActionType] = {}
+    for i in range(n[0]):
+        c_type = arr[i]
+        if c_type == ffi.NULL:
+            raise UserTypesError(f"{path}: sg_user_types: entry {i} is NULL")
+        code = L.sg_action_type_check(c_type)
+        label = ffi.string(c_type.name).decode(errors="replace") if c_type.name != ffi.NULL \
+            else f"entry {i}"
+        if code != 0:
+            name, message = _native.status_text(code)
+            raise UserTypesError(f"{path}: type {label!r}: sg_action_type_check: {message} "
+                                 f"({name})")
+        t = _from_c(c_type)
+        if t.name in builtin_types() or re.fullmatch(r"direct\d+", t.name):
+            raise UserTypesError(f"{path}: type {t.name!r} has the name of a built-in type")
+        if t.name in _user_types or t.name in loaded:
+            raise UserTypesError(f"{path}: type {t.name!r} is already defined"
+                                 f"{' in this object' if t.name in loaded else ' by ' + _owner(t.name)}")
+        loaded[t.name] = t
+    _user_types.update(loaded)
+    _user_objects[key] = (handle, tuple(loaded))
+    return tuple(loaded)
+
+
+def _owner(name: str) -> str:
+    return next(p for p, (_, names) in _user_objects.items() if name in names)
+
+
+def user_types() -> dict[str, ActionType]:
+    """The user action types loaded so far, by name."""
+    return dict(_user_types)
+
+
 def action_type(name: str) -> ActionType:
+    """A built-in type, or a user type loaded with load_user_types, by name."""
     types = builtin_types()
-    if name not in types:
-        raise ValueError(f"unknown action type {name!r}; built-in types: {', '.join(types)}")
-    return types[name]
+    if name in types:
+        return types[name]
+    if name in _user_types:
+        return _user_types[name]
+    user = f"; user types: {', '.join(_user_types)}" if _user_types else ""
+    raise ValueError(f"unknown action type {name!r}; built-in types: {', '.join(types)}{user}")
 
 
 def direct_type(n_params: int) -> ActionType:
@@ -148,7 +222,7 @@ def direct_type(n_params: int) -> ActionType:
 
 
 def type_by_name(name: str) -> ActionType:
-    """A built-in type or a direct<n> type, by name."""
+    """A built-in type, a direct<n> type or a loaded user type, by name."""
     m = re.fullmatch(r"direct(\d+)", name)
     if m and 1 <= int(m.group(1)) <= 16:
         return direct_type(int(m.group(1)))

@@ -147,6 +147,11 @@ extern const sg_action_type sg_type_put;           /* kitchen: reach, open, retr
 /* The built-in types, in a fixed order; `*n` receives their count. */
 const sg_action_type *const *sg_builtin_types(size_t *n);
 
+/* The entry point of a shared object of user action types, with sg_builtin_types' contract. The
+ * user's object defines it (libsubgoal does not); the harness dlopens the object, calls it and
+ * checks every type (docs/actions.md, "Your own action types"; examples/warehouse/). */
+const sg_action_type *const *sg_user_types(size_t *n);
+
 /* Checks a type description: name length, counts within limits, arrays and function present,
  * and every parameter row consistent: a role's variable of the right kind, angular exactly for
  * SG_VAR_PHI, no two parameters of the same role and variable, finite defaults, min <= max,

@@ -239,6 +239,7 @@ extern const sg_action_type sg_type_goto_pose_arm;
 extern const sg_action_type sg_type_grip;
 extern const sg_action_type sg_type_put;
 const sg_action_type * const *sg_builtin_types(size_t *n);
+const sg_action_type * const *sg_user_types(size_t *n);
 sg_status sg_action_type_check(const sg_action_type *type);
 int sg_action_type_param_index(const sg_action_type *type, const char *param_name);
 sg_status sg_action_features(const sg_action_type *type, const sg_real *params, size_t n_params, sg_real *features, size_t n_features);
