@@ -1,4 +1,4 @@
-"""Exceptions that carry libsubgoal's status codes and messages."""
+"""Exceptions that carry libsubgoal's status codes and messages, and the CLI's usage errors."""
 
 from __future__ import annotations
 
@@ -13,3 +13,8 @@ class SubgoalError(Exception):
         self.context = context
         text = f"{name}: {message}"
         super().__init__(f"{context}: {text}" if context else text)
+
+
+class UsageError(ValueError):
+    """A value a user gave on the command line is wrong; the message names the option, the
+    value and what is allowed (subgoal.cli prints it as one line)."""

@@ -73,23 +73,39 @@ def test_writing(tmp_path: Path) -> None:
 
 
 def test_sidecar(tmp_path: Path) -> None:
+    """MODEL.sgmt's sidecar is MODEL.json (the convention of models/), with a 'feature_names'
+    list; one of the old name MODEL.sgmt.json is refused with a rename hint."""
     m = tmp_path / "m.sgmt"
-    assert sidecar_path(m) == tmp_path / "m.sgmt.json" and read_sidecar(m) is None
-    write_model(m, b"SGMT...", {"features": ["x0", "x1"], "target": "y"})
+    assert sidecar_path(m) == tmp_path / "m.json" and read_sidecar(m) is None
+    write_model(m, b"SGMT...", {"feature_names": ["x0", "x1"], "target": "y"})
     assert m.read_bytes() == b"SGMT..."
-    assert read_sidecar(m) == {"features": ["x0", "x1"], "target": "y"}
-    assert (tmp_path / "m.sgmt.json").read_text().endswith("}\n")
-    assert sorted(x.name for x in tmp_path.iterdir()) == ["m.sgmt", "m.sgmt.json"]
-    side = tmp_path / "m.sgmt.json"
+    assert read_sidecar(m) == {"feature_names": ["x0", "x1"], "target": "y"}
+    assert (tmp_path / "m.json").read_text().endswith("}\n")
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["m.json", "m.sgmt"]
+    side = tmp_path / "m.json"
     side.write_text('{\n "a": 1,\n}')
-    with pytest.raises(DataError, match=r"m.sgmt.json:3: not valid JSON: Expecting property"):
+    with pytest.raises(DataError, match=r"m.json:3: not valid JSON: Expecting property"):
         read_sidecar(m)
-    for bad in ("[1]", '{"features": 3}', '{"target": "y"}'):
+    for bad in ("[1]", '{"feature_names": 3}', '{"target": "y"}', '{"features": ["a"]}'):
         side.write_text(bad)
-        with pytest.raises(DataError, match="expected an object with a 'features' list"):
+        with pytest.raises(DataError, match="expected an object with a 'feature_names' list"):
             read_sidecar(m)
-    side.write_text(json.dumps({"features": []}))
-    assert read_sidecar(m) == {"features": []}
+    side.write_text(json.dumps({"feature_names": []}))
+    assert read_sidecar(m) == {"feature_names": []}
+    side.rename(tmp_path / "m.sgmt.json")
+    with pytest.raises(DataError, match=r"m.sgmt.json: sidecars are now named m.json"):
+        read_sidecar(m)
+    with pytest.raises(DataError, match=r"x.json: a model table's name must not end in .json"):
+        sidecar_path(tmp_path / "x.json")
+
+
+def test_committed_models_sidecars_are_found() -> None:
+    """The sidecars `subgoal learn` wrote into models/ are the ones predict reads."""
+    from subgoal.paths import models_dir
+
+    for table in sorted(models_dir().glob("*.sgmt")):
+        meta = read_sidecar(table)
+        assert meta is not None and meta["target"] == "duration", table
 
 
 def test_csv_errors_of_the_csv_module_name_the_line(tmp_path: Path) -> None:
@@ -133,10 +149,10 @@ def test_atomic_write_onto_a_directory_leaves_no_temporary(tmp_path: Path) -> No
 def test_sidecar_text_and_order(tmp_path: Path) -> None:
     """The sidecar is the meta as JSON indented by 2 plus a newline, next to the table."""
     m = tmp_path / "m.sgmt"
-    meta = {"features": ["x0"], "params": {"k": 8}}
+    meta = {"feature_names": ["x0"], "params": {"k": 8}}
     write_model(str(m), b"T", meta)
-    assert (tmp_path / "m.sgmt.json").read_text() == json.dumps(meta, indent=2) + "\n"
-    assert read_sidecar(str(m)) == meta and sidecar_path("a/b.sgmt") == Path("a/b.sgmt.json")
+    assert (tmp_path / "m.json").read_text() == json.dumps(meta, indent=2) + "\n"
+    assert read_sidecar(str(m)) == meta and sidecar_path("a/b.sgmt") == Path("a/b.json")
 
 
 def test_is_number_returns_a_bool() -> None:

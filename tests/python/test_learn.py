@@ -204,7 +204,7 @@ def test_save_writes_table_and_sidecar(rng, tmp_path):
     model.save(tmp_path / "m.sgmt", name="reach", clamp=True, episodes=300)
     table = ModelTable.load(tmp_path / "m.sgmt")
     assert table.name == "reach" and table.has_clamp
-    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
-    assert meta["features"] == ["a", "b", "c"] and meta["episodes"] == 300
+    meta = json.loads((tmp_path / "m.json").read_text())
+    assert meta["feature_names"] == ["a", "b", "c"] and meta["episodes"] == 300
     assert meta["params"]["min_samples_leaf"] == 4
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.sgmt", "m.sgmt.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json", "m.sgmt"]

@@ -25,8 +25,8 @@ def test_fit_and_predict(tmp_path, capsys):
     assert main(["fit-tree", "--train", str(FIX / "synthetic_train.csv"), "--target", "y",
                  "--out", str(out), "--name", "goto_pose"]) == 0
     assert "5 features (x0, x1, x2, x3, x4)" in capsys.readouterr().out
-    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
-    assert meta["features"] == ["x0", "x1", "x2", "x3", "x4"] and meta["target"] == "y"
+    meta = json.loads((tmp_path / "m.json").read_text())
+    assert meta["feature_names"] == ["x0", "x1", "x2", "x3", "x4"] and meta["target"] == "y"
     assert ModelTable.load(out).name == "goto_pose"
     # Columns matched by name: shuffle them; the target column is ignored.
     test = read_csv(FIX / "synthetic_test.csv")
@@ -67,7 +67,7 @@ def test_options(tmp_path, capsys):
     assert 0.05 < mae < 0.2 and "LM1: y = " in text
     t = ModelTable.load(out)
     assert t.has_clamp and t.n_features == 5
-    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
+    meta = json.loads((tmp_path / "m.json").read_text())
     assert meta["smoothing"] is False and meta["min_leaf"] == 30
 
 
@@ -86,7 +86,7 @@ def test_smoothing_and_pruning_options(tmp_path, capsys):
     assert out.read_bytes() == model.to_table()
     default = ModelTreeRegressor().fit(train.data[:, :5], train.data[:, 5])
     assert out.read_bytes() != default.to_table()
-    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
+    meta = json.loads((tmp_path / "m.json").read_text())
     assert meta["smoothing_constant"] == 15.0 and meta["prune_multiplier"] == 2.0
     bad = tmp_path / "bad.sgmt"
     assert main(["fit-tree", "--train", str(FIX / "goto_pose_like_train.csv"), "--target",
@@ -129,12 +129,18 @@ def test_predict_bad_input(tmp_path, capsys):
     pred = tmp_path / "p.csv"
     assert main(["predict", "--model", str(out), "--input", str(bad), "--out", str(pred)]) == 1
     assert "missing feature column(s) 'x4'" in capsys.readouterr().err
-    bad = write(tmp_path / "in.csv", "x0,x1,x2,x3,x4,w\n1,2,3,4,5,6\n")
-    assert main(["predict", "--model", str(out), "--input", str(bad), "--out", str(pred)]) == 1
-    assert "unknown column(s) 'w'" in capsys.readouterr().err
     assert not pred.exists()
+    # A column that is not a feature (the target, or babble's text columns) is ignored with a
+    # note; the features are read by name.
+    bad = write(tmp_path / "in.csv", "x0,x1,x2,x3,x4,w\n1,2,3,4,5,six\n")
+    assert main(["predict", "--model", str(out), "--input", str(bad), "--out", str(pred)]) == 0
+    assert f"note: {bad}: column(s) w are not features of {out}: ignored" in \
+        capsys.readouterr().out
+    assert read_csv(pred).data[:, 0].tolist() == \
+        ModelTable.load(out).predict(np.array([[1.0, 2, 3, 4, 5]])).tolist()
+    pred.unlink()
     # Without the sidecar the columns are taken in file order and must match in number.
-    (tmp_path / "m.sgmt.json").unlink()
+    (tmp_path / "m.json").unlink()
     assert main(["predict", "--model", str(out), "--input", str(bad), "--out", str(pred)]) == 1
     assert "6 columns, but" in capsys.readouterr().err
     corrupt = write(tmp_path / "c.sgmt", "SGMT" + "x" * 100)
@@ -149,7 +155,7 @@ def test_resolution_option(tmp_path, capsys):
     base = ["fit-tree", "--train", str(FIX / "synthetic_train.csv"), "--target", "y", "--out"]
     assert main(base + [str(out), "--resolution", "0.125"]) == 0
     assert ModelTable.load(out).resolution == 0.125
-    assert json.loads((tmp_path / "m.sgmt.json").read_text())["resolution"] == 0.125
+    assert json.loads((tmp_path / "m.json").read_text())["resolution"] == 0.125
     plain = tmp_path / "p.sgmt"
     assert main(base + [str(plain)]) == 0
     assert ModelTable.load(plain).resolution == 0.0

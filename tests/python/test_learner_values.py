@@ -555,8 +555,8 @@ def test_export_and_save(tmp_path) -> None:
     assert all(nd.threshold == 0.0 for nd in back.nodes if nd.feature == LEAF)
     ModelTable(model.to_table("g", True, 0.5))  # the C loader accepts it
     model.save(tmp_path / "m.sgmt", episodes=80)
-    meta = json.loads((tmp_path / "m.sgmt.json").read_text())
-    assert meta == {"features": ["a", "b", "c"], "clamp": False, "learner": "subgoal M5'",
+    meta = json.loads((tmp_path / "m.json").read_text())
+    assert meta == {"feature_names": ["a", "b", "c"], "clamp": False, "learner": "subgoal M5'",
                     "params": model.get_params(), "leaves": model.n_leaves_,
                     "resolution": 0.0, "episodes": 80}
     assert (tmp_path / "m.sgmt").read_bytes() == model.to_table()

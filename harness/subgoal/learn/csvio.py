@@ -1,8 +1,10 @@
 """Numeric CSV files for the learner's command-line tools: strict reading with errors that name
 the file, line and column, atomic writing, and the sidecar that remembers a model's columns.
 
-A data file has one header line of unique column names and one row of numbers per line; every
-cell must be a finite number (no empty cells, no NaN). Lines are counted from 1 (the header)."""
+A data file has one header line of unique column names and one row per line with a cell for
+every column. The columns read as numbers must hold finite numbers in every cell (no empty
+cells, no NaN); other columns (text, such as babble's `failure`) can be read as text. Lines are
+counted from 1 (the header). A model MODEL.sgmt has its sidecar MODEL.json."""
 
 from __future__ import annotations
 
@@ -42,7 +44,59 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def read_csv(path: str | Path) -> Table:
+@dataclass
+class TextTable:
+    """A CSV file's header and cells as text, before any column is read as numbers."""
+    path: str
+    names: list[str]
+    cells: list[list[str]]  # stripped, one list per data row
+    lines: list[int]        # the file line of each row
+
+    def column(self, name: str) -> int:
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise DataError(f"{self.path}: unknown column {name!r} (columns: "
+                            f"{', '.join(self.names)})") from None
+
+    def is_text(self, name: str) -> bool:
+        """No cell of the column is a number (a text column such as babble's `failure`); a
+        column of numbers with a stray word in it is not text: reading it names the cell."""
+        k = self.column(name)
+        return bool(self.cells) and not any(_is_number(r[k]) for r in self.cells)
+
+    def where(self, keep: list[bool]) -> "TextTable":
+        return TextTable(self.path, self.names, [r for r, k in zip(self.cells, keep) if k],
+                         [n for n, k in zip(self.lines, keep) if k])
+
+    def numbers(self, columns: list[str] | None = None) -> Table:
+        """The named columns (default: all) as numbers; a cell that is not a finite number is
+        an error naming its line and column."""
+        columns = list(self.names) if columns is None else columns
+        index = [self.column(c) for c in columns]
+        data = np.empty((len(self.cells), len(index)), dtype=np.float64)
+        for r, (row, line) in enumerate(zip(self.cells, self.lines)):
+            for j, k in enumerate(index):
+                text = row[k]
+                name = self.names[k]
+                if not text:
+                    raise DataError(f"{self.path}:{line}: column {k + 1} {name!r}: empty cell")
+                try:
+                    value = float(text)
+                except ValueError:
+                    raise DataError(f"{self.path}:{line}: column {k + 1} {name!r}: {text!r} is "
+                                    f"not a number") from None
+                if not math.isfinite(value):
+                    raise DataError(f"{self.path}:{line}: column {k + 1} {name!r}: {text!r} is "
+                                    f"not a finite number")
+                data[r, j] = value
+        return Table(self.path, columns, data)
+
+
+def read_text_table(path: str | Path) -> TextTable:
+    """The header (unique, non-numeric names) and the rows of a CSV file, each row with as many
+    cells as the header; blank lines are skipped. OSErrors (no such file, a directory, no
+    permission) propagate with the path."""
     path = str(path)
     try:
         f = open(path, newline="")
@@ -56,6 +110,8 @@ def read_csv(path: str | Path) -> Table:
             raise DataError(f"{path}: empty file (expected a header line of column names)") from None
         except csv.Error as exc:
             raise DataError(f"{path}:1: {exc}") from None
+        except UnicodeDecodeError as exc:
+            raise DataError(f"{path}: not a text file ({exc.reason})") from None
         names = [h.strip() for h in header]
         for col, name in enumerate(names, 1):
             if not name:
@@ -69,7 +125,8 @@ def read_csv(path: str | Path) -> Table:
                 raise DataError(f"{path}:1: column name {name!r} appears twice (columns "
                                 f"{seen[name]} and {col})")
             seen[name] = col
-        rows: list[list[float]] = []
+        rows: list[list[str]] = []
+        lines: list[int] = []
         try:
             for cells in reader:
                 line = reader.line_num
@@ -80,25 +137,18 @@ def read_csv(path: str | Path) -> Table:
                 if len(cells) != len(names):
                     raise DataError(f"{path}:{line}: {len(cells)} cells, expected {len(names)} "
                                     f"({', '.join(names)})")
-                row = []
-                for col, (name, cell) in enumerate(zip(names, cells), 1):
-                    text = cell.strip()
-                    if not text:
-                        raise DataError(f"{path}:{line}: column {col} {name!r}: empty cell")
-                    try:
-                        value = float(text)
-                    except ValueError:
-                        raise DataError(f"{path}:{line}: column {col} {name!r}: {text!r} is not "
-                                        f"a number") from None
-                    if not math.isfinite(value):
-                        raise DataError(f"{path}:{line}: column {col} {name!r}: {text!r} is not "
-                                        f"a finite number")
-                    row.append(value)
-                rows.append(row)
+                rows.append([c.strip() for c in cells])
+                lines.append(line)
         except csv.Error as exc:
             raise DataError(f"{path}:{reader.line_num}: {exc}") from None
-    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(names))
-    return Table(path, names, data)
+        except UnicodeDecodeError as exc:
+            raise DataError(f"{path}: not a text file ({exc.reason})") from None
+    return TextTable(path, names, rows, lines)
+
+
+def read_csv(path: str | Path) -> Table:
+    """A CSV file of numbers only (every column)."""
+    return read_text_table(path).numbers()
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
@@ -120,11 +170,19 @@ def write_predictions(path: str | Path, pred: np.ndarray) -> None:
     atomic_write_text(path, "pred\n" + "".join(f"{v:.17g}\n" for v in pred))
 
 
+#: a model's sidecar key for its feature names, in the table's order (`subgoal learn`'s
+#: sidecars in models/ and fit-tree's use the same one)
+FEATURES_KEY = "feature_names"
+
+
 def sidecar_path(model_path: str | Path) -> Path:
-    """MODEL.sgmt -> MODEL.sgmt.json: the feature and target names of a table (the .sgmt format
-    itself stores no column names)."""
+    """MODEL.sgmt -> MODEL.json: the feature and target names of a table (the .sgmt format
+    itself stores no column names); the convention of the models in models/."""
     p = Path(model_path)
-    return p.with_name(p.name + ".json")
+    if p.suffix == ".json":
+        raise DataError(f"{p}: a model table's name must not end in .json (its sidecar is "
+                        f"{p.stem}.json)")
+    return p.with_suffix(".json")
 
 
 def write_model(model_path: str | Path, table_bytes: bytes, meta: dict[str, object]) -> None:
@@ -134,13 +192,18 @@ def write_model(model_path: str | Path, table_bytes: bytes, meta: dict[str, obje
 
 
 def read_sidecar(model_path: str | Path) -> dict[str, object] | None:
+    """The sidecar of a table, or None when there is none (a sidecar of the old name
+    MODEL.sgmt.json is an error saying to rename it)."""
     p = sidecar_path(model_path)
     if not p.exists():
+        old = Path(model_path).with_name(Path(model_path).name + ".json")
+        if old.exists():
+            raise DataError(f"{old}: sidecars are now named {p.name} (as in models/); rename it")
         return None
     try:
         meta = json.loads(p.read_text())
     except json.JSONDecodeError as exc:
         raise DataError(f"{p}:{exc.lineno}: not valid JSON: {exc.msg}") from None
-    if not isinstance(meta, dict) or not isinstance(meta.get("features"), list):
-        raise DataError(f"{p}: expected an object with a 'features' list")
+    if not isinstance(meta, dict) or not isinstance(meta.get(FEATURES_KEY), list):
+        raise DataError(f"{p}: expected an object with a {FEATURES_KEY!r} list")
     return meta

@@ -284,9 +284,9 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
              resolution: float = 0.0, **meta: object) -> None:
         """Write the table and its sidecar PATH.json (feature names, parameters, `meta`),
         each atomically."""
-        from subgoal.learn.csvio import write_model
+        from subgoal.learn.csvio import FEATURES_KEY, write_model
 
-        info: dict[str, object] = {"features": list(self.feature_names_), "clamp": clamp,
+        info: dict[str, object] = {FEATURES_KEY: list(self.feature_names_), "clamp": clamp,
                                    "learner": "subgoal M5'", "params": self.get_params(),
                                    "leaves": int(self.n_leaves_), "resolution": float(resolution)}
         info.update(meta)
