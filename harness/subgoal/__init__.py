@@ -3,4 +3,13 @@
 The onboard library is C (libsubgoal); this package reaches it through cffi (subgoal.core._native).
 """
 
-__version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> str:
+    """`subgoal.__version__`: the installed package's version; harness/pyproject.toml is its one
+    place (read from the package metadata on first use, not at every import)."""
+    if name == "__version__":
+        from importlib.metadata import version
+
+        return version("subgoal")
+    raise AttributeError(f"module 'subgoal' has no attribute {name!r}")
