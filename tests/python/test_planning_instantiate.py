@@ -173,17 +173,22 @@ def test_contradicting_belief_is_an_error() -> None:
 
 
 def test_cli_prints_the_listing(capsys) -> None:
-    assert main(["plan", "--world", "kitchen", "--scenario", "2", "--example"]) == 0
+    assert main(["plan", "--scenario", "kitchen2", "--example"]) == 0
     out = capsys.readouterr().out
-    assert "built-in example belief of kitchen scenario 2" in out
+    assert "built-in example belief of scenario kitchen2" in out
     assert "11: (put " in out and "11: put(" in out and "free parameters (28):" in out
-    assert main(["plan", "--world", "soccer", "--episode", "4", "--seed", "2"]) == 0
+    assert main(["plan", "--scenario", "soccer", "--episode", "4", "--seed", "2"]) == 0
     out = capsys.readouterr().out
     assert "simulator episode 4 of scenario soccer (seed 2)" in out and "14:vg=[0,0.3]" in out
-    assert main(["plan", "--world", "kitchen", "--scenario", "2", "--episode", "1"]) == 0
+    assert main(["plan", "--scenario", "kitchen2", "--episode", "1"]) == 0
     assert "8: (put cup1 tableB)" in capsys.readouterr().out
-    assert main(["plan", "--world", "kitchen", "--scenario", "3"]) == 1
-    assert "has scenarios 1, 2, not 3" in capsys.readouterr().err
+    assert main(["plan", "--scenario", "kitchen3"]) == 1
+    assert capsys.readouterr().err == ("subgoal plan: error: --scenario kitchen3: planning knows "
+                                       "the scenarios soccer, kitchen1, kitchen2\n")
+    assert main(["plan", "--scenario", "arm_F"]) == 1      # a simulator scenario without a domain
+    assert "--scenario arm_F: planning knows" in capsys.readouterr().err
+    assert main(["plan"]) == 1
+    assert "nothing to plan" in capsys.readouterr().err
 
 
 def _reachable(x: float, y: float) -> bool:
@@ -242,7 +247,7 @@ def test_cli_with_models_and_chain_file(tmp_path, rng, capsys) -> None:
         tree = random_tree(rng, action_type(t).n_features, 5, (0.0, 3.0), name=t, intercept=4.0)
         (tmp_path / f"soccer-{t}.sgmt").write_bytes(tree.to_bytes())
     out = tmp_path / "chain.json"
-    assert main(["plan", "--world", "soccer", "--models", str(tmp_path),
+    assert main(["plan", "--scenario", "soccer", "--models", str(tmp_path),
                  "--chain-out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "predicted durations with the default strategy's free values" in text

@@ -196,6 +196,11 @@ def _owner(name: str) -> str:
     return next(p for p, (_, names) in _user_objects.items() if name in names)
 
 
+def user_type_object(name: str) -> Path | None:
+    """The shared object a user type was loaded from (None for built-in and unknown names)."""
+    return Path(_owner(name)) if name in _user_types else None
+
+
 def user_types() -> dict[str, ActionType]:
     """The user action types loaded so far, by name."""
     return dict(_user_types)

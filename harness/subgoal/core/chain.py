@@ -21,7 +21,7 @@ import numpy as np
 
 from subgoal.core import _native
 from subgoal.core._native import check, ffi
-from subgoal.core.catalogue import ActionType, type_by_name
+from subgoal.core.catalogue import ActionType, load_user_types, type_by_name
 from subgoal.core.tables import ModelTable
 
 Ref = Union[int, tuple[int, float, float]]
@@ -207,6 +207,11 @@ class ActionChain:
                 chain.set_free(i, float(lo), float(hi), bool(p.get("angular", False)))
             else:
                 raise ValueError(f"chain file: parameter {key} needs 'value' or 'range'")
+        types = spec.get("types", [])
+        if not isinstance(types, list) or not all(isinstance(t, str) for t in types):
+            raise ValueError("chain file: 'types' must be a list of shared object paths")
+        for so in types:            # user action types, before the actions that use them
+            load_user_types(base / so)
         models: dict[str, ModelTable] = {}
         for n, a in enumerate(actions, 1):
             if "type" not in a or "ids" not in a:

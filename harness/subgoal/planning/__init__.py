@@ -4,6 +4,9 @@ instantiation of the plan as an executable action chain (paper section III-A/B).
     from subgoal.planning import plan_chain
     result = plan_chain("soccer", belief, models={"goto_pose": m1, "dribble_ball": m2})
     print(result.plan); print(result.links.describe()); print(result.chain.listing())
+
+    # a user's own domain (docs/own-domain.md)
+    result = plan_bindings(load_bindings("bindings.toml", "domain.pddl", "problem.pddl"))
 """
 
 from __future__ import annotations
@@ -13,12 +16,13 @@ from typing import Mapping
 
 from subgoal.core.chain import ActionChain
 from subgoal.planning.anchoring import Anchoring, Belief, anchor
+from subgoal.planning.bindings import Bindings
 from subgoal.planning.causal_links import CausalStructure, causal_links
 from subgoal.planning.instantiate import Instantiation, instantiate
 from subgoal.planning.planner import Plan, domain_path, solve
 from subgoal.core.tables import ModelTable
 
-__all__ = ["PlanResult", "plan_chain", "plan_abstract"]
+__all__ = ["PlanResult", "plan_chain", "plan_abstract", "plan_bindings"]
 
 
 @dataclass
@@ -65,3 +69,13 @@ def plan_chain(world: str, belief: Belief,
     links = causal_links(plan.steps, plan.problem.init, plan.problem.goal)
     inst = instantiate(world, plan.steps, links, anch, models)
     return PlanResult(world, anch, plan, links, inst)
+
+
+def plan_bindings(b: Bindings, models: Mapping[str, ModelTable | None] | None = None,
+                  time_limit: float = 30.0) -> PlanResult:
+    """Plan a user's domain and problem (subgoal.planning.bindings.load_bindings), link and
+    instantiate it by the same path as the built-in worlds."""
+    plan = solve(b.domain_path, b.problem_path.read_text(), time_limit=time_limit)
+    links = causal_links(plan.steps, plan.problem.init, plan.problem.goal)
+    inst = instantiate(b.world, plan.steps, links, b.anchoring, models)
+    return PlanResult(b.world.name, b.anchoring, plan, links, inst)

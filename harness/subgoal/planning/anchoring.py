@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Union
+from typing import Mapping, Union
 
 from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,
                                      SoccerBelief, Table)
@@ -42,22 +42,52 @@ class PlacePoint:
     phi: float | None = None
 
 
-SymbolValue = Union[PlacePoint, Table, Cup]
+@dataclass(frozen=True)
+class ObjectAttributes:
+    """A symbol of a user's domain: the numeric attributes its bindings file gives it (x, y, a
+    shelf's face direction, an item's height)."""
+    values: Mapping[str, float]
+
+
+SymbolValue = Union[PlacePoint, Table, Cup, ObjectAttributes]
 
 
 @dataclass
 class Anchoring:
-    world: str                          # "soccer" or "kitchen"
-    belief: Belief
+    world: str                          # "soccer", "kitchen" or a user's domain
+    belief: Belief | None               # None for a user's domain (its bindings give the state)
     objects: dict[str, str]             # symbol (lower case) -> PDDL type
     init: list[Fact]
     goal: list[Fact]
     symbols: dict[str, SymbolValue]     # the map back: symbol -> continuous meaning
     display: dict[str, str] = field(default_factory=dict)  # symbol -> spelling of the belief
+    start: dict[str, float] | None = None  # a user's domain: the start state, by variable
 
     @property
     def robot(self) -> RobotState:
+        if self.belief is None:
+            raise TypeError(f"the {self.world} anchoring has no belief state")
         return self.belief.robot
+
+    def start_values(self) -> dict[str, float]:
+        """The robot's state when the plan starts, by state variable (ids 1.. of the chain)."""
+        if self.start is not None:
+            return dict(self.start)
+        r = self.robot
+        vals = {"x": r.x, "y": r.y, "phi": r.phi, "v": r.v}
+        if isinstance(self.belief, KitchenBelief):
+            vals.update(q1=self.belief.arm[0], q2=self.belief.arm[1])
+        return vals
+
+    def attribute(self, symbol: str, name: str) -> float | None:
+        """A numeric attribute of a symbol (a point's x, y, phi; a user object's attributes), or
+        None if it has none of that name."""
+        v = self.value(symbol)
+        if isinstance(v, ObjectAttributes):
+            return v.values.get(name)
+        if isinstance(v, PlacePoint) and name in ("x", "y", "phi"):
+            return getattr(v, name)
+        return None
 
     def value(self, symbol: str) -> SymbolValue:
         try:

@@ -33,10 +33,10 @@ from typing import Any, Callable, Mapping, Union
 import numpy as np
 
 from subgoal.core._native import FLOAT_CONSTANTS
-from subgoal.core.catalogue import action_type
+from subgoal.core.catalogue import action_type, user_type_object
 from subgoal.core.chain import ActionChain
 from subgoal.planning.anchoring import Anchoring, PlacePoint, SLOW_MAX
-from subgoal.planning.belief import KitchenBelief, Table
+from subgoal.planning.belief import Table
 from subgoal.planning.causal_links import CausalStructure
 from subgoal.planning.strips import Fact, GroundStep, fact_str
 from subgoal.core.tables import ModelTable
@@ -311,7 +311,7 @@ class StepContext:
     anchoring: Anchoring
     cur: dict[str, Ref]          # state before the step
     end: dict[str, Ref]          # state after the step (the variables it writes)
-    local: Callable[[float], Ref]  # a bound step-local constant
+    local: Callable[..., Ref]     # local(value, why=""): a bound step-local constant
 
 
 Settings = Callable[[StepContext], Mapping[str, Ref]]
@@ -334,11 +334,12 @@ class ExecutableSchema:
         refs: list[Ref] = []
         for p in t.params:
             source = c.cur if p.role == "start" else c.end if p.role == "goal" else fixed
-            if p.var not in source:
+            key = p.var or p.name       # a setting without a built-in variable: by its name
+            if key not in source:
                 when = {"start": "before", "goal": "after"}.get(p.role, "as a setting of")
-                raise InstantiationError(f"step {c.step.index} {c.step}: {t.name} needs {p.var} "
+                raise InstantiationError(f"step {c.step.index} {c.step}: {t.name} needs {key} "
                                          f"({p.name}) {when} the step, and nothing gives it")
-            refs.append(source[p.var])
+            refs.append(source[key])
         return refs
 
 
@@ -377,25 +378,55 @@ KITCHEN_SCHEMAS: dict[str, ExecutableSchema] = {
 }
 
 
+# A world's own rule for one step, after its conditions and before the action's ranges apply:
+# (step, schema, anchoring, the step's specs and their reasons, the steps before it).
+StepRule = Callable[[GroundStep, ExecutableSchema, Anchoring, dict[str, Spec],
+                     dict[str, list[str]], list[GroundStep]], None]
+
+
+def _kitchen_arm_rule(step: GroundStep, sch: ExecutableSchema, anchoring: Anchoring,
+                      specs: dict[str, Spec], reasons: dict[str, list[str]],
+                      before: list[GroundStep]) -> None:
+    """grip and put end with the arm over their target; while a cup is held the elbow keeps it
+    clear of the base."""
+    j = step.index
+    if sch.operator in ("grip", "put"):
+        cup, table = step.args
+        target = anchoring.cup(cup).position if step.action == "grip" else \
+            put_spot(anchoring, cup, table)
+        depth = Access.of(anchoring.table(table)).depth(target)
+        posture = arm_ik(DEFAULT_TABLE_DISTANCE + depth, 0.0)
+        for var, value in zip(("q1", "q2"), posture):
+            specs[var] = Bound(value)
+            reasons[var] = [f"arm over the target at the default placement "
+                            f"({DEFAULT_TABLE_DISTANCE:g} m, straight ahead): predicted"]
+    handled = [s.action for s in before if s.action in ("grip", "put")]
+    holding = bool(handled) and handled[-1] == "grip"
+    if holding and "q2" in sch.writes and "q2" not in specs and isinstance(
+            sch.defaults.get("q2"), Free):
+        specs["q2"] = intersect(sch.defaults["q2"], Free(-KITCHEN_Q2_HOLDING, 0.0),
+                                f"step {j} {step}: q2 while holding a cup")
+        reasons["q2"] = [f"free; holding a cup: |q2| <= {KITCHEN_Q2_HOLDING:.3g} keeps the "
+                         f"cup clear of the base"]
+
+
 @dataclass(frozen=True)
 class WorldSchemas:
+    """Everything instantiation knows of a world: the built-in worlds below, and a user's
+    domain read from its bindings file (subgoal.planning.bindings) build the same structure."""
     state: tuple[str, ...]              # state variables of the start state (ids 1..)
     meanings: Mapping[str, Meaning]
     schemas: Mapping[str, ExecutableSchema]
+    name: str = ""
+    step_rule: StepRule | None = None   # the world's own rule (the kitchen arm's)
+    source: str = ""                    # the bindings file of a user's domain (for errors)
 
 
 WORLDS: dict[str, WorldSchemas] = {
-    "soccer": WorldSchemas(("x", "y", "phi", "v"), SOCCER_MEANINGS, SOCCER_SCHEMAS),
-    "kitchen": WorldSchemas(("x", "y", "phi", "v", "q1", "q2"), KITCHEN_MEANINGS, KITCHEN_SCHEMAS),
+    "soccer": WorldSchemas(("x", "y", "phi", "v"), SOCCER_MEANINGS, SOCCER_SCHEMAS, "soccer"),
+    "kitchen": WorldSchemas(("x", "y", "phi", "v", "q1", "q2"), KITCHEN_MEANINGS, KITCHEN_SCHEMAS,
+                            "kitchen", _kitchen_arm_rule),
 }
-
-
-def _start_values(a: Anchoring) -> dict[str, float]:
-    r = a.robot
-    vals = {"x": r.x, "y": r.y, "phi": r.phi, "v": r.v}
-    if isinstance(a.belief, KitchenBelief):
-        vals.update(q1=a.belief.arm[0], q2=a.belief.arm[1])
-    return vals
 
 
 # --- the instantiation -------------------------------------------------------------------------
@@ -442,6 +473,8 @@ class Instantiation:
             elif isinstance(p.spec, Free):
                 params[str(p.id)] = {"range": [p.spec.lo, p.spec.hi], "angular": p.spec.angular}
         actions = []
+        objects = sorted({str(so) for so in (user_type_object(a.type.name)
+                                             for a in self.chain.actions) if so is not None})
         for a in self.chain.actions:
             ids = [r[0] if (r[1], r[2]) == (1.0, 0.0) else list(r) for r in a.refs]
             entry: dict[str, Any] = {"type": a.type.name, "ids": ids, "label": a.label}
@@ -449,7 +482,10 @@ class Instantiation:
             if src and Path(src).exists():
                 entry["model"] = os.path.relpath(src, base) if base else str(Path(src).resolve())
             actions.append(entry)
-        return {"params": params, "actions": actions}
+        spec: dict[str, Any] = {"params": params, "actions": actions}
+        if objects:                 # user action types: the shared objects that define them
+            spec["types"] = [os.path.relpath(so, base) if base else so for so in objects]
+        return spec
 
     def describe(self) -> str:
         kind = {True: "free", False: "bound"}
@@ -462,18 +498,23 @@ class Instantiation:
         return "\n".join(lines)
 
 
-def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
+def instantiate(world: str | WorldSchemas, steps: list[GroundStep], links: CausalStructure,
                 anchoring: Anchoring,
                 models: Mapping[str, ModelTable | None] | None = None) -> Instantiation:
-    """The executable chain of a plan. `models` maps catalogue action types to model tables
-    (missing or None: no model yet; attach later with ActionChain.set_model)."""
-    if world not in WORLDS:
-        raise ValueError(f"no executable schemas for world {world!r} (known: {', '.join(WORLDS)})")
-    ws = WORLDS[world]
+    """The executable chain of a plan, in a built-in world (by name) or a user's (its
+    WorldSchemas, subgoal.planning.bindings). `models` maps catalogue action types to model
+    tables (missing or None: no model yet; attach later with ActionChain.set_model)."""
+    if isinstance(world, str):
+        if world not in WORLDS:
+            raise ValueError(f"no executable schemas for world {world!r} "
+                             f"(known: {', '.join(WORLDS)})")
+        ws = WORLDS[world]
+    else:
+        ws = world
     models = models or {}
     params: dict[int, ParamInfo] = {}
     cur: dict[str, Ref] = {}
-    for var, value in _start_values(anchoring).items():
+    for var, value in anchoring.start_values().items():
         pid = SLOTS[var]
         params[pid] = ParamInfo(pid, 0, var, Bound(value), ["belief state"])
         cur[var] = (pid, 1.0, 0.0)
@@ -489,12 +530,11 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
 
     planned: list[tuple[str, list[Ref], str]] = []
     history: list[dict[str, Ref]] = [dict(cur)]
-    holding = False
     for step in steps:
         j = step.index
         if step.action not in ws.schemas:
             raise InstantiationError(f"step {j} {step}: no executable action for operator "
-                                     f"{step.display} in world {world}")
+                                     f"{step.display} in world {ws.name}")
         sch = ws.schemas[step.action]
         specs: dict[str, Spec] = {}
         reasons: dict[str, list[str]] = {}
@@ -515,22 +555,8 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
             who = "goal" if consumer is None else f"step {l.consumer} {consumer.display}"
             apply(_meaning(ws, l.fact)(Use(l.fact, j, consumer), anchoring),
                   f"{fact_str(l.fact, anchoring.display)} for {who}")
-        if sch.operator in ("grip", "put"):
-            cup, table = step.args
-            target = anchoring.cup(cup).position if step.action == "grip" else \
-                put_spot(anchoring, cup, table)
-            depth = Access.of(anchoring.table(table)).depth(target)
-            posture = arm_ik(DEFAULT_TABLE_DISTANCE + depth, 0.0)
-            for var, value in zip(("q1", "q2"), posture):
-                specs[var] = Bound(value)
-                reasons[var] = [f"arm over the target at the default placement "
-                                f"({DEFAULT_TABLE_DISTANCE:g} m, straight ahead): predicted"]
-        if holding and "q2" in sch.writes and "q2" not in specs and isinstance(
-                sch.defaults.get("q2"), Free):
-            specs["q2"] = intersect(sch.defaults["q2"], Free(-KITCHEN_Q2_HOLDING, 0.0),
-                                    f"step {j} {step}: q2 while holding a cup")
-            reasons["q2"] = [f"free; holding a cup: |q2| <= {KITCHEN_Q2_HOLDING:.3g} keeps the "
-                             f"cup clear of the base"]
+        if ws.step_rule is not None:
+            ws.step_rule(step, sch, anchoring, specs, reasons, steps[:j - 1])
         for var in sch.writes:
             if var in sch.defaults:
                 d = sch.defaults[var]
@@ -565,18 +591,17 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
                 cur.pop(var, None)
         locals_used = [0]
 
-        def local(value: float, _j: int = j, _step: GroundStep = step) -> Ref:
+        def local(value: float, why: str = "", _j: int = j, _step: GroundStep = step) -> Ref:
             pid = 10 * _j + LOCAL_SLOT - locals_used[0]
+            if pid in params or pid <= 10 * _j:
+                raise InstantiationError(f"step {_j} {_step}: too many constants for the ids "
+                                         f"{10 * _j + 1}..{10 * _j + LOCAL_SLOT} of the step")
             locals_used[0] += 1
             params[pid] = ParamInfo(pid, _j, "const", Bound(value),
-                                    [f"geometry of {_step} (anchoring)"])
+                                    [why or f"geometry of {_step} (anchoring)"])
             return (pid, 1.0, 0.0)
 
         refs = sch.params(StepContext(step, anchoring, dict(cur), end, local))
-        if step.action == "grip":
-            holding = True
-        elif step.action == "put":
-            holding = False
         planned.append((sch.action_type, refs, sch.label))
         cur.update(end)
         history.append(dict(cur))
@@ -595,6 +620,10 @@ def instantiate(world: str, steps: list[GroundStep], links: CausalStructure,
 
 def _meaning(ws: WorldSchemas, f: Fact) -> Meaning:
     if f[0] not in ws.meanings:
+        if ws.source:
+            raise InstantiationError(f"{ws.source}: [predicates.{f[0]}]: no such table, but the "
+                                     f"plan links {fact_str(f)}: give its continuous meaning "
+                                     f"(an empty table if it has none)")
         raise InstantiationError(f"condition {fact_str(f)} has no continuous meaning "
                                  f"(known: {', '.join(sorted(ws.meanings))})")
     return ws.meanings[f[0]]
