@@ -46,7 +46,8 @@ def test_shipped_example_problems_match_anchoring() -> None:
 
 @pytest.mark.parametrize("text, where, message", [
     ("(define (domain d) (:requirements :strips :adl)", (1, 1), "never closed"),
-    ("(define (domain d) (:requirements :strips :adl))", (1, 43), "requirement :adl"),
+    ("(define (domain d) (:requirements :strips :stripes))", (1, 43),
+     "unknown requirement :stripes"),
     ("(define (domain d)\n (:predicates (p))\n (:action a :parameters ()\n"
      "   :precondition (and (q)) :effect (p)))", (4, 23), "undeclared predicate q"),
     ("(define (domain d) (:predicates (p ?x))\n (:action a :parameters (?y)\n"
@@ -99,7 +100,9 @@ def test_bad_domain_carries_the_planners_message(tmp_path: Path) -> None:
     broken = domain_path("soccer").read_text().replace("(:types pose)", "(:types pose")
     bad = tmp_path / "bad-domain.pddl"
     bad.write_text(broken)
-    with pytest.raises(PddlError, match="bad-domain.pddl:12:1: '\\(' is never closed"):
+    # the '(' of (:types pose, not the (define at 12:1 that is left open at the end of the text
+    with pytest.raises(PddlError, match="bad-domain.pddl:14:3: '\\(' is never closed: "
+                                        "\\(:predicates ...\\) at 15:3 is inside it"):
         solve(bad, SOCCER_PROBLEM)
     with pytest.raises(PlannerError) as e:        # unread: pyperplan's own parser rejects it
         solve(bad, SOCCER_PROBLEM, check=False)
@@ -119,13 +122,13 @@ def test_unsolvable_problem() -> None:
 
 
 def test_timeout_stops_the_planner() -> None:
-    n = 16  # breadth-first search over 2^16 cup placements takes many seconds
+    n = 16  # breadth-first search over 2^16 cup placements takes many seconds (auto: gbf)
     tables = (Table("tableA", (1, 3.5), (3.6, 0.6), "-y"), Table("tableB", (6, 3.5), (3.6, 0.6)))
     cups = tuple(Cup(f"c{i}", (-0.6 + 0.2 * i, 3.4), "tableA") for i in range(n))
     dl = tuple(Delivery(f"c{i}", "tableB", (4.4 + 0.2 * i, 3.4)) for i in range(n))
     b = KitchenBelief(RobotState(0, 0, 0), (0, -2.4), tables, cups, dl)
     with pytest.raises(PlannerTimeout, match="did not finish within 1 s"):
-        solve(domain_path("kitchen"), anchor(b).problem_text(), time_limit=1.0)
+        solve(domain_path("kitchen"), anchor(b).problem_text(), time_limit=1.0, search="bfs")
 
 
 def test_unknown_world_and_bad_arguments() -> None:

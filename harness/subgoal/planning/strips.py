@@ -1,16 +1,25 @@
 """A small reader for the STRIPS + typing subset of PDDL, and the grounding of plan steps.
 
-This is our own parser (pyperplan, being GPL, only runs as a separate process). It reads what
-the domains in `planning/pddl/` use: `(:requirements :strips :typing)`, a type hierarchy, typed
-predicates and constants, actions whose precondition is a conjunction of atoms and whose effect a
-conjunction of atoms and negated atoms; problems with typed objects, an initial state of ground
-atoms and a conjunctive goal. Names are case-insensitive (kept in lower case, with the spelling of
-the file remembered for display). Every error names the file, line and column.
+This is our own parser (pyperplan, being GPL, only runs as a separate process). It reads STRIPS
+with typing, negative preconditions and equality: a type hierarchy, typed predicates and
+constants, actions whose precondition is a conjunction of atoms, negated atoms `(not (p ...))`,
+equalities `(= ?a ?b)` and inequalities `(not (= ?a ?b))`, and whose effect is a conjunction of
+atoms and negated atoms; problems with typed objects, an initial state of ground atoms and a
+conjunctive goal of atoms and negated atoms. Names are case-insensitive (kept in lower case, with
+the spelling of the file remembered for display). Every error names the file, line and column.
+
+Requirements: `:strips :typing :negative-preconditions :equality` are read. Any other standard
+requirement (`:adl`, `:conditional-effects`, ...) that a domain declares is accepted with a line
+in `Domain.warnings`, because a domain this reader accepts cannot be using it: each construct
+beyond the subset (`or`, `forall`, `when`, `:functions`, ...) is an error at its own position that
+names the requirement it needs. An unknown requirement is an error.
 
     domain = read_domain(path)
     problem = read_problem(problem_path, domain)
     step = domain.ground("approachball", ("startpose", "ballpos"), problem)
     step.pre, step.add, step.delete   # frozensets of Fact = tuple[str, ...]
+    step.pre_neg                      # atoms that must be false before the step
+    domain.warnings                   # "file:line:col: warning: ..." lines for the caller to print
 """
 
 from __future__ import annotations
@@ -45,53 +54,103 @@ class SList:
     items: list["SExpr"]
     line: int
     col: int
+    end: tuple[int, int] | None = None  # line, column of its ')' (None while open)
 
 
 SExpr = Union[Sym, SList]
 
+# Heads that only a (define ...) holds directly, and keys that only an (:action ...) holds: met
+# anywhere else in a text whose parentheses do not balance, they show which '(' was left open.
+SECTION_KEYS = frozenset({":requirements", ":types", ":constants", ":predicates", ":functions",
+                          ":action", ":durative-action", ":derived", ":domain", ":objects",
+                          ":init", ":goal", ":metric", ":constraints"})
+ACTION_KEYS = frozenset({":parameters", ":precondition", ":effect"})
 
-def _tokens(text: str, source: str) -> Iterator[tuple[str, int, int]]:
+
+def _tokens(text: str, source: str) -> Iterator[tuple[str, int, int, bool]]:
+    """(token, line, column, first on its line)."""
     line, col, i, n = 1, 1, 0, len(text)
+    first = True
     while i < n:
         c = text[i]
         if c == "\n":
-            line, col, i = line + 1, 1, i + 1
+            line, col, i, first = line + 1, 1, i + 1, True
         elif c.isspace():
             col, i = col + 1, i + 1
         elif c == ";":
             while i < n and text[i] != "\n":
                 i += 1
         elif c in "()":
-            yield c, line, col
-            col, i = col + 1, i + 1
+            yield c, line, col, first
+            col, i, first = col + 1, i + 1, False
         else:
             j = i
             while j < n and not text[j].isspace() and text[j] not in "();":
                 j += 1
-            yield text[i:j], line, col
-            col, i = col + (j - i), j
+            yield text[i:j], line, col, first
+            col, i, first = col + (j - i), j, False
 
 
-def parse_sexprs(text: str, source: str = "<text>") -> list[SExpr]:
-    """All top-level s-expressions of a text."""
-    stack: list[SList] = []
+class _Open:
+    """A list being read, with the indentation of the line it starts on."""
+
+    def __init__(self, lst: SList, indent: int) -> None:
+        self.lst, self.indent = lst, indent
+
+
+def parse_sexprs(text: str, source: str = "<text>", single: bool = False) -> list[SExpr]:
+    """All top-level s-expressions of a text.
+
+    An unclosed '(' is reported where it is: the list that holds a section or action key it
+    cannot hold (`(:action` inside `(:predicates`, `:effect` inside `(and`), else the list that
+    holds a line indented no deeper than its own first line, else the innermost list still
+    open at the end. With single=True (a PDDL file: one definition) an extra ')' that ends the
+    first definition early, before more sections or another ')', is reported at that ')'."""
+    stack: list[_Open] = []
     top: list[SExpr] = []
-    for tok, line, col in _tokens(text, source):
+    blame: tuple[SList, str] | None = None           # from a misplaced key: the best evidence
+    indent_blame: tuple[SList, str] | None = None    # from indentation
+    line_indent = 0
+    for tok, line, col, first in _tokens(text, source):
+        if first:
+            line_indent = col - 1
+            # a line inside a list that is not indented deeper than the list's own first line
+            # should have come after that list's ')' (the outermost list is exempt: PDDL files
+            # often write their sections at column 1)
+            if len(stack) > 1 and indent_blame is None and stack[-1].lst.line < line:
+                cur = stack[-1]
+                if (tok != ")" and col - 1 <= cur.indent) or (tok == ")" and col - 1 < cur.indent):
+                    indent_blame = (cur.lst, f"line {line} is not indented inside it")
         if tok == "(":
-            stack.append(SList([], line, col))
+            stack.append(_Open(SList([], line, col), line_indent))
         elif tok == ")":
             if not stack:
+                if single and len(top) > 1 and isinstance(top[0], SList) and top[0].end:
+                    el, ec = top[0].end
+                    raise PddlError(source, el, ec, f"extra ')': it ends the definition opened "
+                                                    f"at {top[0].line}:{top[0].col} early")
                 raise PddlError(source, line, col, "unbalanced ')'")
-            done = stack.pop()
-            (stack[-1].items if stack else top).append(done)
+            done = stack.pop().lst
+            done.end = (line, col)
+            (stack[-1].lst.items if stack else top).append(done)
         else:
             sym = Sym(tok.lower(), tok, line, col)
             if not stack:
                 raise PddlError(source, line, col, f"symbol {tok!r} outside any '(...)'")
-            stack[-1].items.append(sym)
+            cur_list = stack[-1].lst
+            if blame is None:
+                if not cur_list.items and sym.text in SECTION_KEYS and len(stack) > 2:
+                    blame = (stack[-2].lst, f"({sym.raw} ...) at {cur_list.line}:"
+                                            f"{cur_list.col} is inside it")
+                elif cur_list.items and sym.text in ACTION_KEYS and not (
+                        isinstance(cur_list.items[0], Sym)
+                        and cur_list.items[0].text in (":action", ":durative-action")):
+                    blame = (cur_list, f"{sym.raw} at {line}:{col} is inside it")
+            cur_list.items.append(sym)
     if stack:
-        s = stack[-1]
-        raise PddlError(source, s.line, s.col, "'(' is never closed")
+        lst, why = blame or indent_blame or (stack[-1].lst, "")
+        raise PddlError(source, lst.line, lst.col,
+                        "'(' is never closed" + (f": {why}" if why else ""))
     return top
 
 
@@ -115,6 +174,11 @@ class Action:
     pre: list[Atom]
     add: list[Atom]
     delete: list[Atom]
+    pre_neg: list[Atom] = field(default_factory=list)    # (not (p ...)): must be false
+    equal: list[tuple[str, str]] = field(default_factory=list)      # (= a b): same object
+    not_equal: list[tuple[str, str]] = field(default_factory=list)  # (not (= a b))
+    line: int = 0                       # where (:action ...) starts in the domain file
+    col: int = 0
 
 
 @dataclass(frozen=True)
@@ -127,6 +191,7 @@ class GroundStep:
     pre: frozenset[Fact]
     add: frozenset[Fact]
     delete: frozenset[Fact]
+    pre_neg: frozenset[Fact] = frozenset()   # must be false in the state before the step
 
     def __str__(self) -> str:
         return f"({self.display} {' '.join(self.args)})" if self.args else f"({self.display})"
@@ -141,6 +206,16 @@ class Domain:
     constants: dict[str, str]
     actions: dict[str, Action]
     display: dict[str, str] = field(default_factory=dict)  # lower -> spelling, for symbols
+    warnings: list[str] = field(default_factory=list)      # "file:line:col: warning: ..."
+
+    @property
+    def negated_predicates(self) -> set[str]:
+        """Predicates some precondition requires to be false."""
+        return {x.predicate for a in self.actions.values() for x in a.pre_neg}
+
+    @property
+    def uses_equality(self) -> bool:
+        return any(a.equal or a.not_equal for a in self.actions.values())
 
     def is_subtype(self, t: str, of: str) -> bool:
         seen: set[str] = set()
@@ -172,10 +247,16 @@ class Domain:
                 raise ValueError(f"({a.display} {' '.join(args)}): {obj} is a {objects[obj]}, "
                                  f"not a {typ}")
             binding[var] = obj
+        call = f"({a.display} {' '.join(args)})"
+        for (x, y), same in [(e, True) for e in a.equal] + [(e, False) for e in a.not_equal]:
+            if (binding.get(x, x) == binding.get(y, y)) != same:
+                raise ValueError(f"{call}: precondition {'' if same else '(not '}(= {x} {y})"
+                                 f"{'' if same else ')'} does not hold")
         return GroundStep(index, name, a.display, args,
                           frozenset(x.bind(binding) for x in a.pre),
                           frozenset(x.bind(binding) for x in a.add),
-                          frozenset(x.bind(binding) for x in a.delete))
+                          frozenset(x.bind(binding) for x in a.delete),
+                          frozenset(x.bind(binding) for x in a.pre_neg))
 
 
 @dataclass
@@ -186,6 +267,8 @@ class Problem:
     objects: dict[str, str]             # object -> type
     init: frozenset[Fact]
     goal: frozenset[Fact]
+    goal_neg: frozenset[Fact] = frozenset()  # (not (p ...)) in the goal: must end false
+    warnings: list[str] = field(default_factory=list)
 
 
 # --- reading helpers --------------------------------------------------------------------------
@@ -252,6 +335,14 @@ def _sections(r: _Reader, top: list[SExpr], kind: str) -> tuple[Sym, list[SList]
         where = top[1] if len(top) > 1 else None
         if where is None:
             raise PddlError(r.source, 1, 1, f"no '(define ({kind} ...) ...)' found")
+        first = top[0]
+        if (isinstance(first, SList) and first.end and isinstance(where, SList) and where.items
+                and isinstance(where.items[0], Sym) and where.items[0].text in SECTION_KEYS):
+            # a section after the definition: the ')' that ended it early is the extra one
+            raise PddlError(r.source, *first.end,
+                            f"extra ')': it ends the definition opened at {first.line}:"
+                            f"{first.col} before ({where.items[0].raw} ...) at "
+                            f"{where.line}:{where.col}")
         raise r.err(where, "text after the end of the definition")
     d = r.lst(top[0], "(define ...)")
     if len(d.items) < 2 or not isinstance(d.items[0], Sym) or d.items[0].text != "define":
@@ -269,25 +360,76 @@ def _sections(r: _Reader, top: list[SExpr], kind: str) -> tuple[Sym, list[SList]
     return name, secs
 
 
-SUPPORTED_REQUIREMENTS = {":strips", ":typing"}
-_NOT_STRIPS = {"or", "not", "and", "forall", "exists", "when", "imply", "="}
+SUPPORTED_REQUIREMENTS = (":strips", ":typing", ":negative-preconditions", ":equality")
+# The other requirements of PDDL 1.2-3.1: accepted when declared (with a warning), since a domain
+# this reader accepts cannot be using them.
+OTHER_REQUIREMENTS = frozenset({
+    ":adl", ":disjunctive-preconditions", ":existential-preconditions",
+    ":universal-preconditions", ":quantified-preconditions", ":conditional-effects",
+    ":fluents", ":numeric-fluents", ":object-fluents", ":durative-actions",
+    ":duration-inequalities", ":continuous-effects", ":derived-predicates",
+    ":timed-initial-literals", ":preferences", ":constraints", ":action-costs",
+    ":domain-axioms", ":action-expansions", ":foreach-expansions", ":dag-expansions",
+    ":subgoals-through-axioms", ":safety-constraints", ":expression-evaluation",
+    ":open-world", ":true-negation", ":ucpop"})
+# what a construct beyond the subset needs (named in its error)
+_NEEDS = {"or": ":disjunctive-preconditions", "imply": ":disjunctive-preconditions",
+          "exists": ":existential-preconditions", "forall": ":universal-preconditions",
+          "when": ":conditional-effects", ":functions": ":numeric-fluents",
+          ":metric": ":numeric-fluents", ":derived": ":derived-predicates",
+          ":durative-action": ":durative-actions", ":constraints": ":constraints"}
+# requirements that cover a construct this reader supports (any one of them counts as used)
+_COVERS = {"negation": (":negative-preconditions", ":adl"), "equality": (":equality", ":adl"),
+           "typing": (":typing",)}   # :adl counts only for what it adds beyond :typing
+_NOT_STRIPS = {"or", "and", "forall", "exists", "when", "imply"}
+
+
+def _unsupported(what: str) -> str:
+    need = _NEEDS.get(what)
+    return f" (it needs {need}, which this reader does not support)" if need else ""
+
+
+def _read_requirements(r: _Reader, body: list[SExpr], into: dict[str, Sym]) -> None:
+    for req in body:
+        q = r.sym(req, "a requirement")
+        if q.text not in SUPPORTED_REQUIREMENTS and q.text not in OTHER_REQUIREMENTS:
+            raise r.err(q, f"unknown requirement {q.raw} (this reader supports "
+                           f"{' '.join(SUPPORTED_REQUIREMENTS)})")
+        into.setdefault(q.text, q)
+
+
+def _requirement_warnings(source: str, declared: dict[str, Sym],
+                          used: dict[str, tuple[int, int]]) -> list[str]:
+    """One line per declared requirement nothing uses, and per construct used undeclared."""
+    out = []
+    for text, q in declared.items():
+        covers = [k for k, reqs in _COVERS.items() if text in reqs]
+        if text == ":strips" or any(k in used for k in covers):
+            continue
+        out.append(f"{source}:{q.line}:{q.col}: warning: requirement {q.raw} is declared but "
+                   f"never used (accepted)")
+    for what, (line, col) in used.items():
+        if what != "typing" and not any(q in declared for q in _COVERS[what]):
+            out.append(f"{source}:{line}:{col}: warning: {what} is used but {_COVERS[what][0]} "
+                       f"is not declared in (:requirements ...)")
+    return out
 
 
 def parse_domain(text: str, source: str = "<domain>") -> Domain:
     r = _Reader(source)
-    name, secs = _sections(r, parse_sexprs(text, source), "domain")
+    name, secs = _sections(r, parse_sexprs(text, source, single=True), "domain")
     dom = Domain(name.text, source, {"object": None}, {}, {}, {})
     dom.display[name.text] = name.raw
+    declared: dict[str, Sym] = {}
+    used: dict[str, tuple[int, int]] = {}
     for s in secs:
         key = s.items[0]
         assert isinstance(key, Sym)
         body = s.items[1:]
         if key.text == ":requirements":
-            for req in body:
-                q = r.sym(req, "a requirement")
-                if q.text not in SUPPORTED_REQUIREMENTS:
-                    raise r.err(q, f"requirement {q.raw} is not supported (only :strips :typing)")
+            _read_requirements(r, body, declared)
         elif key.text == ":types":
+            used.setdefault("typing", (key.line, key.col))
             for tsym, parent in r.typed_list(body, variables=False):
                 if tsym.text == "object":
                     continue
@@ -309,18 +451,21 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
                 dom.predicates[pname.text] = [typ for _, typ in r.typed_list(lst.items[1:], True)]
                 dom.display[pname.text] = pname.raw
         elif key.text == ":action":
-            a = _parse_action(r, s, dom)
+            a = _parse_action(r, s, dom, used)
             if a.name in dom.actions:
                 raise r.err(s, f"action {a.display} defined twice")
             dom.actions[a.name] = a
         else:
-            raise r.err(key, f"section {key.raw} is not supported in this STRIPS subset")
+            raise r.err(key, f"section {key.raw} is not supported in this STRIPS subset"
+                             f"{_unsupported(key.text)}")
     if not dom.actions:
         raise PddlError(source, name.line, name.col, f"domain {name.raw} has no actions")
+    dom.warnings = _requirement_warnings(source, declared, used)
     return dom
 
 
-def _parse_action(r: _Reader, s: SList, dom: Domain) -> Action:
+def _parse_action(r: _Reader, s: SList, dom: Domain,
+                  used: dict[str, tuple[int, int]]) -> Action:
     if len(s.items) < 2:
         raise r.err(s, "(:action NAME ...) needs a name")
     name = r.sym(s.items[1], "an action name")
@@ -340,51 +485,84 @@ def _parse_action(r: _Reader, s: SList, dom: Domain) -> Action:
             raise r.err(params_expr, f"action {name.raw}: undeclared type {t}")
     variables = {v for v, _ in params}
 
+    def term(a: Sym) -> str:
+        if a.text.startswith("?") and a.text not in variables:
+            raise r.err(a, f"action {name.raw}: unknown variable {a.raw}")
+        if not a.text.startswith("?") and a.text not in dom.constants:
+            raise r.err(a, f"action {name.raw}: unknown constant {a.raw}")
+        return a.text
+
+    def head(e: SExpr) -> str:
+        items = e.items if isinstance(e, SList) else []
+        return items[0].text if items and isinstance(items[0], Sym) else ""
+
     def check_atom(e: SExpr, what: str) -> Atom:
-        head = r.lst(e, what).items[:1]
-        if head and isinstance(head[0], Sym) and head[0].text in _NOT_STRIPS:
-            raise r.err(e, f"action {name.raw}: '{head[0].raw}' is not allowed here "
-                           f"(STRIPS subset: conjunctions of atoms)")
+        h = head(r.lst(e, what))
+        if h in _NOT_STRIPS or h in ("not", "="):
+            raise r.err(e, f"action {name.raw}: '{h}' is not allowed here (STRIPS subset: "
+                           f"conjunctions of atoms){_unsupported(h)}")
         lst, pred, args = r.atom(e, what)
         if pred not in dom.predicates:
             raise r.err(lst, f"action {name.raw}: undeclared predicate {pred}")
         if len(args) != len(dom.predicates[pred]):
             raise r.err(lst, f"action {name.raw}: ({pred} ...) takes "
                              f"{len(dom.predicates[pred])} arguments, got {len(args)}")
-        for a in args:
-            if a.text.startswith("?") and a.text not in variables:
-                raise r.err(a, f"action {name.raw}: unknown variable {a.raw}")
-            if not a.text.startswith("?") and a.text not in dom.constants:
-                raise r.err(a, f"action {name.raw}: unknown constant {a.raw}")
-        return Atom(pred, tuple(a.text for a in args))
+        return Atom(pred, tuple(term(a) for a in args))
 
-    pre = [check_atom(e, "a precondition atom")
-           for e in r.conjunction(fields.get(":precondition", SList([], s.line, s.col)),
-                                  "precondition")]
-    add: list[Atom] = []
-    delete: list[Atom] = []
-    for e in r.conjunction(fields.get(":effect", SList([], s.line, s.col)), "effect"):
-        lst = r.lst(e, "an effect")
-        if lst.items and isinstance(lst.items[0], Sym) and lst.items[0].text == "not":
+    def equality(e: SList) -> tuple[str, str]:
+        used.setdefault("equality", (e.line, e.col))
+        if len(e.items) != 3:
+            raise r.err(e, f"action {name.raw}: (= ...) takes 2 arguments, got "
+                           f"{len(e.items) - 1}")
+        return (term(r.sym(e.items[1], "a variable or constant")),
+                term(r.sym(e.items[2], "a variable or constant")))
+
+    act = Action(name.text, name.raw, params, [], [], [])
+    for e in r.conjunction(fields.get(":precondition", SList([], s.line, s.col)),
+                           "precondition"):
+        lst = r.lst(e, "a precondition")
+        if head(lst) == "=":
+            act.equal.append(equality(lst))
+        elif head(lst) == "not":
             if len(lst.items) != 2:
                 raise r.err(lst, "(not ...) takes one atom")
-            delete.append(check_atom(lst.items[1], "a deleted atom"))
+            inner = r.lst(lst.items[1], "a negated atom")
+            if head(inner) == "=":
+                act.not_equal.append(equality(inner))
+            else:
+                used.setdefault("negation", (lst.line, lst.col))
+                act.pre_neg.append(check_atom(inner, "a negated atom"))
         else:
-            add.append(check_atom(lst, "an effect atom"))
+            act.pre.append(check_atom(lst, "a precondition atom"))
+    for e in r.conjunction(fields.get(":effect", SList([], s.line, s.col)), "effect"):
+        lst = r.lst(e, "an effect")
+        if head(lst) == "not":
+            if len(lst.items) != 2:
+                raise r.err(lst, "(not ...) takes one atom")
+            act.delete.append(check_atom(lst.items[1], "a deleted atom"))
+        else:
+            act.add.append(check_atom(lst, "an effect atom"))
+    if params or any(t != "object" for ts in dom.predicates.values() for t in ts):
+        used.setdefault("typing", (s.line, s.col))
     dom.display[name.text] = name.raw
-    return Action(name.text, name.raw, params, pre, add, delete)
+    act.line, act.col = s.line, s.col
+    return act
 
 
 def parse_problem(text: str, domain: Domain, source: str = "<problem>") -> Problem:
     r = _Reader(source)
-    name, secs = _sections(r, parse_sexprs(text, source), "problem")
+    name, secs = _sections(r, parse_sexprs(text, source, single=True), "problem")
     prob = Problem(name.text, "", source, {}, frozenset(), frozenset())
     init: list[Fact] = []
     goal: list[Fact] = []
+    goal_neg: list[Fact] = []
     seen: set[str] = set()
+    declared: dict[str, Sym] = {}   # checked to be known; what a problem declares changes nothing
 
     def ground_atom(e: SExpr, what: str) -> Fact:
         lst, pred, args = r.atom(e, what)
+        if pred in _NOT_STRIPS or pred in ("not", "="):
+            raise r.err(lst, f"'{pred}' is not allowed in {what}{_unsupported(pred)}")
         if pred not in domain.predicates:
             raise r.err(lst, f"undeclared predicate {pred} (domain {domain.name})")
         types = domain.predicates[pred]
@@ -409,6 +587,8 @@ def parse_problem(text: str, domain: Domain, source: str = "<problem>") -> Probl
                 raise r.err(s, f"problem is for domain {d.raw if d else '?'}, "
                                f"not {domain.name}")
             prob.domain = d.text
+        elif key.text == ":requirements":
+            _read_requirements(r, body, declared)
         elif key.text == ":objects":
             for o, t in r.typed_list(body, variables=False):
                 if t not in domain.types:
@@ -422,13 +602,21 @@ def parse_problem(text: str, domain: Domain, source: str = "<problem>") -> Probl
         elif key.text == ":goal":
             if len(body) != 1:
                 raise r.err(s, "(:goal ...) takes one condition")
-            goal.extend(ground_atom(e, "a goal atom") for e in r.conjunction(body[0], "goal"))
+            for e in r.conjunction(body[0], "goal"):
+                lst = r.lst(e, "a goal atom")
+                if lst.items and isinstance(lst.items[0], Sym) and lst.items[0].text == "not":
+                    if len(lst.items) != 2:
+                        raise r.err(lst, "(not ...) takes one atom")
+                    goal_neg.append(ground_atom(lst.items[1], "a negated goal atom"))
+                else:
+                    goal.append(ground_atom(lst, "a goal atom"))
         else:
-            raise r.err(key, f"section {key.raw} is not supported in this STRIPS subset")
+            raise r.err(key, f"section {key.raw} is not supported in this STRIPS subset"
+                             f"{_unsupported(key.text)}")
     for needed in (":domain", ":goal"):
         if needed not in seen:
             raise PddlError(source, name.line, name.col, f"problem {name.raw} has no {needed}")
-    prob.init, prob.goal = frozenset(init), frozenset(goal)
+    prob.init, prob.goal, prob.goal_neg = frozenset(init), frozenset(goal), frozenset(goal_neg)
     return prob
 
 
