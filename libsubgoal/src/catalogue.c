@@ -54,24 +54,35 @@ int sg_action_type_find_param(const sg_action_type *t, sg_param_role role, sg_va
 
 /* Rows of sg_param_info: name, unit, role, variable, angular, default rule and value, domain. */
 #define LIM SG_UNLIMITED
-#define START(n, u, v, ang, rule, d) {n, u, SG_ROLE_START, v, ang, rule, d, -LIM, LIM}
-#define GOAL(n, u, v, ang, rule, d) {n, u, SG_ROLE_GOAL, v, ang, rule, d, -LIM, LIM}
-#define SETTING(n, u, v, rule, d, lo) {n, u, SG_ROLE_SETTING, v, 0, rule, d, lo, LIM}
+#define START(n, u, v, ang, rule, d, lo, hi) {n, u, SG_ROLE_START, v, ang, rule, d, lo, hi}
+#define GOAL(n, u, v, ang, rule, d, lo, hi) {n, u, SG_ROLE_GOAL, v, ang, rule, d, lo, hi}
+#define SETTING(n, u, v, rule, d, lo, hi) {n, u, SG_ROLE_SETTING, v, 0, rule, d, lo, hi}
 /* a forward speed parameter is >= 0: a robot backing up binds as standing still */
-#define SPEED(n, role, d) {n, "m/s", role, SG_VAR_V, 0, SG_DEFAULT_VALUE, d, 0.0, LIM}
+#define SPEED(n, role, d) {n, "m/s", role, SG_VAR_V, 0, SG_DEFAULT_VALUE, d, 0.0, BASE_V_MAX}
+
+/* The domains: physical limits of the robots the simulator models (docs/sim.md, sim_ode/src),
+ * never narrower than what the simulator accepts, the planner's ranges and babbling use;
+ * docs/actions.md, "Domains", gives the reasons. Angles (phi) have none: they wrap. */
+#define POS_LIM 50.0     /* m, |x|, |y| and target points: the simulator's largest world */
+#define BASE_V_MAX 2.0   /* m/s, the fastest base (soccer; the kitchen's is 0.9) */
+#define KITCHEN_Q_LIM 2.8 /* rad, |q1|, |q2| of the kitchen arm: its hinge stops */
+#define ARM2_Q1_LIM 2.9  /* rad, arm2's hinge stops (reach) */
+#define ARM2_Q2_LIM 1.6
+#define JOINT_V_MAX 4.0  /* rad/s, |dq| and cruise speeds of reach */
+#define JOINT_ACC_MAX 30.0 /* rad/s^2, accelerations of reach */
 
 /* --- goto_pose and dribble_ball: the same layout, different robots' behaviour ------------- */
 
 /* Positions have no better default than the middle of their range; speed 0 and heading 0 at a
  * way-point are the hand-coded executive's choice (the paper's example). */
 #define POSE_PARAMS                                                                        \
-    START("x", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0),                                  \
-    START("y", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0),                                  \
-    START("phi", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0),                               \
+    START("x", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0, -POS_LIM, POS_LIM),               \
+    START("y", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0, -POS_LIM, POS_LIM),               \
+    START("phi", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0, -LIM, LIM),                    \
     SPEED("v", SG_ROLE_START, 0),                                                          \
-    GOAL("xg", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0),                                  \
-    GOAL("yg", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0),                                  \
-    GOAL("phig", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0),                               \
+    GOAL("xg", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0, -POS_LIM, POS_LIM),               \
+    GOAL("yg", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0, -POS_LIM, POS_LIM),               \
+    GOAL("phig", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0, -LIM, LIM),                    \
     SPEED("vg", SG_ROLE_GOAL, 0)
 static const sg_param_info k_pose_params[] = {POSE_PARAMS};
 static const char *const k_pose_features[] = {"dist", "angle_to_goal", "goal_heading_rel", "v",
@@ -115,18 +126,19 @@ const sg_action_type sg_type_dribble_ball = {
 /* --- reach: two joints, each with a ramp (trapezoidal) velocity profile ---------------------- */
 
 static const sg_param_info k_reach_params[] = {
-    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0),
-    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0),
-    START("dq1", "rad/s", SG_VAR_DQ1, 0, SG_DEFAULT_VALUE, 0),
-    START("dq2", "rad/s", SG_VAR_DQ2, 0, SG_DEFAULT_VALUE, 0),
-    SETTING("vc1", "rad/s", SG_VAR_VC1, SG_DEFAULT_VALUE, 1.0, -LIM),
-    SETTING("vc2", "rad/s", SG_VAR_VC2, SG_DEFAULT_VALUE, 1.0, -LIM),
-    GOAL("q1g", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0),
-    GOAL("q2g", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0),
-    GOAL("dq1g", "rad/s", SG_VAR_DQ1, 0, SG_DEFAULT_VALUE, 0), /* at rest at a way-point */
-    GOAL("dq2g", "rad/s", SG_VAR_DQ2, 0, SG_DEFAULT_VALUE, 0),
-    SETTING("acc1", "rad/s^2", SG_VAR_ACC1, SG_DEFAULT_VALUE, 2.0, -LIM),
-    SETTING("acc2", "rad/s^2", SG_VAR_ACC2, SG_DEFAULT_VALUE, 2.0, -LIM)};
+    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0, -ARM2_Q1_LIM, ARM2_Q1_LIM),
+    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0, -ARM2_Q2_LIM, ARM2_Q2_LIM),
+    START("dq1", "rad/s", SG_VAR_DQ1, 0, SG_DEFAULT_VALUE, 0, -JOINT_V_MAX, JOINT_V_MAX),
+    START("dq2", "rad/s", SG_VAR_DQ2, 0, SG_DEFAULT_VALUE, 0, -JOINT_V_MAX, JOINT_V_MAX),
+    SETTING("vc1", "rad/s", SG_VAR_VC1, SG_DEFAULT_VALUE, 1.0, 0.0, JOINT_V_MAX),
+    SETTING("vc2", "rad/s", SG_VAR_VC2, SG_DEFAULT_VALUE, 1.0, 0.0, JOINT_V_MAX),
+    GOAL("q1g", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0, -ARM2_Q1_LIM, ARM2_Q1_LIM),
+    GOAL("q2g", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0, -ARM2_Q2_LIM, ARM2_Q2_LIM),
+    /* at rest at a way-point */
+    GOAL("dq1g", "rad/s", SG_VAR_DQ1, 0, SG_DEFAULT_VALUE, 0, -JOINT_V_MAX, JOINT_V_MAX),
+    GOAL("dq2g", "rad/s", SG_VAR_DQ2, 0, SG_DEFAULT_VALUE, 0, -JOINT_V_MAX, JOINT_V_MAX),
+    SETTING("acc1", "rad/s^2", SG_VAR_ACC1, SG_DEFAULT_VALUE, 2.0, 0.0, JOINT_ACC_MAX),
+    SETTING("acc2", "rad/s^2", SG_VAR_ACC2, SG_DEFAULT_VALUE, 2.0, 0.0, JOINT_ACC_MAX)};
 static const char *const k_reach_features[] = {"dist1", "v0_along1", "vg_along1", "vc1", "acc1",
                                                "dist2", "v0_along2", "vg_along2", "vc2", "acc2"};
 
@@ -221,10 +233,10 @@ const sg_action_type sg_type_reach = {
 /* The arm keeps its posture while the base drives unless refinement moves it (HOLD). */
 static const sg_param_info k_gpa_params[] = {
     POSE_PARAMS,
-    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0),
-    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0),
-    GOAL("q1g", "rad", SG_VAR_Q1, 0, SG_DEFAULT_HOLD, 0),
-    GOAL("q2g", "rad", SG_VAR_Q2, 0, SG_DEFAULT_HOLD, 0)};
+    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0, -KITCHEN_Q_LIM, KITCHEN_Q_LIM),
+    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0, -KITCHEN_Q_LIM, KITCHEN_Q_LIM),
+    GOAL("q1g", "rad", SG_VAR_Q1, 0, SG_DEFAULT_HOLD, 0, -KITCHEN_Q_LIM, KITCHEN_Q_LIM),
+    GOAL("q2g", "rad", SG_VAR_Q2, 0, SG_DEFAULT_HOLD, 0, -KITCHEN_Q_LIM, KITCHEN_Q_LIM)};
 static const char *const k_gpa_features[] = {"dist", "angle_to_goal", "goal_heading_rel", "v",
                                              "vg", "arm_dq1", "arm_dq2"};
 
@@ -273,13 +285,13 @@ int sg_kitchen_arm_ik(sg_real x, sg_real y, sg_real *q1, sg_real *q2)
 /* The base pose is a START (bound to the measured pose at the table), the target is in the
  * world frame, so a base that stops a little off its goal still reaches the right point. */
 static const sg_param_info k_arm_target_params[] = {
-    START("x", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0),
-    START("y", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0),
-    START("phi", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0),
-    SETTING("tx", "m", SG_VAR_TX, SG_DEFAULT_MIDPOINT, 0, -LIM),
-    SETTING("ty", "m", SG_VAR_TY, SG_DEFAULT_MIDPOINT, 0, -LIM),
-    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0),
-    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0)};
+    START("x", "m", SG_VAR_X, 0, SG_DEFAULT_MIDPOINT, 0, -POS_LIM, POS_LIM),
+    START("y", "m", SG_VAR_Y, 0, SG_DEFAULT_MIDPOINT, 0, -POS_LIM, POS_LIM),
+    START("phi", "rad", SG_VAR_PHI, 1, SG_DEFAULT_VALUE, 0, -LIM, LIM),
+    SETTING("tx", "m", SG_VAR_TX, SG_DEFAULT_MIDPOINT, 0, -POS_LIM, POS_LIM),
+    SETTING("ty", "m", SG_VAR_TY, SG_DEFAULT_MIDPOINT, 0, -POS_LIM, POS_LIM),
+    START("q1", "rad", SG_VAR_Q1, 0, SG_DEFAULT_MIDPOINT, 0, -KITCHEN_Q_LIM, KITCHEN_Q_LIM),
+    START("q2", "rad", SG_VAR_Q2, 0, SG_DEFAULT_MIDPOINT, 0, -KITCHEN_Q_LIM, KITCHEN_Q_LIM)};
 static const char *const k_arm_target_features[] = {"arm_dq1", "arm_dq2", "reach"};
 
 /* How far each arm joint must travel from its start posture to the IK posture over the target
@@ -310,6 +322,13 @@ const sg_action_type sg_type_put = {
 #undef SETTING
 #undef SPEED
 #undef LIM
+#undef POS_LIM
+#undef BASE_V_MAX
+#undef KITCHEN_Q_LIM
+#undef ARM2_Q1_LIM
+#undef ARM2_Q2_LIM
+#undef JOINT_V_MAX
+#undef JOINT_ACC_MAX
 
 /* --- the list of built-ins and the registry ------------------------------------------------ */
 

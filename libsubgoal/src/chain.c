@@ -165,11 +165,10 @@ sg_status sg_chain_set_free(sg_chain *c, int32_t id, sg_real lo, sg_real hi, int
     return SG_OK;
 }
 
+/* NULL is allowed here (a model may come later); a model follows sg_model_check_type. */
 static sg_status check_model(const sg_action_type *type, const sg_model *model)
 {
-    if (model && (!model->nodes || model->n_features != type->n_features))
-        return model->nodes ? SG_E_FEATURE_COUNT : SG_E_ARGUMENT;
-    return SG_OK;
+    return model ? sg_model_check_type(model, type) : SG_OK;
 }
 
 sg_status sg_chain_add_action_refs(sg_chain *c, const sg_action_type *type, const sg_model *model,
@@ -321,19 +320,63 @@ int sg_chain_action_uses_free(const sg_chain *c, size_t action, size_t k)
     return 0;
 }
 
-sg_status sg_chain_validate(const sg_chain *c)
+/* The first parameter of action a whose free range, mapped through its reference, leaves the
+ * parameter's domain, or -1. The reference is computed as param_value computes it; rounding of
+ * scale * v + offset is monotone in v, so the images of the range's ends bound every value the
+ * optimiser can give the parameter. A bound id is not checked (docs/chain-format.md). */
+static int domain_fault(const sg_chain *c, const action_slot *a)
+{
+    uint32_t j;
+    for (j = 0; j < a->type->n_params; ++j) {
+        const param_slot *p = &a->params[j];
+        const id_slot *s = &c->ids[p->slot];
+        const sg_param_info *info = &a->type->params[j];
+        sg_real e0, e1;
+        if (!s->is_free)
+            continue;
+        e0 = p->scale * s->lo + p->offset;
+        e1 = p->scale * s->hi + p->offset;
+        if (e1 < e0) {
+            sg_real t = e0;
+            e0 = e1;
+            e1 = t;
+        }
+        /* an end that overflowed to +-inf lies outside every (finite) domain */
+        if (e0 < info->min || e1 > info->max)
+            return (int)j;
+    }
+    return -1;
+}
+
+sg_status sg_chain_validate_detail(const sg_chain *c, size_t *action, size_t *param)
 {
     size_t i;
+    if (action)
+        *action = SIZE_MAX;
+    if (param)
+        *param = SIZE_MAX;
     if (!c)
         return SG_E_NULL;
     for (i = 0; i < c->n_actions; ++i) {
         const action_slot *a = &c->actions[i];
-        if (!a->model)
-            return SG_E_NO_MODEL;
-        if (a->model->n_features != a->type->n_features)
-            return SG_E_FEATURE_COUNT;
+        sg_status st = a->model ? sg_model_check_type(a->model, a->type) : SG_E_NO_MODEL;
+        int j = st == SG_OK ? domain_fault(c, a) : -1;
+        if (st == SG_OK && j >= 0)
+            st = SG_E_RANGE_DOMAIN;
+        if (st != SG_OK) {
+            if (action)
+                *action = i;
+            if (param && j >= 0)
+                *param = (size_t)j;
+            return st;
+        }
     }
     return SG_OK;
+}
+
+sg_status sg_chain_validate(const sg_chain *c)
+{
+    return sg_chain_validate_detail(c, NULL, NULL);
 }
 
 /* The value of parameter j of action a at the decision vector x built so far. */

@@ -1,6 +1,8 @@
 /* Validation and evaluation of flat model-tree tables (docs/model-format.md). */
 #include "subgoal/model.h"
 
+#include "subgoal/catalogue.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -311,4 +313,16 @@ sg_status sg_model_leaf_of(const sg_model *model, const sg_real *features, size_
         return st;
     *leaf = find_leaf(model, x);
     return SG_OK;
+}
+
+sg_status sg_model_check_type(const sg_model *model, const sg_action_type *type)
+{
+    if (!model || !type)
+        return SG_E_NULL;
+    if (!model->nodes || !type->name)
+        return SG_E_ARGUMENT; /* not a validated view, or not a type */
+    /* the view's name is NUL-terminated within SG_MODEL_NAME_BYTES + 1 bytes */
+    if (model->name[0] != '\0' && strcmp(model->name, type->name) != 0)
+        return SG_E_MODEL_TYPE;
+    return model->n_features == type->n_features ? SG_OK : SG_E_FEATURE_COUNT;
 }

@@ -45,6 +45,10 @@ static const status_entry k_statuses[] = {
     {SG_E_MODEL_NONFINITE_OUT, "SG_E_MODEL_NONFINITE_OUT", "a model returned a non-finite value"},
     {SG_E_FREE_COUNT, "SG_E_FREE_COUNT",
      "decision vector length differs from the chain's free parameter count"},
+    {SG_E_MODEL_TYPE, "SG_E_MODEL_TYPE",
+     "model table was learned for another action type (its name differs from the type's)"},
+    {SG_E_RANGE_DOMAIN, "SG_E_RANGE_DOMAIN",
+     "free range (through the parameter's reference) leaves the parameter's domain"},
     {SG_E_BUDGET, "SG_E_BUDGET", "evaluation budget is zero"},
     {SG_E_INFEASIBLE, "SG_E_INFEASIBLE", "no feasible parameter values"},
     {SG_E_NOT_CONVERGED, "SG_E_NOT_CONVERGED", "budget used up before the requested guarantee"},
@@ -71,6 +75,9 @@ static const status_entry k_statuses[] = {
     {SG_E_EXEC_NONFINITE_SUM, "SG_E_EXEC_NONFINITE_SUM",
      "executive: durations add up to a total that is not finite"},
     {SG_E_EXEC_STATE, "SG_E_EXEC_STATE", "executive: a measured state value is not finite"},
+    {SG_E_FILE_OPEN, "SG_E_FILE_OPEN", "file could not be opened (missing or not readable)"},
+    {SG_E_FILE_TOO_LARGE, "SG_E_FILE_TOO_LARGE", "file is larger than the buffer given for it"},
+    {SG_E_FILE_READ, "SG_E_FILE_READ", "file could not be read (I/O error, or not a regular file)"},
 };
 
 static const status_entry *find_status(sg_status status)

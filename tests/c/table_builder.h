@@ -27,6 +27,15 @@ static void tb_f64(unsigned char *p, double d)
 /* Recomputes the CRC after a test has edited the bytes. */
 static void tb_fix_crc(unsigned char *t, size_t size) { tb_u32(t + 12, sg_crc32(t + 16, size - 16)); }
 
+/* Writes `name` (at most 32 bytes) into a table's NUL-padded name field and fixes the CRC. */
+static inline void tb_set_name(unsigned char *t, size_t size, const char *name)
+{
+    size_t n = strlen(name);
+    memset(t + 32, 0, 32);
+    memcpy(t + 32, name, n < 32 ? n : 32);
+    tb_fix_crc(t, size);
+}
+
 /* Writes the 64-byte version-1 header of a table of nf features, nn nodes and nl leaves
  * (clamped or not, type name `type`) after zeroing the whole table; returns its size. The
  * payload (clamp ranges, nodes, coefficients) starts at t + 64. */
@@ -48,7 +57,8 @@ static size_t tb_header(unsigned char *t, uint32_t nf, uint32_t nn, uint32_t nl,
     return size;
 }
 
-/* The table used across the C tests: 2 features, clamp [0, 10] each,
+/* The table used across the C tests: 2 features, clamp [0, 10] each, no type name (the tests
+ * attach it to several two-feature types; sg_model_check_type checks it on its count alone),
  *   node0: x0 <= 5 ? node1 : node2
  *   node1: leaf 0: 1 + 2 x0 + 0 x1
  *   node2: x1 <= 3 ? node3 : node4
@@ -58,7 +68,7 @@ static size_t tb_header(unsigned char *t, uint32_t nf, uint32_t nn, uint32_t nl,
 static size_t tb_small_table(unsigned char *t)
 {
     const size_t nf = 2, nn = 5, nl = 3, nc = nl * (nf + 1);
-    const size_t size = tb_header(t, nf, nn, nl, 1, "goto_pose");
+    const size_t size = tb_header(t, nf, nn, nl, 1, "");
     unsigned char *p;
     static const double coef[9] = {1, 2, 0, 10, -1, 1, 0, 0, 0.5};
     static const int feat[5] = {0, -1, 1, -1, -1};

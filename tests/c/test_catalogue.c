@@ -989,7 +989,7 @@ static void test_builtin_layouts(void)
             CHECK_EQ_INT(r->var, pose_vars[j]);
             CHECK_EQ_INT(r->angular, pose_vars[j] == SG_VAR_PHI);
             if (pose_vars[j] == SG_VAR_V) { /* a speed >= 0, default 0 at way-points */
-                CHECK(r->min == 0.0 && r->max >= 1e300);
+                CHECK(r->min == 0.0 && r->max == 2.0);
                 CHECK(r->default_rule == SG_DEFAULT_VALUE && r->default_value == 0.0);
             }
             if (pose_vars[j] == SG_VAR_PHI)
@@ -1050,6 +1050,62 @@ static void test_builtin_layouts(void)
     CHECK(strcmp(sg_var_name((sg_var)-3), "?") == 0);
     CHECK_EQ_INT(SG_STATE_VAR_END, 9);
     CHECK_EQ_INT(SG_STATE_BIT(SG_VAR_DQ2), 256);
+}
+
+/* The domains of docs/actions.md ("Domains"), by parameter name, written out here from the
+ * simulator's limits (docs/sim.md) rather than from catalogue.c: positions +-50 m, base speeds
+ * [0, 2] m/s, headings unlimited, the kitchen arm +-2.8 rad, arm2 +-2.9 / +-1.6 rad, joint
+ * speeds +-4 rad/s, cruise speeds [0, 4] rad/s, accelerations [0, 30] rad/s^2. */
+typedef struct {
+    const char *name;
+    double min, max;
+} domain_row;
+
+static void check_domains(const sg_action_type *t, const domain_row *rows, size_t n)
+{
+    size_t j;
+    CHECK_EQ_INT(t->n_params, n);
+    for (j = 0; j < n && j < t->n_params; ++j) {
+        const sg_param_info *p = &t->params[j];
+        CHECK(strcmp(p->name, rows[j].name) == 0);
+        if (p->min != rows[j].min || p->max != rows[j].max)
+            fprintf(stderr, "%s.%s: domain [%g, %g], expected [%g, %g]\n", t->name, p->name,
+                    p->min, p->max, rows[j].min, rows[j].max);
+        CHECK(p->min == rows[j].min && p->max == rows[j].max);
+    }
+}
+
+static void test_builtin_domains(void)
+{
+#define U SG_UNLIMITED
+    static const domain_row pose[12] = {
+        {"x", -50, 50}, {"y", -50, 50}, {"phi", -U, U}, {"v", 0, 2},
+        {"xg", -50, 50}, {"yg", -50, 50}, {"phig", -U, U}, {"vg", 0, 2},
+        {"q1", -2.8, 2.8}, {"q2", -2.8, 2.8}, {"q1g", -2.8, 2.8}, {"q2g", -2.8, 2.8}};
+    static const domain_row reach[12] = {
+        {"q1", -2.9, 2.9}, {"q2", -1.6, 1.6}, {"dq1", -4, 4}, {"dq2", -4, 4},
+        {"vc1", 0, 4}, {"vc2", 0, 4}, {"q1g", -2.9, 2.9}, {"q2g", -1.6, 1.6},
+        {"dq1g", -4, 4}, {"dq2g", -4, 4}, {"acc1", 0, 30}, {"acc2", 0, 30}};
+    static const domain_row arm[7] = {
+        {"x", -50, 50}, {"y", -50, 50}, {"phi", -U, U}, {"tx", -50, 50}, {"ty", -50, 50},
+        {"q1", -2.8, 2.8}, {"q2", -2.8, 2.8}};
+    size_t n, i, j;
+    const sg_action_type *const *b = sg_builtin_types(&n);
+    check_domains(&sg_type_goto_pose, pose, 8);
+    check_domains(&sg_type_dribble_ball, pose, 8);
+    check_domains(&sg_type_goto_pose_arm, pose, 12);
+    check_domains(&sg_type_reach, reach, 12);
+    check_domains(&sg_type_grip, arm, 7);
+    check_domains(&sg_type_put, arm, 7);
+    /* every built-in parameter but the headings is limited; direct types are not (no units) */
+    for (i = 0; i < n; ++i)
+        for (j = 0; j < b[i]->n_params; ++j) {
+            const sg_param_info *p = &b[i]->params[j];
+            CHECK((p->var == SG_VAR_PHI) == (p->min == -U && p->max == U));
+            CHECK(p->min <= p->default_value && p->default_value <= p->max);
+        }
+    CHECK(sg_direct_type(2)->params[1].min == -U && sg_direct_type(2)->params[1].max == U);
+#undef U
 }
 
 /* --- the default rules --------------------------------------------------------------------- */
@@ -1306,6 +1362,7 @@ int main(void)
     test_features_checks();
     test_registry_capacity();
     test_builtin_layouts();
+    test_builtin_domains();
     test_default_rules();
     return check_summary("test_catalogue");
 }

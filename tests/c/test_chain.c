@@ -299,6 +299,241 @@ static void test_chain_boundaries(void)
     CHECK_EQ_INT(sg_chain_cost(c, x, 1, &total, NULL, 0), SG_E_NONFINITE_INPUT);
 }
 
+/* --- models checked against their action types ------------------------------------------- */
+
+/* Attaching follows sg_model_check_type everywhere: add, add by reference, add by name and
+ * set_model refuse a table named for another type and leave the chain as it was. */
+static void test_model_attach(void)
+{
+    static unsigned char named[512], other[512];
+    sg_chain *c = NULL;
+    sg_model m_d2, m_other, m_anon;
+    const int32_t ids[2] = {1, 2};
+    const sg_param_ref refs[2] = {{1, 1.0, 0.0}, {2, 1.0, 0.0}};
+    const sg_action_type *slots[8];
+    sg_registry reg;
+    size_t size = tb_small_table(named), a = 0, j = 0;
+    tb_small_table(other);
+    CHECK_EQ_INT(sg_model_view(named, size, &m_anon), SG_OK); /* before the rename: "" */
+    tb_set_name(named, size, "direct2");
+    tb_set_name(other, size, "lift");
+    CHECK_EQ_INT(sg_model_view(named, size, &m_d2), SG_OK);
+    CHECK_EQ_INT(sg_model_view(other, size, &m_other), SG_OK);
+    CHECK_EQ_INT(sg_registry_init(&reg, slots, 8), SG_OK);
+    CHECK_EQ_INT(sg_registry_add(&reg, sg_direct_type(2)), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_mem, sizeof g_mem, 4, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 1.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 2, 0.5), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m_other, ids, 2), SG_E_MODEL_TYPE);
+    CHECK_EQ_INT(sg_chain_add_action_refs(c, sg_direct_type(2), &m_other, refs, 2),
+                 SG_E_MODEL_TYPE);
+    CHECK_EQ_INT(sg_chain_add_action_named(c, &reg, "direct2", &m_other, ids, 2), SG_E_MODEL_TYPE);
+    CHECK_EQ_INT(sg_chain_n_actions(c), 0);
+    CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(2), &m_d2, ids, 2), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_lift, &m_other, ids, 2), SG_OK);   /* its own type */
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_lift, &m_anon, ids, 2), SG_OK);    /* no name */
+    CHECK_EQ_INT(sg_chain_add_action(c, &k_lift, &m_d2, ids, 2), SG_E_MODEL_TYPE);
+    CHECK_EQ_INT(sg_chain_n_actions(c), 3);
+    CHECK_EQ_INT(sg_chain_validate(c), SG_OK);
+    /* set_model: refused, the old model stays; NULL detaches (validate names the action) */
+    CHECK_EQ_INT(sg_chain_set_model(c, 0, &m_other), SG_E_MODEL_TYPE);
+    CHECK(sg_chain_action_model(c, 0) == &m_d2);
+    CHECK_EQ_INT(sg_chain_set_model(c, 1, &m_anon), SG_OK);
+    CHECK(sg_chain_action_model(c, 1) == &m_anon);
+    CHECK_EQ_INT(sg_chain_set_model(c, 2, NULL), SG_OK);
+    CHECK_EQ_INT(sg_chain_validate_detail(c, &a, &j), SG_E_NO_MODEL);
+    CHECK(a == 2 && j == SIZE_MAX);
+    CHECK_EQ_INT(sg_chain_validate_detail(NULL, &a, &j), SG_E_NULL);
+    CHECK(a == SIZE_MAX && j == SIZE_MAX);
+}
+
+/* --- free ranges within the parameters' domains ------------------------------------------ */
+
+/* "dom": p in [0, 2], q in [-1, 1], features the parameters themselves. */
+static const sg_param_info k_dom_params[] = {
+    {"p", "m", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_VALUE, 0.0, 0.0, 2.0},
+    {"q", "m", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_VALUE, 0.0, -1.0, 1.0}};
+static const char *const k_dom_features[] = {"p", "q"};
+static const sg_action_type k_dom = {"dom", 2, k_dom_params, 2, k_dom_features,
+                                     sg_direct_features, NULL, NULL};
+
+/* A one-action chain dom(refs) over ids 1 (free [lo1, hi1]) and 2 (free [lo2, hi2]); returns
+ * validate's code and its action and parameter. */
+static sg_status dom_chain(const sg_model *m, const sg_param_ref *refs, sg_real lo1, sg_real hi1,
+                           sg_real lo2, sg_real hi2, size_t *a, size_t *j)
+{
+    sg_chain *c = NULL;
+    CHECK_EQ_INT(sg_chain_init(g_mem, sizeof g_mem, 2, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, lo1, hi1, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, lo2, hi2, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action_refs(c, &k_dom, m, refs, 2), SG_OK);
+    return sg_chain_validate_detail(c, a, j);
+}
+
+/* The reference: the chain's own parameter values at the corners of the box (what the
+ * optimiser can reach: the reference is monotone), each inside its domain. */
+static sg_status dom_expected(const sg_model *m, const sg_param_ref *refs, sg_real lo1,
+                              sg_real hi1, sg_real lo2, sg_real hi2)
+{
+    sg_chain *c = NULL;
+    const sg_real corners[4][2] = {{lo1, lo2}, {lo1, hi2}, {hi1, lo2}, {hi1, hi2}};
+    int k, j;
+    CHECK_EQ_INT(sg_chain_init(g_mem, sizeof g_mem, 2, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, lo1, hi1, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 2, lo2, hi2, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action_refs(c, &k_dom, m, refs, 2), SG_OK);
+    for (k = 0; k < 4; ++k) {
+        sg_real p[2];
+        if (sg_chain_action_params(c, 0, corners[k], 2, p, 2) != SG_OK)
+            return SG_E_ARGUMENT;
+        for (j = 0; j < 2; ++j)
+            if (!(p[j] >= k_dom_params[j].min && p[j] <= k_dom_params[j].max))
+                return SG_E_RANGE_DOMAIN;
+    }
+    return SG_OK;
+}
+
+static void test_domains(void)
+{
+    unsigned char table[512];
+    size_t tsize = tb_small_table(table), a = 0, j = 0, i;
+    sg_model m;
+    const sg_param_ref plain[2] = {{1, 1.0, 0.0}, {2, 1.0, 0.0}};
+    const sg_param_ref affine[2] = {{1, 2.0, 0.0}, {2, -1.0, 1.0}}; /* p = 2 x1, q = 1 - x2 */
+    /* p = x1 + 0.5, q = x2 / 2 - 0.5 */
+    const sg_param_ref shifted[2] = {{1, 1.0, 0.5}, {2, 0.5, -0.5}};
+    const double up2 = nextafter(2.0, 3.0), dn0 = nextafter(0.0, -1.0);
+    const struct {
+        const sg_param_ref *refs;
+        double lo1, hi1, lo2, hi2;
+        sg_status want;
+        size_t param;
+    } cases[] = {
+        /* exactly at the limits: inside; one ulp beyond either end: outside */
+        {plain, 0.0, 2.0, -1.0, 1.0, SG_OK, SIZE_MAX},
+        {plain, 0.0, up2, -1.0, 1.0, SG_E_RANGE_DOMAIN, 0},
+        {plain, dn0, 2.0, -1.0, 1.0, SG_E_RANGE_DOMAIN, 0},
+        {plain, 0.0, 2.0, nextafter(-1.0, -2.0), 1.0, SG_E_RANGE_DOMAIN, 1},
+        {plain, 0.0, 2.0, -1.0, nextafter(1.0, 2.0), SG_E_RANGE_DOMAIN, 1},
+        {plain, 0.5, 1.5, -0.25, 0.25, SG_OK, SIZE_MAX}, /* well inside */
+        {plain, -5.0, 5.0, -9.0, 9.0, SG_E_RANGE_DOMAIN, 0}, /* around it: the first parameter */
+        {plain, 3.0, 4.0, -1.0, 1.0, SG_E_RANGE_DOMAIN, 0}, /* wholly outside */
+        /* through references: the range is mapped first */
+        {affine, 0.0, 1.0, 0.0, 2.0, SG_OK, SIZE_MAX},          /* p [0, 2], q [-1, 1] */
+        {affine, 0.0, nextafter(1.0, 2.0), 0.0, 2.0, SG_E_RANGE_DOMAIN, 0}, /* p up to 2 + ulp */
+        {affine, 0.0, 1.0, 0.0, up2, SG_E_RANGE_DOMAIN, 1},   /* q down to -1 - ulp */
+        {affine, 0.0, 1.0, -0.5, 2.0, SG_E_RANGE_DOMAIN, 1},  /* q up to 1.5 */
+        {affine, 0.0, 2.0, 0.0, 2.0, SG_E_RANGE_DOMAIN, 0},   /* inside unmapped, not mapped */
+        {affine, 0.0, 1.0, dn0, 2.0, SG_OK, SIZE_MAX},        /* 1 - (-tiny) rounds to 1 */
+        {shifted, -0.5, 1.5, -1.0, 3.0, SG_OK, SIZE_MAX},     /* p [0, 2], q [-1, 1] */
+        {shifted, -0.5, 1.5, -1.0, nextafter(3.0, 4.0), SG_E_RANGE_DOMAIN, 1},
+        {shifted, nextafter(-0.5, -1.0), 1.5, -1.0, 3.0, SG_E_RANGE_DOMAIN, 0},
+        {shifted, -0.5, nextafter(1.5, 2.0), -1.0, 3.0, SG_OK, SIZE_MAX}, /* rounds to 2 */
+    };
+    CHECK_EQ_INT(sg_model_view(table, tsize, &m), SG_OK);
+    for (i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        sg_status st = dom_chain(&m, cases[i].refs, cases[i].lo1, cases[i].hi1, cases[i].lo2,
+                                 cases[i].hi2, &a, &j);
+        if (st != cases[i].want || j != cases[i].param)
+            fprintf(stderr, "domain case %u: %s at parameter %ld\n", (unsigned)i,
+                    sg_status_name(st), j == SIZE_MAX ? -1L : (long)j);
+        CHECK_EQ_INT(st, cases[i].want);
+        CHECK(j == cases[i].param);
+        CHECK(a == (st == SG_OK ? SIZE_MAX : 0u));
+        /* the rule is what the chain's own evaluation reaches at the box's corners */
+        CHECK_EQ_INT(dom_expected(&m, cases[i].refs, cases[i].lo1, cases[i].hi1, cases[i].lo2,
+                                  cases[i].hi2), cases[i].want);
+    }
+    {
+        /* bound values are not checked; a later set_free is, at validation; the second action
+         * is the one named */
+        sg_chain *c = NULL;
+        CHECK_EQ_INT(sg_chain_init(g_mem, sizeof g_mem, 2, 4, &c), SG_OK);
+        CHECK_EQ_INT(sg_chain_bind(c, 1, 5.0), SG_OK);
+        CHECK_EQ_INT(sg_chain_bind(c, 2, -7.0), SG_OK);
+        CHECK_EQ_INT(sg_chain_bind(c, 3, 0.0), SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action_refs(c, &k_dom, &m, plain, 2), SG_OK);
+        {
+            const sg_param_ref r2[2] = {{3, 1.0, 0.0}, {3, 1.0, 0.0}};
+            CHECK_EQ_INT(sg_chain_add_action_refs(c, &k_dom, &m, r2, 2), SG_OK);
+        }
+        CHECK_EQ_INT(sg_chain_validate(c), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c, 3, -1.0, 1.0, 0), SG_OK); /* q fits, p does not */
+        CHECK_EQ_INT(sg_chain_validate_detail(c, &a, &j), SG_E_RANGE_DOMAIN);
+        CHECK(a == 1 && j == 0);
+        CHECK_EQ_INT(sg_chain_set_free(c, 3, 0.0, 1.0, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_validate(c), SG_OK);
+    }
+    {
+        /* unlimited parameters (direct types): any finite range, unless its image overflows */
+        sg_chain *c = NULL;
+        const sg_param_ref big[2] = {{1, 10.0, 0.0}, {2, 1.0, 0.0}};
+        CHECK_EQ_INT(sg_chain_init(g_mem, sizeof g_mem, 2, 4, &c), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c, 1, -SG_UNLIMITED, SG_UNLIMITED, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_set_free(c, 2, -1e308, 1e308, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action_refs(c, sg_direct_type(2), &m, plain, 2), SG_OK);
+        CHECK_EQ_INT(sg_chain_validate_detail(c, &a, &j), SG_E_RANGE_DOMAIN); /* 1e308 > 1e300 */
+        CHECK(a == 0 && j == 1);
+        CHECK_EQ_INT(sg_chain_set_free(c, 2, -1.0, 1.0, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_validate(c), SG_OK); /* +-SG_UNLIMITED: at the limit */
+        CHECK_EQ_INT(sg_chain_set_free(c, 1, 0.0, 1e300, 0), SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action_refs(c, sg_direct_type(2), &m, big, 2), SG_OK);
+        CHECK_EQ_INT(sg_chain_validate_detail(c, &a, &j), SG_E_RANGE_DOMAIN); /* 10 x 1e300 */
+        CHECK(a == 1 && j == 0);
+    }
+}
+
+/* The issue's chain: a free goal speed of [0, 1e300] m/s made refinement pick 3.2e299 m/s; now
+ * goto_pose's speed domain [0, 2] m/s refuses it in sg_chain_validate, sg_refine and
+ * sg_exec_start. Headings have no domain: any angular range is accepted. */
+static void test_builtin_domain_chain(void)
+{
+    static double ws[1 << 14], ex_mem[1 << 15];
+    static unsigned char t5[4096];
+    const int32_t a0[8] = {1, 2, 3, 4, 11, 12, 13, 14};
+    sg_chain *c = NULL;
+    sg_model m5;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_executive *ex = NULL;
+    sg_real x[2], per[1];
+    size_t a = 0, j = 0, size = tb_header(t5, 5, 1, 1, 0, "goto_pose");
+    int i;
+    /* one leaf: duration 1 + dist */
+    tb_u32(t5 + 64, 0xFFFFFFFFu);
+    tb_f64(t5 + 64 + 24, 1.0);
+    tb_f64(t5 + 64 + 24 + 8, 1.0);
+    tb_fix_crc(t5, size);
+    CHECK_EQ_INT(sg_model_view(t5, size, &m5), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_mem, sizeof g_mem, 1, 8, &c), SG_OK);
+    for (i = 1; i <= 4; ++i)
+        CHECK_EQ_INT(sg_chain_bind(c, i, 0.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 11, 3.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_bind(c, 12, 1.0), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 13, -10.0, 10.0, 1), SG_OK); /* more than a turn: fine */
+    CHECK_EQ_INT(sg_chain_set_free(c, 14, 0.0, 1e300, 0), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action(c, &sg_type_goto_pose, &m5, a0, 8), SG_OK);
+    CHECK_EQ_INT(sg_chain_validate_detail(c, &a, &j), SG_E_RANGE_DOMAIN);
+    CHECK(a == 0 && j == 7); /* vg */
+    sg_refine_defaults(&o);
+    o.budget = 50;
+    CHECK(sg_refine_workspace_size(2, &o) <= sizeof ws);
+    memset(&r, 0, sizeof r);
+    r.x = x;
+    r.n_x = 2;
+    r.per_action = per;
+    r.n_per_action = 1;
+    CHECK_EQ_INT(sg_refine(c, &o, ws, sizeof ws, &r), SG_E_RANGE_DOMAIN);
+    CHECK(sg_exec_size(1, 8, &o) <= sizeof ex_mem);
+    CHECK_EQ_INT(sg_exec_init(ex_mem, sizeof ex_mem, 1, 8, &o, &ex), SG_OK);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_E_RANGE_DOMAIN);
+    /* at the robot's top speed: refined within it */
+    CHECK_EQ_INT(sg_chain_set_free(c, 14, 0.0, 2.0, 0), SG_OK);
+    CHECK_EQ_INT(sg_refine(c, &o, ws, sizeof ws, &r), SG_OK);
+    CHECK(x[1] >= 0.0 && x[1] <= 2.0);
+    CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+}
+
 int main(void)
 {
     test_catalogue();
@@ -306,5 +541,8 @@ int main(void)
     test_chain_boundaries();
     test_free_order_and_angles();
     test_free_order_random();
+    test_model_attach();
+    test_domains();
+    test_builtin_domain_chain();
     return check_summary("test_chain");
 }

@@ -980,7 +980,7 @@ static void test_refine_outcomes(void)
         static unsigned char tb[256];
         static const int f[1] = {-1};
         static const uint32_t z[1] = {0};
-        static const double t[1] = {0}, coef[6] = {0.0, 1e306, 0.0, 0.0, 0.0, 0.0};
+        static const double t[1] = {0}, coef[6] = {0.0, 1e307, 0.0, 0.0, 0.0, 0.0};
         sg_model big;
         const int32_t a0[8] = {1, 2, 3, 4, 11, 12, 13, 14};
         const int32_t a1[8] = {11, 12, 13, 14, 21, 22, 23, 24};
@@ -1002,7 +1002,9 @@ static void test_refine_outcomes(void)
         add_pose(c, &sg_type_goto_pose, &big, a1);
         CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
         CHECK_EQ_INT(sg_exec_phase_of(ex), SG_EXEC_READY);
-        CHECK_EQ_INT(report(ex, 0, 1, 1.0, &m), SG_OK); /* dist 994: 9.94e308 = inf */
+        /* x 1e3 is clamped into goto_pose's domain, 50 m: dist 44, 4.4e308 = inf (the plan's
+         * 3 + 3 m cost 6e307, finite) */
+        CHECK_EQ_INT(report(ex, 0, 1, 1.0, &m), SG_OK);
         CHECK_EQ_INT(sg_exec_phase_of(ex), SG_EXEC_DONE);
         CHECK_EQ_INT(sg_exec_get_summary(ex, &sum), SG_OK);
         CHECK(sum.end == SG_EXEC_FAILED && sum.code == SG_E_MODEL_NONFINITE_OUT);

@@ -123,7 +123,7 @@ static void test_predict(void)
     CHECK_EQ_INT(m.n_features, 2);
     CHECK_EQ_INT(m.n_leaves, 3);
     CHECK_EQ_INT(m.depth, 3);
-    CHECK(strcmp(m.name, "goto_pose") == 0);
+    CHECK(strcmp(m.name, "") == 0);
     CHECK_EQ_INT(sg_model_predict(&m, rows, 2, &y), SG_OK);
     CHECK_NEAR(y, 5.0, 0.0);
     CHECK_EQ_INT(sg_model_predict(&m, rows + 2, 2, &y), SG_OK);
@@ -315,6 +315,64 @@ static void test_crc(void)
     CHECK_EQ_INT(sg_crc32("a", 1), 0xE8B7BE43u);
 }
 
+/* g_table renamed to `name` (at most 32 bytes, NUL-padded) with a fresh CRC, viewed into *m. */
+static void renamed(const char *name, unsigned char *t, sg_model *m)
+{
+    memcpy(t, g_table, g_size);
+    tb_set_name(t, g_size, name);
+    CHECK_EQ_INT(sg_model_view(t, g_size, m), SG_OK);
+}
+
+/* sg_model_check_type: a name that differs is SG_E_MODEL_TYPE (checked before the count), an
+ * equal name with another count SG_E_FEATURE_COUNT, an empty name is checked on the count. */
+static void test_check_type(void)
+{
+    static unsigned char t[512];
+    static const sg_param_info rows[2] = {
+        {"a", "", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_VALUE, 0, -1, 1},
+        {"b", "", SG_ROLE_SETTING, SG_VAR_NONE, 0, SG_DEFAULT_VALUE, 0, -1, 1}};
+    static const char *const fnames[2] = {"a", "b"};
+    /* a two-feature type whose name takes all SG_TYPE_NAME_MAX = 31 characters */
+    static const sg_action_type long_type = {"abcdefghijklmnopqrstuvwxyz01234", 2, rows, 2,
+                                             fnames, sg_direct_features, NULL, NULL};
+    sg_model m, zero;
+    const sg_action_type *d2 = sg_direct_type(2), *d3 = sg_direct_type(3);
+    /* empty name: the count alone */
+    CHECK_EQ_INT(sg_model_view(g_table, g_size, &m), SG_OK);
+    CHECK_EQ_INT(sg_model_check_type(&m, d2), SG_OK);
+    CHECK_EQ_INT(sg_model_check_type(&m, &long_type), SG_OK);
+    CHECK_EQ_INT(sg_model_check_type(&m, d3), SG_E_FEATURE_COUNT);
+    CHECK_EQ_INT(sg_model_check_type(&m, &sg_type_goto_pose), SG_E_FEATURE_COUNT);
+    /* the type's own name */
+    renamed("direct2", t, &m);
+    CHECK(strcmp(m.name, "direct2") == 0);
+    CHECK_EQ_INT(sg_model_check_type(&m, d2), SG_OK);
+    /* another name: the name is checked first, whatever the counts */
+    CHECK_EQ_INT(sg_model_check_type(&m, d3), SG_E_MODEL_TYPE);
+    CHECK_EQ_INT(sg_model_check_type(&m, &long_type), SG_E_MODEL_TYPE);
+    renamed("goto_pose", t, &m);
+    CHECK_EQ_INT(sg_model_check_type(&m, &sg_type_dribble_ball), SG_E_MODEL_TYPE);
+    CHECK_EQ_INT(sg_model_check_type(&m, &sg_type_goto_pose), SG_E_FEATURE_COUNT);
+    /* near misses: a prefix, an extension, another case */
+    renamed("direct", t, &m);
+    CHECK_EQ_INT(sg_model_check_type(&m, d2), SG_E_MODEL_TYPE);
+    renamed("direct22", t, &m);
+    CHECK_EQ_INT(sg_model_check_type(&m, d2), SG_E_MODEL_TYPE);
+    renamed("Direct2", t, &m);
+    CHECK_EQ_INT(sg_model_check_type(&m, d2), SG_E_MODEL_TYPE);
+    /* 31 characters: equal; 32 (the whole field, no NUL in the table) can name no type */
+    renamed("abcdefghijklmnopqrstuvwxyz01234", t, &m);
+    CHECK_EQ_INT(sg_model_check_type(&m, &long_type), SG_OK);
+    renamed("abcdefghijklmnopqrstuvwxyz012345", t, &m);
+    CHECK_EQ_INT((int)strlen(m.name), 32);
+    CHECK_EQ_INT(sg_model_check_type(&m, &long_type), SG_E_MODEL_TYPE);
+    /* arguments */
+    CHECK_EQ_INT(sg_model_check_type(NULL, d2), SG_E_NULL);
+    CHECK_EQ_INT(sg_model_check_type(&m, NULL), SG_E_NULL);
+    memset(&zero, 0, sizeof zero); /* what a failed sg_model_view leaves */
+    CHECK_EQ_INT(sg_model_check_type(&zero, d2), SG_E_ARGUMENT);
+}
+
 /* Every status code of subgoal/base.h, as spelled there. */
 #define CODE(c) {c, #c}
 static const struct {
@@ -330,12 +388,14 @@ static const struct {
     CODE(SG_E_MODEL_RESOLUTION), CODE(SG_E_UNKNOWN_ACTION), CODE(SG_E_DUPLICATE),
     CODE(SG_E_NO_MODEL), CODE(SG_E_FEATURE_COUNT), CODE(SG_E_RANGE_INVERTED),
     CODE(SG_E_RANGE_EMPTY), CODE(SG_E_UNDEFINED_ID), CODE(SG_E_PARAM_COUNT), CODE(SG_E_BAD_TYPE),
-    CODE(SG_E_FEATURES), CODE(SG_E_MODEL_NONFINITE_OUT), CODE(SG_E_FREE_COUNT), CODE(SG_E_BUDGET),
+    CODE(SG_E_FEATURES), CODE(SG_E_MODEL_NONFINITE_OUT), CODE(SG_E_FREE_COUNT),
+    CODE(SG_E_MODEL_TYPE), CODE(SG_E_RANGE_DOMAIN), CODE(SG_E_BUDGET),
     CODE(SG_E_INFEASIBLE), CODE(SG_E_NOT_CONVERGED), CODE(SG_E_STRUCTURE), CODE(SG_E_MSG_DECODE),
     CODE(SG_E_MSG_VERSION), CODE(SG_E_MSG_INVALID), CODE(SG_E_MSG_CAPACITY), CODE(SG_E_MSG_NAME),
     CODE(SG_E_MSG_ENUM), CODE(SG_E_MSG_BUFFER), CODE(SG_E_MSG_TYPE), CODE(SG_E_MSG_STALE),
     CODE(SG_E_EXEC_PHASE), CODE(SG_E_EXEC_STEP), CODE(SG_E_EXEC_DURATION),
-    CODE(SG_E_EXEC_NONFINITE_SUM), CODE(SG_E_EXEC_STATE)};
+    CODE(SG_E_EXEC_NONFINITE_SUM), CODE(SG_E_EXEC_STATE), CODE(SG_E_FILE_OPEN),
+    CODE(SG_E_FILE_TOO_LARGE), CODE(SG_E_FILE_READ)};
 #undef CODE
 #define N_CODES (sizeof k_codes / sizeof k_codes[0])
 
@@ -383,6 +443,7 @@ int main(void)
     test_threshold_ties();
     test_limits();
     test_crc();
+    test_check_type();
     test_strerror();
     return check_summary("test_model");
 }

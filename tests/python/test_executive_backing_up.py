@@ -3,7 +3,7 @@ process from the bytes of a chain request (subgoal.core.executive), with the val
 
 The paper's soccer chain: approachBall then dribbleBall share ids 11-14 (the ball's position, the
 heading and the speed there; 13 and 14 free). After the approach the executive binds the measured
-state by the catalogue's roles: a speed parameter's domain is [0, inf) (docs/actions.md), so a
+state by the catalogue's roles: a speed parameter's domain is [0, 2] m/s (docs/actions.md), so a
 robot backing up binds as standing still, and id 14 is then clamped into its free range [0, 0.3]
 (dribbleBall's precondition). docs/execution.md."""
 
@@ -19,6 +19,7 @@ from paper_chain import soccer_example_chain
 from random_trees import random_tree
 from subgoal.core import lcm_io
 from subgoal.core.executive import Executive, state_of_world
+from subgoal.errors import SubgoalError
 from subgoal.core.tables import ModelTable
 
 
@@ -48,10 +49,9 @@ def measured(x: float, y: float, phi: float, v: float) -> object:
 
 
 @pytest.mark.parametrize("strategy,speed_range", [("default", (0.0, 0.3)), ("greedy", (0.0, 0.3)),
-                                                 ("refined", (0.0, 0.3)), ("refined", None),
-                                                 ("refined", (-0.5, 0.3))])
+                                                 ("refined", (0.0, 0.3)), ("refined", None)])
 @pytest.mark.parametrize("v,bound,clamped", [
-    (-0.25, 0.0, True),       # backing up: the domain [0, inf) makes it standing still
+    (-0.25, 0.0, True),       # backing up: the domain [0, 2] makes it standing still
     (-1e-9, 0.0, True),       # the smallest reverse speed too
     (-3.0, 0.0, True),        # fast backwards: still 0, not |v| clamped to the range's top
     (0.0, 0.0, False),
@@ -80,6 +80,16 @@ def test_measured_speed_binds_by_its_domain(strategy: str, speed_range, v: float
     s = ex.summary()
     assert s.end == "succeeded" and s.executed_total == 6.5
     assert s.n_bound == rec.n_bound + ex.steps()[1].n_bound
+
+
+def test_a_free_reverse_speed_is_refused() -> None:
+    """A free speed range that admits reverse speeds leaves the speed's domain [0, 2] m/s: the
+    chain is refused (SG_E_RANGE_DOMAIN) before any step, so only measured speeds need the
+    domain's clamp."""
+    with pytest.raises(SubgoalError) as err:
+        _executive("refined", (-0.5, 0.3))
+    assert err.value.name == "SG_E_RANGE_DOMAIN"
+    _executive("refined", (0.0, 2.0))  # up to the soccer robot's top speed: accepted
 
 
 def test_backing_up_at_the_start_of_an_action_is_standing_still() -> None:

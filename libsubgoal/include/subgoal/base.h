@@ -59,6 +59,8 @@ typedef enum sg_status {
     SG_E_FEATURES = 49,        /* an action's feature map failed */
     SG_E_MODEL_NONFINITE_OUT = 50, /* a model returned a non-finite prediction */
     SG_E_FREE_COUNT = 51,      /* the decision vector length differs from the free parameter count */
+    SG_E_MODEL_TYPE = 52,      /* the model table names another action type than the action's */
+    SG_E_RANGE_DOMAIN = 53,    /* a free range (through its reference) leaves a parameter's domain */
     /* refinement (60..79): see subgoal/refine.h */
     SG_E_BUDGET = 60,          /* an evaluation budget of zero */
     SG_E_INFEASIBLE = 61,      /* no feasible parameter values */
@@ -80,6 +82,10 @@ typedef enum sg_status {
     SG_E_EXEC_DURATION = 102,     /* an executed duration is negative or not finite */
     SG_E_EXEC_NONFINITE_SUM = 103, /* durations add up to a total that is not finite */
     SG_E_EXEC_STATE = 104,        /* a measured state value is not finite */
+    /* the file helper (120..139): see subgoal/model_file.h (libsubgoal_file.a, not the core) */
+    SG_E_FILE_OPEN = 120,         /* the file could not be opened (missing or not readable) */
+    SG_E_FILE_TOO_LARGE = 121,    /* the file is larger than the caller's buffer */
+    SG_E_FILE_READ = 122,         /* reading the file failed (an I/O error, or a directory) */
     SG_STATUS_END_             /* not a code: one past the largest */
 } sg_status;
 

@@ -48,7 +48,9 @@ sg_status sg_chain_bind(sg_chain *chain, int32_t id, sg_real value);
 sg_status sg_chain_set_free(sg_chain *chain, int32_t id, sg_real lo, sg_real hi, int angular);
 
 /* Appends an action whose parameter j is id ids[j] (n_ids == type->n_params). model may be NULL
- * for now (sg_chain_set_model later), but the cost needs one. */
+ * for now (sg_chain_set_model later), but the cost needs one; a model must fit the type
+ * (sg_model_check_type: SG_E_MODEL_TYPE, SG_E_FEATURE_COUNT). Domains are checked by
+ * sg_chain_validate, once every range is set. */
 sg_status sg_chain_add_action(sg_chain *chain, const sg_action_type *type, const sg_model *model,
                               const int32_t *ids, size_t n_ids);
 
@@ -61,6 +63,7 @@ sg_status sg_chain_add_action_named(sg_chain *chain, const sg_registry *registry
                                     const char *type_name, const sg_model *model,
                                     const int32_t *ids, size_t n_ids);
 
+/* Attaches a model to an action (NULL detaches it), after sg_model_check_type. */
 sg_status sg_chain_set_model(sg_chain *chain, size_t action, const sg_model *model);
 
 size_t sg_chain_n_actions(const sg_chain *chain);
@@ -87,8 +90,20 @@ sg_status sg_chain_id_at(const sg_chain *chain, size_t k, int32_t *id, int *is_f
 /* 1 if action `action` reads free variable k, else 0. */
 int sg_chain_action_uses_free(const sg_chain *chain, size_t action, size_t k);
 
-/* Checks everything the cost needs: every action has a model whose feature count matches. */
+/* Checks everything the cost and refinement need, action by action: every action has a model
+ * (SG_E_NO_MODEL) that fits its type (sg_model_check_type: SG_E_MODEL_TYPE, SG_E_FEATURE_COUNT),
+ * and every free id a parameter reads stays, mapped through the parameter's reference
+ * (scale * value + offset), within that parameter's domain (sg_param_info.min/max, the
+ * catalogue's physical limits): SG_E_RANGE_DOMAIN otherwise. A range exactly at a limit is
+ * inside. Bound ids are not checked: a bound value is a given, not a choice (the executive
+ * clamps measured values into the domain before it binds them). sg_refine and sg_exec_start
+ * validate the chain first. */
 sg_status sg_chain_validate(const sg_chain *chain);
+
+/* As sg_chain_validate; on an error *action receives the index of the action it is about and,
+ * for SG_E_RANGE_DOMAIN, *param the index of the parameter (else SIZE_MAX; either pointer may be
+ * NULL), so that a caller can name the id, its range and the domain. */
+sg_status sg_chain_validate_detail(const sg_chain *chain, size_t *action, size_t *param);
 
 /* The default strategy's decision vector: for each free id, the default of the first parameter
  * that refers to it with an SG_DEFAULT_VALUE or SG_DEFAULT_HOLD rule (catalogue.h), mapped

@@ -66,6 +66,17 @@ sg_status sg_model_predict_batch(const sg_model *model, const sg_real *rows, siz
 sg_status sg_model_leaf_of(const sg_model *model, const sg_real *features, size_t n_features,
                            uint32_t *leaf);
 
+struct sg_action_type; /* subgoal/catalogue.h */
+
+/* Checks that a validated table fits an action type, the rule every attachment of a model to an
+ * action follows (sg_chain_add_action*, sg_chain_set_model, sg_chain_validate): SG_E_MODEL_TYPE
+ * when the table names another type (model->name is not empty and differs from type->name),
+ * else SG_E_FEATURE_COUNT when the feature counts differ, else SG_OK. A table with an empty name
+ * (e.g. written by `subgoal fit-tree` without --name) is not bound to a type: it is checked on
+ * its feature count alone. SG_E_NULL for a NULL argument, SG_E_ARGUMENT for a model that is not
+ * a validated view (sg_model_view) or a type without a name. */
+sg_status sg_model_check_type(const sg_model *model, const struct sg_action_type *type);
+
 /* CRC-32 (IEEE 802.3, reflected, as zlib's crc32) of a byte range. */
 uint32_t sg_crc32(const void *bytes, size_t size);
 

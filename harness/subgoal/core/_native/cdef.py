@@ -119,6 +119,8 @@ typedef enum sg_status
   SG_E_FEATURES = 49,
   SG_E_MODEL_NONFINITE_OUT = 50,
   SG_E_FREE_COUNT = 51,
+  SG_E_MODEL_TYPE = 52,
+  SG_E_RANGE_DOMAIN = 53,
   SG_E_BUDGET = 60,
   SG_E_INFEASIBLE = 61,
   SG_E_NOT_CONVERGED = 62,
@@ -137,6 +139,9 @@ typedef enum sg_status
   SG_E_EXEC_DURATION = 102,
   SG_E_EXEC_NONFINITE_SUM = 103,
   SG_E_EXEC_STATE = 104,
+  SG_E_FILE_OPEN = 120,
+  SG_E_FILE_TOO_LARGE = 121,
+  SG_E_FILE_READ = 122,
   SG_STATUS_END_
 } sg_status;
 const char *sg_strerror(sg_status status);
@@ -160,6 +165,8 @@ sg_status sg_model_view(const void *bytes, size_t size, sg_model *model);
 sg_status sg_model_predict(const sg_model *model, const sg_real *features, size_t n_features, sg_real *out);
 sg_status sg_model_predict_batch(const sg_model *model, const sg_real *rows, size_t n_rows, size_t stride, sg_real *out, size_t *n_done);
 sg_status sg_model_leaf_of(const sg_model *model, const sg_real *features, size_t n_features, uint32_t *leaf);
+struct sg_action_type;
+sg_status sg_model_check_type(const sg_model *model, const struct sg_action_type *type);
 uint32_t sg_crc32(const void *bytes, size_t size);
 typedef enum sg_param_role
 {
@@ -282,6 +289,7 @@ sg_status sg_chain_id_info(const sg_chain *chain, int32_t id, int *is_free, sg_r
 sg_status sg_chain_id_at(const sg_chain *chain, size_t k, int32_t *id, int *is_free, sg_real *value, sg_real *lo, sg_real *hi, int *angular);
 int sg_chain_action_uses_free(const sg_chain *chain, size_t action, size_t k);
 sg_status sg_chain_validate(const sg_chain *chain);
+sg_status sg_chain_validate_detail(const sg_chain *chain, size_t *action, size_t *param);
 sg_status sg_chain_default_x(const sg_chain *chain, sg_real *x, size_t n_x);
 sg_status sg_chain_action_params(const sg_chain *chain, size_t action, const sg_real *x, size_t n_x, sg_real *params, size_t n_params);
 sg_status sg_chain_cost(const sg_chain *chain, const sg_real *x, size_t n_x, sg_real *total, sg_real *per_action, size_t n_per_action);
