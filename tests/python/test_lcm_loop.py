@@ -168,7 +168,7 @@ def test_full_loop_logged_and_replayed(tmp_path, models, capsys):
         while not (log.exists() and log.stat().st_size > 0):
             assert time.monotonic() < end, "lcm-logger recorded nothing"
             lc.handle_timeout(50)
-        cli = subprocess.run([sys.executable, "-m", "subgoal.cli", "lcm-run", "--world", "soccer",
+        cli = subprocess.run([sys.executable, "-m", "subgoal.cli", "lcm-run",
                               "--scenario", "soccer", "--episode", "1", "--lcm-url", url,
                               "--request-id", "501", "--budget", "400", "--timeout", "30"],
                              capture_output=True, text=True, timeout=60,

@@ -14,8 +14,10 @@ def _attribute(path: str) -> Any:
 
 
 class LazyChoices(Sequence[str]):
-    """The names of `module.attribute` (a sequence or the keys of a mapping). Give the option a
-    `metavar`: without one argparse lists the choices when the parser is built."""
+    """The names of `module.attribute`: a sequence, the keys of a mapping, or what a function of
+    no arguments returns. Give the option a `metavar`: without one argparse lists the choices
+    when the parser is built. str() joins them, for %(choices)s in help texts (or %(name)s
+    after setting `action.name = LazyChoices(...)`: argparse offers an action's attributes)."""
 
     def __init__(self, path: str) -> None:
         self._path = path
@@ -23,7 +25,8 @@ class LazyChoices(Sequence[str]):
 
     def _get(self) -> tuple[str, ...]:
         if self._values is None:
-            self._values = tuple(str(v) for v in _attribute(self._path))
+            found = _attribute(self._path)
+            self._values = tuple(str(v) for v in (found() if callable(found) else found))
         return self._values
 
     def __getitem__(self, index):  # type: ignore[no-untyped-def, override]
@@ -67,18 +70,3 @@ def resolve(value: Any) -> Any:
 def attribute_default(path: str) -> LazyDefault:
     return LazyDefault(lambda: _attribute(path))
 
-
-def split_names(text: str, option: str) -> list[str]:
-    """A comma-separated list of names; empty entries are an error naming the option."""
-    names = [n.strip() for n in text.split(",")]
-    if not text.strip() or any(not n for n in names):
-        raise ValueError(f"{option} {text!r}: expected comma-separated names")
-    return names
-
-
-def names_in(values: Sequence[str]) -> str:
-    return ", ".join(values)
-
-
-__all__ = ["LazyChoices", "LazyDefault", "attribute_default", "names_in", "resolve",
-           "split_names"]

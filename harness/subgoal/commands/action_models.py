@@ -6,12 +6,24 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from subgoal.commands._lazy import LazyChoices
+from subgoal.commands._outputs import check_output_dir, check_output_file
+from subgoal.errors import UsageError
 from subgoal.paths import build_dir, models_dir
+
+
+def _check_counts(args: argparse.Namespace, *names: str) -> None:
+    for name in names:
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise UsageError(f"--{name.replace('_', '-')} {value}: must be >= 1")
 
 
 def _babble(args: argparse.Namespace) -> int:
     from subgoal.sim.babble import babble_to_csv, read_babble_csv
 
+    _check_counts(args, "episodes", "workers")
+    check_output_file(args.out, "--out")
     new = babble_to_csv(args.out, args.world, args.action, args.episodes, args.seed,
                         processes=args.workers, progress=not args.quiet, fresh=args.fresh)
     data = read_babble_csv(args.out).head(args.episodes)
@@ -25,6 +37,14 @@ def _learn(args: argparse.Namespace) -> int:
     from subgoal.learn.action_models import LearnConfig, learn
     from subgoal.learn.specs import PAPER_TABLE1, spec_for
 
+    _check_counts(args, "workers", "first_round", "min_rounds", "max_rounds", "patience", "val")
+    if args.min_rounds > args.max_rounds:
+        raise UsageError(f"--min-rounds {args.min_rounds} is more than --max-rounds "
+                         f"{args.max_rounds}")
+    if not args.growth > 1:
+        raise UsageError(f"--growth {args.growth}: must be > 1 (each round larger)")
+    if not args.rel_tol >= 0:
+        raise UsageError(f"--rel-tol {args.rel_tol}: must be >= 0")
     spec = spec_for(args.world, args.action)
     seed = args.seed if args.seed is not None else (spec.seed if spec else 0)
     cfg = LearnConfig(first_round=args.first_round, growth=args.growth,
@@ -35,6 +55,10 @@ def _learn(args: argparse.Namespace) -> int:
     if args.out and Path(args.out).name != f"{args.world}-{args.action}.sgmt":
         raise ValueError(f"--out {args.out}: the file must be named "
                          f"{args.world}-{args.action}.sgmt (the planner finds models by name)")
+    if args.out:
+        check_output_file(args.out, "--out")
+    check_output_dir(args.data, "--data")
+    check_output_dir(args.plot_dir, "--plot-dir")
     paper = PAPER_TABLE1[spec.paper].mae if spec else None
     learn(args.world, args.action, seed, cfg, out_dir, Path(args.data),
           Path(args.plot_dir), progress=not args.quiet, fresh=args.fresh, paper_mae=paper)
@@ -42,7 +66,8 @@ def _learn(args: argparse.Namespace) -> int:
 
 
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
+    p.add_argument("--world", required=True, choices=LazyChoices("subgoal.sim.world.WORLDS"),
+                   metavar="WORLD", help="the simulator world: %(choices)s")
     p.add_argument("--action", required=True,
                    help="soccer: goto_pose, dribble_ball; kitchen: goto_pose, goto_pose_arm, "
                         "grip, put; arm2: reach")
@@ -63,7 +88,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     _common(p)
     p.add_argument("--episodes", type=int, required=True, help="episodes 0..N-1")
     p.add_argument("--seed", type=int, default=0, help="data seed (default 0)")
-    p.add_argument("--out", required=True, help="CSV file (with a sidecar FILE.json)")
+    p.add_argument("--out", required=True, help="CSV file (with a sidecar FILE.json); "
+                   "`subgoal fit-tree --train FILE --features 'f_*' --target duration` learns "
+                   "from it")
     p.set_defaults(run=_babble)
 
     p = sub.add_parser(

@@ -6,27 +6,22 @@ with receding horizon, and compare; then draw Figures 1 and 3 into build/reports
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-
-import numpy as np
-
-from subgoal.run.execute import execute_chain
-from subgoal.paths import reports_dir
-from subgoal.run.scenarios import build, default_models_dir, load_models
 
 
 def _run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from subgoal.paths import reports_dir
+    from subgoal.run.execute import execute_chain
+    from subgoal.run.scenarios import build, default_models_dir, load_models
+
     t0 = time.time()
-    try:
-        models = load_models("soccer", args.models)
-    except FileNotFoundError as exc:
-        print(f"subgoal demo: error: {exc}", file=sys.stderr)
-        return 1
+    models = load_models("soccer", args.models)
     src = args.models or default_models_dir()
     print(f"subgoal demo: the soccer scenario (approachBall, dribbleBall), models from {src}\n")
     first = build("soccer", 0, args.seed, models)
-    print("episode 0 planned (subgoal plan --world soccer --episode 0 prints the whole listing):")
+    print("episode 0 planned (subgoal plan --scenario soccer --episode 0 prints the whole listing):")
     print(first.plan.plan_text() if first.plan else "")
     print(first.chain.listing())
     print()

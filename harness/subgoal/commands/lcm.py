@@ -5,7 +5,7 @@ it carries: each chain request, the action requests and statuses seen, and per s
 and the executed duration (from the chain result, or from the requests and statuses when the log
 holds no result).
 
-`subgoal lcm-run --world W --scenario S --episode K --lcm-url URL` plans an episode of the
+`subgoal lcm-run --scenario NAME --episode K --lcm-url URL` plans an episode of the
 simulator's scenarios into a chain, publishes the episode's world (for the sim_ode node) and the
 chain request, waits for the chain result of sg_controller and prints it as a table.
 
@@ -14,14 +14,17 @@ chain request, waits for the chain result of sg_controller and prints it as a ta
 from __future__ import annotations
 
 import argparse
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from subgoal.core import lcm_io
-from subgoal.errors import SubgoalError
-from subgoal.core.lcm_msgs import (action_request_t, action_status_t, chain_request_t, chain_result_t,
-                              robot_state_t)
+from subgoal.commands._lazy import LazyChoices, attribute_default, resolve
+from subgoal.commands._outputs import check_output_file, check_output_dir
+from subgoal.errors import UsageError
+
+if TYPE_CHECKING:
+    from subgoal.core.lcm_msgs import (action_request_t, action_status_t, chain_request_t,
+                                       chain_result_t, robot_state_t)
 
 
 @dataclass
@@ -35,6 +38,10 @@ class _Chain:
 
 
 def _fmt_event(t: float, channel: str, msg: object) -> str | None:
+    from subgoal.core import lcm_io
+    from subgoal.core.lcm_msgs import (action_request_t, action_status_t, chain_request_t,
+                                       chain_result_t)
+
     if isinstance(msg, action_request_t):
         vals = ", ".join(f"{v:.4g}" for v in msg.params[: msg.n_params])
         return (f"{t:+9.3f} s  {channel:<22}  request {msg.request_id} step {msg.step + 1}/"
@@ -57,6 +64,8 @@ def _fmt_event(t: float, channel: str, msg: object) -> str | None:
 
 
 def _table_from_events(ch: _Chain) -> str:
+    from subgoal.core import lcm_io
+
     rows = [f"{'step':>4}  {'action':<14} {'predicted s':>11} {'executed s':>10} {'status':<10}"]
     pred_total = exec_total = 0.0
     for step in sorted(ch.action_requests):
@@ -72,14 +81,30 @@ def _table_from_events(ch: _Chain) -> str:
     return "\n".join(rows)
 
 
-def replay(path: Path, show_events: bool = True,
-           plot: Path | None = None) -> tuple[str, int]:
-    """The report of a log and the number of events that failed to decode; with `plot`, also a
+@dataclass
+class Replay:
+    """What `replay` found: the report, the events that failed to decode, and the byte offset
+    where an incomplete final record starts (None when the log ends with a complete one)."""
+    text: str
+    bad: int
+    truncated_at: int | None
+
+
+def replay(path: Path, show_events: bool = True, plot: Path | None = None) -> Replay:
+    """The report of a log, its undecodable events and a truncated end; with `plot`, also a
     figure of the robot's path per chain (from the robot states)."""
     import lcm  # the PyPI lcm module (harness dependency)
 
+    from subgoal.core import lcm_io
+    from subgoal.core.lcm_msgs import (action_request_t, action_status_t, chain_request_t,
+                                       chain_result_t, robot_state_t)
+    from subgoal.errors import SubgoalError
+
+    if path.is_dir():
+        raise IsADirectoryError(21, "Is a directory", str(path))
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such log file")
+        raise FileNotFoundError(2, "No such file or directory", str(path))
+    size = path.stat().st_size
     chains: dict[int, _Chain] = {}
     lines: list[str] = []
     bad = other = n_events = idle_states = 0
@@ -88,7 +113,9 @@ def replay(path: Path, show_events: bool = True,
         log = lcm.EventLog(str(path), "r")
     except (IOError, OSError, ValueError) as exc:
         raise ValueError(f"{path}: not a readable LCM log: {exc}") from None
-    for event in log:
+    end = 0  # the byte after the last complete record (lcm.EventLog.tell after each event)
+    while (event := log.read_next_event()) is not None:
+        end = log.tell()
         n_events += 1
         t0 = event.timestamp if t0 is None else t0
         t = (event.timestamp - t0) / 1e6
@@ -125,10 +152,14 @@ def replay(path: Path, show_events: bool = True,
     log.close()
     if n_events == 0:
         raise ValueError(f"{path}: no LCM events in the file (not an LCM log, or empty)")
+    truncated = end if end < size else None
     out = [f"{path}: {n_events} events, {len(chains)} chain(s)"
            + (f", {other} events on other channels" if other else "")
            + (f", {idle_states} robot states outside any chain" if idle_states else "")
            + (f", {bad} rejected events" if bad else "")]
+    if truncated is not None:
+        out.append(f"warning: {path}: truncated: an incomplete final record at byte offset "
+                   f"{truncated} ({size - truncated} of {size} bytes)")
     if show_events and lines:
         out += ["", "events:"] + lines
     for rid, ch in chains.items():
@@ -145,7 +176,7 @@ def replay(path: Path, show_events: bool = True,
     if plot is not None:
         out.append("")
         out.append(f"figure: {plot_chains(chains, plot)}")
-    return "\n".join(out), bad
+    return Replay("\n".join(out), bad, truncated)
 
 
 def plot_chains(chains: dict[int, _Chain], path: Path) -> Path:
@@ -155,6 +186,8 @@ def plot_chains(chains: dict[int, _Chain], path: Path) -> Path:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from subgoal.core import lcm_io
 
     shown = [(rid, ch) for rid, ch in chains.items() if ch.states][:6]
     if not shown:
@@ -198,10 +231,17 @@ def plot_chains(chains: dict[int, _Chain], path: Path) -> Path:
 
 
 def _replay(args: argparse.Namespace) -> int:
-    text, bad = replay(Path(args.log), show_events=not args.summary,
-                       plot=Path(args.plot) if args.plot else None)
-    print(text)
-    return 1 if bad and args.strict else 0
+    check_output_file(args.plot, "--plot")
+    r = replay(Path(args.log), show_events=not args.summary,
+               plot=Path(args.plot) if args.plot else None)
+    print(r.text)
+    if args.strict and r.truncated_at is not None:
+        raise UsageError(f"{args.log}: truncated: an incomplete final record at byte offset "
+                         f"{r.truncated_at} (--strict)")
+    if args.strict and r.bad:
+        raise UsageError(f"{args.log}: {r.bad} event(s) on subgoal channels failed to decode "
+                         f"(--strict)")
+    return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -217,7 +257,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="PNG", default="",
                    help="also draw each chain's path (from its robot states) into this figure")
     p.add_argument("--strict", action="store_true",
-                   help="exit 1 if any event on a subgoal channel fails to decode")
+                   help="exit 1 if any event on a subgoal channel fails to decode or the log "
+                        "ends in an incomplete record (the error names its byte offset)")
     p.set_defaults(run=_replay)
     register_lcm_run(sub)
 
@@ -225,26 +266,30 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _lcm_run(args: argparse.Namespace) -> int:
     import lcm  # the PyPI lcm module (harness dependency)
 
+    from subgoal.core import lcm_io
     from subgoal.run import lcm_run
+    from subgoal.run.scenarios import sim_world
 
+    horizon = int(resolve(args.horizon))
+    if horizon < 0:
+        raise UsageError(f"--horizon {horizon}: must be >= 0 (0 = all remaining actions)")
+    if args.budget is not None and args.budget < 1:
+        raise UsageError(f"--budget {args.budget}: must be >= 1")
+    if not args.timeout > 0:
+        raise UsageError(f"--timeout {args.timeout}: must be > 0 seconds")
     run = lcm_run.prepare(args.scenario, args.episode, seed=args.seed)
-    if run.episode.world != args.world:
-        raise ValueError(f"scenario {args.scenario} is in the {run.episode.world} world, not "
-                         f"{args.world}")
+    print(f"{args.scenario} is in the {sim_world(args.scenario)} world: start `build/bin/sim_ode "
+          f"--world {sim_world(args.scenario)}` for it")
     request_id = args.request_id or (lcm_io.now_utime() & 0x7FFFFFFF) or 1
-    req = lcm_run.chain_request_of(run, request_id, args.strategy, args.horizon, args.budget,
+    req = lcm_run.chain_request_of(run, request_id, args.strategy, horizon, args.budget,
                                    args.opt_seed)
     print(f"episode {args.episode} of {args.scenario} (seed {args.seed}): plan")
     print(run.plan_text)
     print(lcm_io.request_listing(req))
     lc = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
-    try:
-        res = lcm_run.run_over_lcm(lc, run, request_id, args.strategy, args.horizon, args.budget,
-                                   args.opt_seed, timeout=args.timeout,
-                                   set_world_first=not args.no_set_world)
-    except TimeoutError as exc:
-        print(f"subgoal lcm-run: {exc}", file=sys.stderr)
-        return 1
+    res = lcm_run.run_over_lcm(lc, run, request_id, args.strategy, horizon, args.budget,
+                               args.opt_seed, timeout=args.timeout,
+                               set_world_first=not args.no_set_world)
     print(lcm_io.result_table(res))
     return 0 if res.status == res.STATUS_SUCCEEDED else 1
 
@@ -252,16 +297,21 @@ def _lcm_run(args: argparse.Namespace) -> int:
 def _quick_models(args: argparse.Namespace) -> int:
     from subgoal.learn.quick import write_quick_models
 
+    if args.n < 1:
+        raise UsageError(f"-n {args.n}: must be >= 1 episode per action")
+    check_output_dir(args.out, "--out")
     for path in write_quick_models(args.world, args.out, n=args.n, seed=args.seed,
                                    processes=args.processes):
         print(path)
     return 0
 
 
-def register_lcm_run(sub: argparse._SubParsersAction) -> None:
-    from subgoal.core.lcm_io import PAPER_HORIZON
-    from subgoal.sim.episodes import SCENARIOS
+#: the scenarios (subgoal.sim.episodes.SCENARIOS) and the simulator's worlds, read when used
+SCENARIO_NAMES = LazyChoices("subgoal.sim.episodes.SCENARIOS")
+WORLD_NAMES = LazyChoices("subgoal.sim.world.WORLDS")
 
+
+def register_lcm_run(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "lcm-run", help="run one episode over LCM: plan it, send the chain request, print the "
                         "chain result",
@@ -270,18 +320,22 @@ def register_lcm_run(sub: argparse._SubParsersAction) -> None:
                     "the sim_ode node) and the chain request on SUBGOAL_CHAIN_REQUEST (both "
                     "retransmitted until acknowledged), wait for the final chain result of "
                     "sg_controller and print it. Start `build/bin/sim_ode "
-                    "--world W --lcm-url URL` and `build/bin/sg_controller --lcm-url URL "
-                    "--models DIR` first. Exit status 0 iff the chain succeeded.")
-    p.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
-    p.add_argument("--scenario", required=True, choices=SCENARIOS)
+                    "--world W --lcm-url URL` (W: the scenario's world, soccer, kitchen or arm2) "
+                    "and `build/bin/sg_controller --lcm-url URL --models DIR` first. Exit "
+                    "status 0 iff the chain succeeded.")
+    p.add_argument("--scenario", required=True, choices=SCENARIO_NAMES, metavar="NAME",
+                   help="one of %(choices)s (the world follows from it)")
     p.add_argument("--episode", type=int, default=0, help="episode index K (default 0)")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
     p.add_argument("--lcm-url", default="", help="LCM URL, e.g. udpm://239.255.76.67:7667?ttl=0 "
                                                  "(default: LCM's default)")
-    p.add_argument("--strategy", choices=tuple(lcm_io.STRATEGIES), default="refined")
-    p.add_argument("--horizon", type=int, default=PAPER_HORIZON,
-                   help=f"actions refined together (0 = all remaining; default {PAPER_HORIZON}, "
-                        f"the current and the next, as the paper and `subgoal run`)")
+    p.add_argument("--strategy", choices=LazyChoices("subgoal.core.lcm_io.STRATEGIES"),
+                   metavar="NAME", default="refined", help="one of %(choices)s (default "
+                                                           "%(default)s)")
+    p.add_argument("--horizon", type=int, default=attribute_default("subgoal.core.lcm_io."
+                                                                    "PAPER_HORIZON"),
+                   help="actions refined together (0 = all remaining; default %(default)s, "
+                        "the current and the next, as the paper and `subgoal run`)")
     p.add_argument("--budget", type=int, default=None,
                    help="cost evaluations per refinement (default: sg_refine_defaults of libsubgoal)")
     p.add_argument("--opt-seed", type=int, default=1, help="seed of the optimiser")
@@ -297,9 +351,10 @@ def register_lcm_run(sub: argparse._SubParsersAction) -> None:
         description="Babble N episodes per action of a world and fit an M5' model tree to each "
                     "with subgoal.learn (subgoal.learn.quick): valid tables from few samples, "
                     "to exercise the LCM loop. The models of record come from `make models`.")
-    q.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
-    q.add_argument("--out", required=True, help="output directory")
+    q.add_argument("--world", required=True, choices=WORLD_NAMES, metavar="WORLD",
+                   help="the simulator world: %(choices)s")
+    q.add_argument("--out", required=True, help="output directory (created if missing)")
     q.add_argument("-n", type=int, default=300, help="episodes per action (default 300)")
-    q.add_argument("--seed", type=int, default=0)
-    q.add_argument("--processes", type=int, default=1)
+    q.add_argument("--seed", type=int, default=0, help="babbling seed (default 0)")
+    q.add_argument("--processes", type=int, default=1, help="worker processes (default 1)")
     q.set_defaults(run=_quick_models)

@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
+import math
+from typing import TYPE_CHECKING
 
-from subgoal.core.chain import ActionChain
-from subgoal.core.refine import MODES, RefineResult, defaults, refine
+from subgoal.commands._lazy import LazyChoices
+from subgoal.commands._outputs import check_output_file
+from subgoal.errors import UsageError
+
+if TYPE_CHECKING:
+    from subgoal.core.refine import RefineResult
 
 HELP = """\
 Refine the free parameters of a chain file (docs/chain-format.md) with libsubgoal's onboard
@@ -26,8 +31,23 @@ def _row(name: str, r: RefineResult, n_actions: int) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from subgoal.commands.core import check_chain_domains
+    from subgoal.core.chain import ActionChain
+    from subgoal.core.refine import defaults, refine
+    from subgoal.learn.csvio import atomic_write_text
+
+    check_output_file(args.json, "--json")
+    if args.budget is not None and args.budget < 1:
+        raise UsageError(f"--budget {args.budget}: must be >= 1 cost evaluation")
+    if args.accept_fraction is not None and not (math.isfinite(args.accept_fraction)
+                                                 and args.accept_fraction >= 0):
+        raise UsageError(f"--accept-fraction {args.accept_fraction}: must be a number >= 0")
     chain = ActionChain.from_json(args.chain)
     chain.validate()
+    check_chain_domains(chain, args.chain)
+    if not 0 <= args.first_action < len(chain.actions):
+        raise UsageError(f"--first-action {args.first_action}: the chain has actions "
+                         f"0..{len(chain.actions) - 1}")
     if args.budget is None:
         args.budget = defaults().budget
     if args.accept_fraction is None:
@@ -65,7 +85,7 @@ def _run(args: argparse.Namespace) -> int:
                    "lower_bound": r.lower_bound, "status": r.status, "reverted": r.reverted}
                for s, r in results.items()}
         out["free_ids"] = chain.free_ids
-        Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
+        atomic_write_text(args.json, json.dumps(out, indent=2) + "\n")
         print(f"wrote {args.json}")
     return 0
 
@@ -83,8 +103,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("refine", help="default / greedy / refined costs and values of a chain file",
                        description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("chain", help="chain file (JSON, docs/chain-format.md)")
-    p.add_argument("--mode", choices=sorted(MODES), default="default",
-                   help="default: branch and bound when every action is structured (direct<n>, "
+    p.add_argument("--mode", choices=LazyChoices("subgoal.core.refine.MODES"), metavar="MODE",
+                   default="default",
+                   help="%(choices)s. default: branch and bound when every action is structured (direct<n>, "
                         "reach with bound way-points), iterated local search otherwise; ga: the "
                         "paper's genetic algorithm; exact: certified optimum (structured only)")
     p.add_argument("--budget", type=int, default=None, help="cost evaluations (default: sg_refine_defaults of libsubgoal)")
@@ -93,7 +114,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="refined: number of following actions in each objective, or 'all' "
                         "(default; 1 is the paper's)")
     p.add_argument("--first-action", type=int, default=0,
-                   help="the current action (receding horizon: earlier ones are done)")
+                   help="the current action, counted from 0 (receding horizon: earlier ones "
+                        "are done)")
     p.add_argument("--black-box", action="store_true",
                    help="ignore the structure of structured actions (for comparisons)")
     p.add_argument("--accept-fraction", type=float, default=None, metavar="F",

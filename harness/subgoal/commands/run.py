@@ -6,17 +6,23 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
+from typing import TYPE_CHECKING
 
-from subgoal.run.execute import STRATEGIES, RunResult, execute_chain
-from subgoal.planning.planner import PlannerError
-from subgoal.run.scenarios import build, default_models_dir, load_models, sim_world
+from subgoal.commands._lazy import LazyChoices
+from subgoal.commands._outputs import check_output_file
+from subgoal.errors import UsageError
+
+if TYPE_CHECKING:
+    from subgoal.run.execute import RunResult
 
 EPILOG = """\
-scenarios: --world soccer (scenario 1: approachBall, dribbleBall), --world kitchen (scenario 1:
-one cup from table A to table B; 2: two cups), --world arm2 (scenario F, W, A or M: draw the
-letter; a chain of reach actions, no planner). Episode K of the simulator's episode generator
-(subgoal.sim.episodes, --seed) fixes the start state.
+scenarios (subgoal.sim.episodes.SCENARIOS; the simulator world follows from the name):
+  soccer            approachBall, dribbleBall (world soccer)
+  kitchen1          one cup from table A to table B (world kitchen)
+  kitchen2          two cups (world kitchen)
+  arm_F ... arm_M   draw the letter F, W, A or M: a chain of reach actions, no planner (arm2)
+Episode K of the simulator's episode generator (subgoal.sim.episodes, --seed) fixes the start
+state. The same names are used by `subgoal lcm-run`, `subgoal plan` and `subgoal reproduce`.
 
 strategies: default (the hand-coded choice: speed 0 and heading 0 at way-points, 0.6 m from a
 table, the arm still while driving, joint speed 0 at way-points), greedy (each action's own free
@@ -26,25 +32,12 @@ paper). All run on libsubgoal's sg_refine.
 models: DIR/<world>-<action type>.sgmt (default: $SUBGOAL_MODELS or models/).
 """
 
-
-def scenario_name(world: str, scenario: str) -> str:
-    if world == "soccer":
-        if scenario not in ("1", "soccer"):
-            raise ValueError(f"soccer has scenario 1, not {scenario}")
-        return "soccer"
-    if world == "kitchen":
-        if scenario not in ("1", "2"):
-            raise ValueError(f"kitchen has scenarios 1 and 2, not {scenario}")
-        return f"kitchen{scenario}"
-    if world == "arm2":
-        letter = scenario.upper()
-        if letter not in ("F", "W", "A", "M"):
-            raise ValueError(f"arm2 scenarios are the letters F, W, A, M, not {scenario}")
-        return f"arm_{letter}"
-    raise ValueError(f"unknown world {world!r}")
+#: the canonical scenario names, read from subgoal.sim.episodes when used
+SCENARIO_NAMES = LazyChoices("subgoal.sim.episodes.SCENARIOS")
 
 
-def print_run(r: RunResult, out=sys.stdout) -> None:  # type: ignore[no-untyped-def]
+def print_run(r: RunResult, out=None) -> None:  # type: ignore[no-untyped-def]
+    out = out or sys.stdout
     print(f"{r.scenario} episode {r.episode} (seed {r.seed}), strategy {r.strategy}: "
           f"predicted {r.predicted_total:.2f} s before the first action", file=out)
     print(f"  {'step':>4}  {'action':<14} {'predicted':>9} {'rest pred.':>10} {'executed':>9} "
@@ -59,19 +52,25 @@ def print_run(r: RunResult, out=sys.stdout) -> None:  # type: ignore[no-untyped-
 
 
 def _run(args: argparse.Namespace) -> int:
-    try:
-        name = scenario_name(args.world, str(args.scenario))
-        models = load_models(sim_world(name), args.models)
-        sc = build(name, args.episode, args.seed, models)
-    except (ValueError, FileNotFoundError, PlannerError) as exc:
-        print(f"subgoal run: error: {exc}", file=sys.stderr)
-        return 1
+    from subgoal.run.execute import execute_chain
+    from subgoal.run.scenarios import build, load_models, sim_world
+
+    if args.episode < 0:
+        raise UsageError(f"--episode {args.episode}: must be >= 0")
+    if args.budget is not None and args.budget < 1:
+        raise UsageError(f"--budget {args.budget}: must be >= 1")
+    check_output_file(args.plot, "--plot")
+    name = args.scenario
+    models = load_models(sim_world(name), args.models)
+    sc = build(name, args.episode, args.seed, models)
     if args.listing:
         print(sc.chain.listing())
         print()
     r = execute_chain(sc, args.strategy, budget=args.budget, seed=1 + args.episode)
     print_run(r)
     if args.plot:
+        from pathlib import Path
+
         from subgoal.reports.figures import plot_runs
         path = plot_runs([r], Path(args.plot), title=f"{name} episode {args.episode}, "
                                                      f"{args.strategy}")
@@ -82,18 +81,19 @@ def _run(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="plan, refine and execute an episode in the simulator "
                                    "(receding horizon)",
-                       description=__doc__, epilog=EPILOG,
+                       description=__doc__ + "\nExit status 3 when the episode failed.",
+                       epilog=EPILOG,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--world", required=True, choices=("soccer", "kitchen", "arm2"))
-    p.add_argument("--scenario", default="1",
-                   help="soccer: 1; kitchen: 1 or 2; arm2: F, W, A or M (default 1)")
+    p.add_argument("--scenario", required=True, choices=SCENARIO_NAMES, metavar="NAME",
+                   help="one of %(choices)s (below)")
     p.add_argument("--episode", type=int, default=0, help="episode K (default 0)")
     p.add_argument("--seed", type=int, default=0, help="seed of the episode generator (default 0)")
-    p.add_argument("--strategy", choices=STRATEGIES, default="refined",
-                   help="how the free parameters are chosen (default refined)")
+    p.add_argument("--strategy", choices=LazyChoices("subgoal.run.execute.STRATEGIES"),
+                   metavar="NAME", default="refined",
+                   help="how the free parameters are chosen: %(choices)s (default %(default)s)")
     p.add_argument("--budget", type=int, default=None,
                    help="cost evaluations per sg_refine call (default: sg_refine_defaults of libsubgoal)")
-    p.add_argument("--models", default=str(default_models_dir()),
+    p.add_argument("--models", default=None,
                    help="directory of the model tables (default: $SUBGOAL_MODELS or models/)")
     p.add_argument("--listing", action="store_true", help="print the planned chain first")
     p.add_argument("--plot", metavar="PNG", help="draw the executed path into this file")

@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from subgoal.sim.world import OPTIONS, WORLDS, World
+from subgoal.commands._lazy import LazyChoices
+from subgoal.commands._outputs import check_output_file
+from subgoal.errors import UsageError
 
 EPILOG = """\
-parameter layouts (as in `subgoal actions`):
-  goto_pose, dribble_ball  x,y,phi,v,xg,yg,phig,vg           (soccer: x,y is the ball-holding point)
-  reach (arm2)             q1,q2,dq1,dq2,vc1,vc2,q1g,q2g,dq1g,dq2g,acc1,acc2
-  goto_pose_arm (kitchen)  x,y,phi,v,xg,yg,phig,vg,q1,q2,q1g,q2g
-  grip, put (kitchen)      x,y,phi,tx,ty,q1,q2   (the base facing a table 0.40-0.80 m from its
-                           edge; tx,ty: the cup or place point in the world frame)
-  a list that starts with a minus sign needs the = form: --params=-0.4,0.3,...
+parameter layouts: `subgoal actions` lists each action type's parameters in order, with their
+domains (libsubgoal's catalogue). Soccer: x,y is the ball-holding point; grip, put: the base
+faces a table 0.40-0.80 m from its edge, tx,ty is the cup or place point in the world frame.
+A list that starts with a minus sign needs the = form: --params=-0.4,0.3,...
 
 examples:
   subgoal sim --world soccer --action goto_pose --params 0,0,0,0,3,1,0,0 --no-ball --plot a.png
@@ -24,17 +23,48 @@ examples:
 """
 
 
+def parse_params(text: str, action: str) -> list[float]:
+    """--params for `action`: as many numbers as its catalogue layout has, each inside the
+    parameter's domain (ParamInfo.min/max of libsubgoal's catalogue)."""
+    from subgoal.core.catalogue import action_type
+
+    t = action_type(action)
+    cells = [c.strip() for c in text.split(",")]
+    if len(cells) != t.n_params:
+        raise UsageError(f"--params: {len(cells)} value(s), {action} takes {t.n_params}: "
+                         f"{','.join(t.param_names)}")
+    values = []
+    for p, cell in zip(t.params, cells):
+        try:
+            v = float(cell)
+        except ValueError:
+            raise UsageError(f"--params: {p.name} {cell!r} is not a number") from None
+        if not (p.min <= v <= p.max):  # also rejects NaN
+            hi = "inf" if p.max >= 1e299 else f"{p.max:g}"
+            lo = "-inf" if p.min <= -1e299 else f"{p.min:g}"
+            raise UsageError(f"--params: {p.name} = {cell} is outside its domain [{lo}, {hi}] "
+                             f"({p.unit}; subgoal actions)")
+        values.append(v)
+    return values
+
+
 def _run(args: argparse.Namespace) -> int:
+    from subgoal.sim.world import OPTIONS, World
+
+    check_output_file(args.plot, "--plot")
     options: dict[str, float] = {}
     for item in args.option or []:
         if "=" not in item:
-            raise ValueError(f"--option expects NAME=VALUE, got {item!r}")
-        k, v = item.split("=", 1)
-        options[k.strip()] = float(v)
-    try:
-        params = [float(v) for v in args.params.split(",")]
-    except ValueError as exc:
-        raise ValueError(f"--params: expected comma-separated numbers ({exc})") from None
+            raise UsageError(f"--option expects NAME=VALUE, got {item!r}")
+        k, v = (part.strip() for part in item.split("=", 1))
+        if k not in OPTIONS:
+            raise UsageError(f"--option {item!r}: unknown option {k!r} (one of "
+                             f"{', '.join(OPTIONS)})")
+        try:
+            options[k] = float(v)
+        except ValueError:
+            raise UsageError(f"--option {item!r}: {v!r} is not a number") from None
+    params = parse_params(args.params, args.action)
     w = World(args.world, seed=args.seed, **options)
     if args.no_ball:
         s = w.state()
@@ -73,15 +103,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "its duration, outcome and final state, optionally draw its trajectory. "
                        "Exit status 3 when the action failed.",
                        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--world", choices=WORLDS, required=True)
-    p.add_argument("--action", required=True, help="goto_pose, dribble_ball, reach, goto_pose_arm,"
-                   " grip or put")
-    p.add_argument("--params", required=True, help="comma-separated parameters (layouts below)")
+    p.add_argument("--world", choices=LazyChoices("subgoal.sim.world.WORLDS"), metavar="WORLD",
+                   required=True, help="the simulator world: %(choices)s")
+    p.add_argument("--action", required=True,
+                   choices=LazyChoices("subgoal.core.catalogue.builtin_types"),
+                   metavar="ACTION", help="a built-in action type: %(choices)s")
+    p.add_argument("--params", required=True, help="comma-separated parameters (layouts below); "
+                   "each must lie in its domain of the action catalogue (`subgoal actions`)")
     p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     p.add_argument("--from-current", action="store_true",
                    help="start from the world's current (default) state, not the parameters'")
     p.add_argument("--no-ball", action="store_true", help="soccer: take the ball off the field")
-    p.add_argument("--option", action="append", metavar="NAME=VALUE",
-                   help="simulator option, repeatable: " + ", ".join(OPTIONS))
+    option = p.add_argument("--option", action="append", metavar="NAME=VALUE",
+                            help="simulator option, repeatable: %(names)s")
+    option.names = LazyChoices("subgoal.sim.world.OPTIONS")  # type: ignore[attr-defined]
     p.add_argument("--plot", metavar="PNG", help="draw the trajectory into this file")
     p.set_defaults(run=_run)

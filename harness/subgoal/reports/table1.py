@@ -16,15 +16,14 @@ import argparse
 import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-
-from subgoal.learn.action_models import (LearnConfig, data_files, ensure_data, fit, hmm,
-                                           learn, mae, read_sidecar, test_size, xy)
-from subgoal.learn.specs import MODEL_SPECS, PAPER_TABLE1, ModelSpec
-from subgoal.core.catalogue import action_type
 from subgoal.paths import build_dir, models_dir, reports_dir
-from subgoal.sim.babble import BabbleData, BabbleFileError, read_babble_csv, sampler_version
+
+if TYPE_CHECKING:  # imported where used: `subgoal reproduce` loads every report to register it
+    from subgoal.learn.action_models import LearnConfig
+    from subgoal.learn.specs import ModelSpec
+    from subgoal.sim.babble import BabbleData
 
 
 @dataclass
@@ -50,6 +49,12 @@ class Table1Row:
 
 def evaluate(spec: ModelSpec, mdir: Path, ddir: Path, cfg: LearnConfig, relearn: bool,
              progress: bool) -> Table1Row:
+    from subgoal.core.catalogue import action_type
+    from subgoal.learn.action_models import (data_files, ensure_data, fit, hmm, learn, mae,
+                                             read_sidecar, test_size, xy)
+    from subgoal.learn.specs import PAPER_TABLE1
+    from subgoal.sim.babble import BabbleFileError, sampler_version
+
     paper = PAPER_TABLE1[spec.paper]
     side = mdir / f"{spec.key}.json"
     files = data_files(ddir, spec.world, spec.action)
@@ -101,6 +106,8 @@ def evaluate(spec: ModelSpec, mdir: Path, ddir: Path, cfg: LearnConfig, relearn:
 
 def table1(mdir: Path, ddir: Path, cfg: LearnConfig, relearn: bool = False,
            only: list[str] | None = None, progress: bool = True) -> list[Table1Row]:
+    from subgoal.learn.specs import MODEL_SPECS
+
     specs = list(MODEL_SPECS)
     if only:
         known = {s.key for s in specs}
@@ -132,6 +139,10 @@ def to_markdown(rows: list[Table1Row]) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from subgoal.commands._outputs import check_output_dir
+    from subgoal.learn.action_models import LearnConfig
+
+    check_output_dir(args.out_dir, "--out-dir")
     cfg = LearnConfig(first_round=args.first_round, min_rounds=args.min_rounds,
                       max_rounds=args.max_rounds, n_val=args.val, workers=args.workers)
     only = [s.strip() for s in args.only.split(",")] if args.only else None
