@@ -69,18 +69,46 @@ class ActionChain:
         for j, (i, s, o) in enumerate(norm):
             crefs[j].id, crefs[j].scale, crefs[j].offset = int(i), s, o
         view = model.c_view if model is not None else ffi.NULL
+        where = f"action {len(self.actions) + 1} ({type_name})"
+        if model is not None:  # SG_E_MODEL_TYPE / SG_E_FEATURE_COUNT name the table
+            where += (f", model {model.source} (for {model.name or 'any type'}, "
+                      f"{model.n_features} features)")
         check(_native.lib().sg_chain_add_action_refs(self._c, t.c_type, view, crefs, len(norm)),
-              f"action {len(self.actions) + 1} ({type_name})")
+              where)
         self.actions.append(ChainAction(t, norm, model, label or type_name))
         return len(self.actions) - 1
 
     def set_model(self, action: int, model: ModelTable) -> None:
+        kind = f" ({self.actions[action].type.name})" if 0 <= action < len(self.actions) else ""
         check(_native.lib().sg_chain_set_model(self._c, action, model.c_view),
-              f"model of action {action + 1}")
+              f"model of action {action + 1}{kind}: {model.source} "
+              f"(for {model.name or 'any type'}, {model.n_features} features)")
         self.actions[action].model = model
 
     def validate(self) -> None:
-        check(_native.lib().sg_chain_validate(self._c), "chain")
+        """sg_chain_validate: models present and of their action's type, free ranges within the
+        parameters' domains. The error names the action (and parameter) sg_chain_validate_detail
+        reports, on one line."""
+        action, param = ffi.new("size_t *"), ffi.new("size_t *")
+        code = _native.lib().sg_chain_validate_detail(self._c, action, param)
+        if code != 0:
+            check(code, self._fault_context(int(action[0]), int(param[0])))
+
+    def _fault_context(self, action: int, param: int) -> str:
+        if not 0 <= action < len(self.actions):
+            return "chain"
+        a = self.actions[action]
+        where = f"chain: action {action + 1} ({a.label})"
+        if not 0 <= param < a.type.n_params:
+            return where
+        p = a.type.params[param]
+        i, s, o = a.refs[param]
+        _, lo, hi, _ = self.free_info(self.free_index(i))
+        ends = sorted((s * lo + o, s * hi + o))
+        top = "inf" if p.max >= 1e299 else f"{p.max:g}"
+        mapped = "" if (s, o) == (1.0, 0.0) else f", as {p.name} [{ends[0]:g}, {ends[1]:g}]"
+        return (f"{where} parameter {p.name}: free id {i} in [{lo:g}, {hi:g}]{mapped}, "
+                f"domain [{p.min:g}, {top}] {p.unit}".rstrip())
 
     # --- the decision vector -----------------------------------------------------------------
     @property
