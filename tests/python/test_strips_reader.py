@@ -190,3 +190,235 @@ def test_problem_text_and_facts() -> None:
     p = parse_problem(problem_text("n", "d", {"t1": "table", "c1": "cup"},
                                    [("on", "c1", "t1"), ("at", "home")], [("at", "t1")]), d)
     assert p.init == {("on", "c1", "t1"), ("at", "home")} and p.goal == {("at", "t1")}
+
+
+# --- parentheses: where the missing or extra one is -------------------------------------------
+
+KITCHEN_LINES = [
+    "(define (domain k)",                                                 # 1
+    "  (:requirements :strips :typing)",                                  # 2
+    "  (:types place cup - object table - place)",                        # 3
+    "  (:predicates",                                                     # 4
+    "    (at ?p - place)",                                                # 5
+    "    (on ?c - cup ?t - table)",                                       # 6
+    "    (holding ?c - cup))",                                            # 7
+    "  (:action grip",                                                    # 8
+    "    :parameters (?c - cup ?t - table)",                              # 9
+    "    :precondition (and (at ?t) (on ?c ?t))",                         # 10
+    "    :effect (and (holding ?c) (not (on ?c ?t))))",                   # 11
+    "  (:action put",                                                     # 12
+    "    :parameters (?c - cup ?t - table)",                              # 13
+    "    :precondition (and (at ?t) (holding ?c))",                       # 14
+    "    :effect (and (on ?c ?t) (not (holding ?c)))))",                  # 15
+]
+
+
+def kitchen_text(line: int, old: str, new: str) -> str:
+    lines = list(KITCHEN_LINES)
+    assert old in lines[line - 1]
+    lines[line - 1] = lines[line - 1].replace(old, new, 1)
+    return "\n".join(lines) + "\n"
+
+
+def test_the_kitchen_text_reads() -> None:
+    d = parse_domain(kitchen_text(1, "(", "("), "k.pddl")
+    assert set(d.actions) == {"grip", "put"} and d.warnings == []
+
+
+@pytest.mark.parametrize("line, old, new, where, why", [
+    # (:predicates never closed: the (:action ...) on line 8 is inside it
+    (7, "(holding ?c - cup))", "(holding ?c - cup)", (4, 3),
+     "(:action ...) at 8:3 is inside it"),
+    # the precondition's (and never closed: grip's :effect is inside it
+    (10, "(on ?c ?t))", "(on ?c ?t)", (10, 19), ":effect at 11:5 is inside it"),
+    # grip never closed: put is inside it
+    (11, "(not (on ?c ?t))))", "(not (on ?c ?t)))", (8, 3),
+     "(:action ...) at 12:3 is inside it"),
+    # :parameters never closed: :precondition is inside it
+    (13, "?t - table)", "?t - table", (13, 17), ":precondition at 14:5 is inside it"),
+    # an atom never closed in the predicates: the next predicate's line is not indented in it
+    (5, "(at ?p - place)", "(at ?p - place", (5, 5), "line 6 is not indented inside it"),
+    # the last ')' missing: only (define ...) is left open, with no evidence against another
+    (15, "(holding ?c)))))", "(holding ?c))))", (1, 1), ""),
+])
+def test_a_missing_paren_names_the_open_paren(line: int, old: str, new: str,
+                                              where: tuple[int, int], why: str) -> None:
+    with pytest.raises(PddlError) as e:
+        parse_domain(kitchen_text(line, old, new), "k.pddl")
+    assert (e.value.line, e.value.col) == where, str(e.value)
+    assert e.value.message == "'(' is never closed" + (f": {why}" if why else "")
+
+
+@pytest.mark.parametrize("line, old, new, where, message", [
+    # an extra ')' after the predicates ends the definition; grip and put follow it, and the
+    # ')' of the definition at the end is then unbalanced
+    (7, "(holding ?c - cup))", "(holding ?c - cup)))", (7, 24),
+     "extra ')': it ends the definition opened at 1:1 early"),
+    # an extra ')' in grip's effect ends the definition; put's closing ')' is then unbalanced
+    (11, "(not (on ?c ?t))))", "(not (on ?c ?t)))))", (11, 49),
+     "extra ')': it ends the definition opened at 1:1 early"),
+    # an extra ')' at the very end is its own position
+    (15, "(holding ?c)))))", "(holding ?c))))))", (15, 50), "unbalanced ')'"),
+])
+def test_an_extra_paren_names_itself(line: int, old: str, new: str, where: tuple[int, int],
+                                     message: str) -> None:
+    with pytest.raises(PddlError) as e:
+        parse_domain(kitchen_text(line, old, new), "k.pddl")
+    assert (e.value.line, e.value.col) == where, str(e.value)
+    assert e.value.message == message
+
+
+def test_a_problem_with_a_missing_paren() -> None:
+    d = parse_domain(kitchen_text(1, "(", "("))
+    text = ("(define (problem p) (:domain k)\n  (:objects c1 - cup t1 t2 - table\n"
+            "  (:init (at t1) (on c1 t1))\n  (:goal (and (on c1 t2))))\n")
+    with pytest.raises(PddlError) as e:
+        parse_problem(text, d, "p.pddl")
+    assert (e.value.line, e.value.col, e.value.message) == (
+        2, 3, "'(' is never closed: (:init ...) at 3:3 is inside it")
+
+
+def test_balanced_texts_keep_the_readers_own_errors() -> None:
+    """The evidence only counts when the parentheses do not balance: a section nested inside a
+    list that is closed is the reader's ordinary error at that list."""
+    with pytest.raises(PddlError, match="expected a section") as e:
+        parse_domain("(define (domain d)\n  ((:types a)))")
+    assert (e.value.line, e.value.col) == (2, 3)
+    # a flat layout is fine when the text balances
+    d = parse_domain("(define (domain d)\n(:predicates (p))\n(:action a\n:effect (p)))")
+    assert set(d.actions) == {"a"}
+
+
+# --- requirements -------------------------------------------------------------------------------
+
+def test_unused_requirements_are_warnings() -> None:
+    text = kitchen_text(2, ":strips :typing", ":strips :typing :adl :equality :conditional-effects")
+    d = parse_domain(text, "k.pddl")
+    assert d.warnings == [
+        "k.pddl:2:34: warning: requirement :adl is declared but never used (accepted)",
+        "k.pddl:2:39: warning: requirement :equality is declared but never used (accepted)",
+        "k.pddl:2:49: warning: requirement :conditional-effects is declared but never used "
+        "(accepted)"]
+    assert set(d.actions) == {"grip", "put"}
+    # used: no warning for them (:adl covers the negation and the equality here)
+    used = text.replace("(and (at ?t) (on ?c ?t))", "(and (at ?t) (on ?c ?t) (not (holding ?c)) "
+                                                    "(not (= ?t ?t)))")
+    assert parse_domain(used, "k.pddl").warnings == [
+        "k.pddl:2:49: warning: requirement :conditional-effects is declared but never used "
+        "(accepted)"]
+    # :typing declared in a domain without types is unused as well
+    assert parse_domain("(define (domain n) (:requirements :strips :typing) (:predicates (p))"
+                        " (:action a :effect (p)))", "n.pddl").warnings == [
+        "n.pddl:1:43: warning: requirement :typing is declared but never used (accepted)"]
+
+
+def test_constructs_used_without_their_requirement_are_warnings() -> None:
+    text = ("(define (domain d) (:requirements :strips) (:predicates (p) (q))\n"
+            " (:action a :parameters (?x ?y) :precondition (and (not (p)) (not (= ?x ?y)))"
+            " :effect (q)))")
+    assert parse_domain(text, "d.pddl").warnings == [
+        "d.pddl:2:52: warning: negation is used but :negative-preconditions is not declared in "
+        "(:requirements ...)",
+        "d.pddl:2:67: warning: equality is used but :equality is not declared in "
+        "(:requirements ...)"]
+
+
+@pytest.mark.parametrize("text, where, message", [
+    ("(define (domain d) (:requirements :strips :stripes))", (1, 43),
+     "unknown requirement :stripes (this reader supports :strips :typing "
+     ":negative-preconditions :equality)"),
+    ("(define (domain d) (:requirements :adl) (:predicates (p))\n (:action a :precondition"
+     " (or (p) (p)) :effect (p)))", (2, 27), "action a: 'or' is not allowed here (STRIPS subset:"
+     " conjunctions of atoms) (it needs :disjunctive-preconditions, which this reader does not "
+     "support)"),
+    ("(define (domain d) (:predicates (p))\n (:action a :effect (when (p) (p))))", (2, 21),
+     "action a: 'when' is not allowed here (STRIPS subset: conjunctions of atoms) (it needs "
+     ":conditional-effects, which this reader does not support)"),
+    ("(define (domain d) (:predicates (p))\n (:action a :precondition (forall (?x) (p))"
+     " :effect (p)))", (2, 27), "action a: 'forall' is not allowed here"),
+    ("(define (domain d) (:predicates (p)) (:functions (f)))", (1, 39),
+     "section :functions is not supported in this STRIPS subset (it needs :numeric-fluents, "
+     "which this reader does not support)"),
+    ("(define (domain d) (:predicates (p))\n (:action a :effect (not (= a a))))", (2, 26),
+     "action a: '=' is not allowed here"),
+    ("(define (domain d) (:predicates (p))\n (:action a :precondition (not (not (p)))"
+     " :effect (p)))", (2, 32), "action a: 'not' is not allowed here"),
+    ("(define (domain d) (:predicates (p))\n (:action a :precondition (= ?x) :effect (p)))",
+     (2, 27), "action a: (= ...) takes 2 arguments, got 1"),
+    ("(define (domain d) (:predicates (p))\n (:action a :precondition (= ?x ?x) :effect (p)))",
+     (2, 30), "action a: unknown variable ?x"),
+    ("(define (domain d) (:predicates (p))\n (:action a :precondition (not (p) (p)) :effect"
+     " (p)))", (2, 27), "(not ...) takes one atom"),
+])
+def test_unsupported_constructs_name_their_requirement(text: str, where: tuple[int, int],
+                                                      message: str) -> None:
+    with pytest.raises(PddlError) as e:
+        parse_domain(text, "x.pddl")
+    assert (e.value.line, e.value.col) == where, str(e.value)
+    assert e.value.message.startswith(message), e.value.message
+
+
+# --- negation and equality ----------------------------------------------------------------------
+
+NEG_DOMAIN = """(define (domain n) (:requirements :strips :typing :negative-preconditions :equality)
+ (:types place)
+ (:constants home - place)
+ (:predicates (at ?p - place) (blocked ?p - place) (done))
+ (:action go :parameters (?a ?b - place)
+   :precondition (and (at ?a) (not (blocked ?b)) (not (= ?a ?b)))
+   :effect (and (at ?b) (not (at ?a))))
+ (:action finish :parameters (?p - place)
+   :precondition (and (at ?p) (= ?p home))
+   :effect (done)))"""
+
+
+def test_negated_atoms_and_equalities_are_read_and_grounded() -> None:
+    d = parse_domain(NEG_DOMAIN, "n.pddl")
+    assert d.warnings == []
+    go, finish = d.actions["go"], d.actions["finish"]
+    assert [(a.predicate, a.args) for a in go.pre] == [("at", ("?a",))]
+    assert [(a.predicate, a.args) for a in go.pre_neg] == [("blocked", ("?b",))]
+    assert (go.equal, go.not_equal) == ([], [("?a", "?b")])
+    assert (finish.equal, finish.not_equal) == ([("?p", "home")], [])
+    assert d.negated_predicates == {"blocked"} and d.uses_equality
+    assert (go.line, go.col) == (5, 2)
+    p = parse_problem("(define (problem q) (:domain n) (:objects x y - place)\n"
+                      " (:init (at x) (blocked y)) (:goal (and (done) (not (blocked x)))))", d)
+    assert p.goal == {("done",)} and p.goal_neg == {("blocked", "x")}
+    s = d.ground("go", ("x", "home"), p, 1)
+    assert s.pre == {("at", "x")} and s.pre_neg == {("blocked", "home")}
+    with pytest.raises(ValueError, match=r"\(go x x\): precondition \(not \(= \?a \?b\)\) does "
+                                         r"not hold"):
+        d.ground("go", ("x", "x"), p)
+    assert d.ground("finish", ("home",), p).pre == {("at", "home")}
+    with pytest.raises(ValueError, match=r"\(finish y\): precondition \(= \?p home\) does not "
+                                         r"hold"):
+        d.ground("finish", ("y",), p)
+    # the domain without negation or equality uses neither
+    plain = parse_domain(DOMAIN)
+    assert plain.negated_predicates == set() and not plain.uses_equality
+
+
+@pytest.mark.parametrize("goal, where, message", [
+    ("(= x y)", (1, 63), "'=' is not allowed in a goal atom"),
+    ("(not (= x y))", (1, 68), "'=' is not allowed in a negated goal atom"),
+    ("(not (done) (done))", (1, 63), "(not ...) takes one atom"),
+    ("(or (done))", (1, 63), "'or' is not allowed in a goal atom (it needs "
+                             ":disjunctive-preconditions"),
+])
+def test_goal_refusals(goal: str, where: tuple[int, int], message: str) -> None:
+    d = parse_domain(NEG_DOMAIN)
+    with pytest.raises(PddlError) as e:
+        parse_problem(f"(define (problem q) (:domain n) (:objects x y - place) (:goal {goal}))",
+                      d, "q.pddl")
+    assert (e.value.line, e.value.col) == where, str(e.value)
+    assert e.value.message.startswith(message), e.value.message
+
+
+def test_problem_requirements_are_checked_and_accepted() -> None:
+    d = parse_domain(NEG_DOMAIN)
+    p = parse_problem("(define (problem q) (:domain n) (:requirements :strips :adl)"
+                      " (:goal (done)))", d)
+    assert p.goal == {("done",)}
+    with pytest.raises(PddlError, match="unknown requirement :fast"):
+        parse_problem("(define (problem q) (:domain n) (:requirements :fast) (:goal (done)))", d)

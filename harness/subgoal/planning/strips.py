@@ -101,15 +101,16 @@ class _Open:
 def parse_sexprs(text: str, source: str = "<text>", single: bool = False) -> list[SExpr]:
     """All top-level s-expressions of a text.
 
-    An unclosed '(' is reported where it is: the list that holds a section or action key it
-    cannot hold (`(:action` inside `(:predicates`, `:effect` inside `(and`), else the list that
-    holds a line indented no deeper than its own first line, else the innermost list still
-    open at the end. With single=True (a PDDL file: one definition) an extra ')' that ends the
+    An unclosed '(' is reported where it is, by the first evidence in the text: a list that
+    holds a section or action key it cannot hold (`(:action` inside `(:predicates`, `:effect`
+    inside `(and`), or one that holds a line indented no deeper than its own first line; with
+    no evidence, the innermost list still open at the end. With single=True (a PDDL file: one definition) an extra ')' that ends the
     first definition early, before more sections or another ')', is reported at that ')'."""
     stack: list[_Open] = []
     top: list[SExpr] = []
-    blame: tuple[SList, str] | None = None           # from a misplaced key: the best evidence
-    indent_blame: tuple[SList, str] | None = None    # from indentation
+    # the first evidence of each kind: (where it is, the list it blames, what it says)
+    blame: tuple[tuple[int, int], SList, str] | None = None          # a misplaced key
+    indent_blame: tuple[tuple[int, int], SList, str] | None = None   # a line not indented
     line_indent = 0
     for tok, line, col, first in _tokens(text, source):
         if first:
@@ -120,7 +121,7 @@ def parse_sexprs(text: str, source: str = "<text>", single: bool = False) -> lis
             if len(stack) > 1 and indent_blame is None and stack[-1].lst.line < line:
                 cur = stack[-1]
                 if (tok != ")" and col - 1 <= cur.indent) or (tok == ")" and col - 1 < cur.indent):
-                    indent_blame = (cur.lst, f"line {line} is not indented inside it")
+                    indent_blame = ((line, col), cur.lst, f"line {line} is not indented inside it")
         if tok == "(":
             stack.append(_Open(SList([], line, col), line_indent))
         elif tok == ")":
@@ -140,15 +141,17 @@ def parse_sexprs(text: str, source: str = "<text>", single: bool = False) -> lis
             cur_list = stack[-1].lst
             if blame is None:
                 if not cur_list.items and sym.text in SECTION_KEYS and len(stack) > 2:
-                    blame = (stack[-2].lst, f"({sym.raw} ...) at {cur_list.line}:"
-                                            f"{cur_list.col} is inside it")
+                    blame = ((line, col), stack[-2].lst, f"({sym.raw} ...) at {cur_list.line}:"
+                                                         f"{cur_list.col} is inside it")
                 elif cur_list.items and sym.text in ACTION_KEYS and not (
                         isinstance(cur_list.items[0], Sym)
                         and cur_list.items[0].text in (":action", ":durative-action")):
-                    blame = (cur_list, f"{sym.raw} at {line}:{col} is inside it")
+                    blame = ((line, col), cur_list, f"{sym.raw} at {line}:{col} is inside it")
             cur_list.items.append(sym)
     if stack:
-        lst, why = blame or indent_blame or (stack[-1].lst, "")
+        # the evidence on the earlier line wins; on one line, a misplaced key (sort is stable)
+        found = sorted([e for e in (blame, indent_blame) if e is not None], key=lambda e: e[0][0])
+        _, lst, why = found[0] if found else ((0, 0), stack[-1].lst, "")
         raise PddlError(source, lst.line, lst.col,
                         "'(' is never closed" + (f": {why}" if why else ""))
     return top
@@ -560,9 +563,11 @@ def parse_problem(text: str, domain: Domain, source: str = "<problem>") -> Probl
     declared: dict[str, Sym] = {}   # checked to be known; what a problem declares changes nothing
 
     def ground_atom(e: SExpr, what: str) -> Fact:
-        lst, pred, args = r.atom(e, what)
+        items = r.lst(e, what).items
+        pred = items[0].text if items and isinstance(items[0], Sym) else ""
         if pred in _NOT_STRIPS or pred in ("not", "="):
-            raise r.err(lst, f"'{pred}' is not allowed in {what}{_unsupported(pred)}")
+            raise r.err(e, f"'{pred}' is not allowed in {what}{_unsupported(pred)}")
+        lst, pred, args = r.atom(e, what)
         if pred not in domain.predicates:
             raise r.err(lst, f"undeclared predicate {pred} (domain {domain.name})")
         types = domain.predicates[pred]
