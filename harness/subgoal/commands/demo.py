@@ -55,9 +55,10 @@ def _run(args: argparse.Namespace) -> int:
         from subgoal.reports.fig1 import figure1
         from subgoal.reports.fig3 import figure3
         p1 = figure1(tuple(range(min(4, args.episodes))), args.seed, args.models)
-        p3, _ = figure3(0, args.seed, args.models)
+        p3, v3 = figure3(None, args.seed, args.models)
         print(f"\nfigures: {p1} (paths, greedy vs refined), {p3} (predicted durations over the "
-              f"approach angle)")
+              f"approach angle, episode {int(v3['episode'])}: the first where greedy and refined "
+              f"headings differ)")
     print(f"more: `subgoal reproduce table2` (Table II, all scenarios), `subgoal reproduce fig6`, "
           f"`subgoal run --help`; reports go to {reports_dir()}")
     print(f"demo took {time.time() - t0:.1f} s")

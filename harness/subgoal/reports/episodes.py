@@ -18,6 +18,25 @@ GROUPS: dict[str, tuple[str, ...]] = {
 }
 
 
+
+def parse_groups(text: str) -> tuple[str, ...]:
+    """--scenarios of the reports: comma-separated rows of Table II, named as the scenarios
+    (subgoal.sim.episodes.SCENARIOS) where a row is one scenario, and `manipulation` for the
+    row of the four letters; empty: all rows."""
+    if not text.strip():
+        return tuple(GROUPS)
+    names = [n.strip() for n in text.split(",")]
+    for n in names:
+        owner = next((g for g, members in GROUPS.items() if n in members and n != g), None)
+        if owner is not None:
+            raise ValueError(f"--scenarios: {n} is part of the {owner} row (all of "
+                             f"{', '.join(GROUPS[owner])}): name {owner}")
+        if n not in GROUPS:
+            raise ValueError(f"--scenarios: unknown row {n!r}: expected "
+                             f"{', '.join(GROUPS)}")
+    return tuple(names)
+
+
 @dataclass
 class Outcome:
     """One episode under one strategy, or its oracle (strategy "oracle")."""

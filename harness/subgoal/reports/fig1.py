@@ -43,11 +43,7 @@ def figure1(episodes: tuple[int, ...] = (0, 1, 2, 3), seed: int = 0, models: str
 
 
 def _run(args: argparse.Namespace) -> int:
-    try:
-        path = figure1(tuple(args.episodes), args.seed, args.models)
-    except (FileNotFoundError, ValueError) as exc:
-        print(f"subgoal reproduce fig1: error: {exc}")
-        return 1
+    path = figure1(tuple(args.episodes), args.seed, args.models)  # errors: one line from subgoal.cli
     print(f"written: {path}")
     return 0
 

@@ -49,11 +49,7 @@ def figure6(episode: int = 0, seed: int = 0, models: str | None = None,
 
 
 def _run(args: argparse.Namespace) -> int:
-    try:
-        path, times = figure6(args.episode, args.seed, args.models)
-    except (FileNotFoundError, ValueError) as exc:
-        print(f"subgoal reproduce fig6: error: {exc}")
-        return 1
+    path, times = figure6(args.episode, args.seed, args.models)  # errors: one line from subgoal.cli
     for letter, (d, r) in times.items():
         print(f"{letter}: zero velocities {d:.2f} s, refined {r:.2f} s")
     print(f"written: {path}")

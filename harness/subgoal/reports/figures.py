@@ -20,8 +20,11 @@ STYLE = {"default": dict(color="0.45", ls=":"), "greedy": dict(color="tab:green"
          "refined": dict(color="tab:blue", ls="-")}
 
 
-def draw_run(ax: Axes, r: RunResult, label: str | None = None, marks: bool = True) -> None:
-    """One run into an axis: top view (bases) or joint space (arm)."""
+def draw_run(ax: Axes, r: RunResult, label: str | None = None, marks: bool = True,
+             step_names: bool = False) -> None:
+    """One run into an axis: top view (bases) or joint space (arm); `marks`: a dot (and for the
+    bases an arrow of the heading) where each action ended; `step_names`: each dot named by
+    its step and action (for a figure of one run)."""
     tr = r.trajectory
     style = STYLE.get(r.strategy, {})
     text = label if label is not None else f"{r.strategy}: {r.total_time:.2f} s" + \
@@ -37,15 +40,25 @@ def draw_run(ax: Axes, r: RunResult, label: str | None = None, marks: bool = Tru
         return
     ax.plot(tr["x"], tr["y"], lw=1.6, label=text, **style)
     if marks:
-        for step in range(1, len(r.steps) + 1):
+        names: list[tuple[float, float, list[str]]] = []  # actions ending at one place share
+        for step, s in zip(range(1, len(r.steps) + 1), r.steps):
             sel = tr["step"] == step
             if sel.any():
                 i = int(sel.nonzero()[0][-1])
-                ax.plot(tr["x"][i], tr["y"][i], "o", ms=4, color=style.get("color", "k"))
+                x, y = float(tr["x"][i]), float(tr["y"][i])
+                ax.plot(x, y, "o", ms=4, color=style.get("color", "k"),
+                        label="end of an action, heading" if step == 1 and step_names else None)
+                if names and math.hypot(x - names[-1][0], y - names[-1][1]) < 0.05:
+                    names[-1][2].append(f"{step}: {s.label}")
+                else:
+                    names.append((x, y, [f"{step}: {s.label}"]))
                 ax.annotate("", (tr["x"][i] + 0.3 * math.cos(tr["phi"][i]),
                                  tr["y"][i] + 0.3 * math.sin(tr["phi"][i])),
                             (tr["x"][i], tr["y"][i]),
                             arrowprops=dict(arrowstyle="->", color=style.get("color", "k")))
+        for x, y, texts in names if step_names else []:
+            ax.annotate(", ".join(texts), (x, y), textcoords="offset points", xytext=(6, -12),
+                        fontsize=8, color=style.get("color", "k"))
 
 
 def draw_scene(ax: Axes, r: RunResult) -> None:
@@ -70,12 +83,17 @@ def draw_scene(ax: Axes, r: RunResult) -> None:
                     arrowprops=dict(arrowstyle="->", color="k"))
         ax.plot([6, 6], [-1, 1], "k-", lw=4)
         ax.plot([4.5], [0.0], "kx", ms=8, label="dribble goal")
-    else:
-        for t in s.tables:
-            ax.add_patch(Rectangle((t.x - t.sx / 2, t.y - t.sy / 2), t.sx, t.sy, color="0.85"))
-        for c in s.cups:
-            ax.plot(c.x, c.y, "o", color="brown", ms=6)
-        ax.add_patch(Circle((s.x, s.y), 0.26, fill=False, color="k", ls=":"))
+    else:  # kitchen: tables A, B, ... in the simulator's order (subgoal.sim.episodes)
+        for n, t in enumerate(s.tables):
+            ax.add_patch(Rectangle((t.x - t.sx / 2, t.y - t.sy / 2), t.sx, t.sy, color="0.85",
+                                   label="tables" if n == 0 else None))
+            ax.annotate(f"table {chr(ord('A') + n)}", (t.x, t.y), ha="center", va="center",
+                        fontsize=9, color="0.35")
+        for n, c in enumerate(s.cups):
+            ax.plot(c.x, c.y, "o", color="brown", ms=6, label="cups at the start" if n == 0
+                    else None)
+        ax.add_patch(Circle((s.x, s.y), 0.26, fill=False, color="k", ls=":",
+                            label="robot at the start"))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -86,7 +104,7 @@ def plot_runs(runs: Sequence[RunResult], path: Path, title: str = "") -> Path:
     fig, ax = plt.subplots(figsize=(7, 5.5))
     draw_scene(ax, runs[0])
     for r in runs:
-        draw_run(ax, r)
+        draw_run(ax, r, step_names=len(runs) == 1)
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     ax.set_title(title or f"{runs[0].scenario} episode {runs[0].episode}")

@@ -18,7 +18,7 @@ import numpy as np
 
 from subgoal.paths import reports_dir
 from subgoal.reports import stats
-from subgoal.reports.episodes import GROUPS, Outcome, run_outcomes
+from subgoal.reports.episodes import GROUPS, Outcome, parse_groups, run_outcomes
 
 
 def summarise(group: str, outcomes: Sequence[Outcome]) -> dict[str, Any]:
@@ -89,10 +89,7 @@ def reproduce(episodes: int = 100, per_letter: int = 20, seed: int = 0,
 
 
 def _run(args: argparse.Namespace) -> int:
-    groups = tuple(args.scenarios.split(",")) if args.scenarios else tuple(GROUPS)
-    unknown = [g for g in groups if g not in GROUPS]
-    if unknown:
-        raise ValueError(f"unknown scenario(s) {', '.join(unknown)}: expected {', '.join(GROUPS)}")
+    groups = parse_groups(args.scenarios)
     rows, md, js = reproduce(args.episodes, args.per_letter, args.seed, args.models,
                              args.processes, groups=groups)
     print(md.read_text())
@@ -112,7 +109,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--models", default=None,
                    help="directory of the model tables (default: $SUBGOAL_MODELS or models/)")
     p.add_argument("--scenarios", default="",
-                   help="comma-separated subset of soccer,kitchen1,kitchen2,manipulation")
+                   help="comma-separated rows: soccer, kitchen1, kitchen2 (the scenarios of "
+                        "subgoal run) and manipulation (arm_F, arm_W, arm_A, arm_M together); "
+                        "default: all")
     p.add_argument("--processes", type=int, default=min(2, mp.cpu_count()),
                    help="worker processes over episodes (default: 2 or the cores)")
     p.set_defaults(run=_run)

@@ -25,7 +25,7 @@ import numpy as np
 
 from subgoal.paths import reports_dir
 from subgoal.reports import stats
-from subgoal.reports.episodes import GROUPS, STRATS, Outcome, run_outcomes
+from subgoal.reports.episodes import GROUPS, STRATS, Outcome, parse_groups, run_outcomes
 
 #: the paper's Table II (simulated soccer; kitchen scenarios; manipulation)
 PAPER = {
@@ -285,19 +285,10 @@ def _ints(text: str) -> tuple[int, ...]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from subgoal.planning.planner import PlannerError
-    try:
-        groups = tuple(args.scenarios.split(",")) if args.scenarios else tuple(GROUPS)
-        unknown = [g for g in groups if g not in GROUPS]
-        if unknown:
-            raise ValueError(f"unknown scenario(s) {', '.join(unknown)}: expected "
-                             f"{', '.join(GROUPS)}")
-        rows, md, js = reproduce(args.episodes, args.per_letter, _ints(args.seeds),
-                                 _ints(args.oracle_seeds), args.models, args.budget,
-                                 args.processes, groups=groups)
-    except (FileNotFoundError, ValueError, PlannerError) as exc:
-        print(f"subgoal reproduce table2: error: {exc}")
-        return 1
+    groups = parse_groups(args.scenarios)  # errors: one line from subgoal.cli
+    rows, md, js = reproduce(args.episodes, args.per_letter, _ints(args.seeds),
+                             _ints(args.oracle_seeds), args.models, args.budget,
+                             args.processes, groups=groups)
     print(md.read_text())
     print(f"written: {md}, {js}")
     return 0
@@ -320,8 +311,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="cost evaluations per sg_refine call (default: sg_refine_defaults of "
                         "libsubgoal)")
     p.add_argument("--scenarios", default="",
-                   help="comma-separated subset of soccer,kitchen1,kitchen2,manipulation "
-                        "(default: all)")
+                   help="comma-separated rows: soccer, kitchen1, kitchen2 (the scenarios of "
+                        "subgoal run) and manipulation (arm_F, arm_W, arm_A, arm_M together); "
+                        "default: all")
     p.add_argument("--processes", type=int, default=min(2, mp.cpu_count()),
                    help="worker processes over episodes (default: 2 or the cores)")
     p.set_defaults(run=_run)

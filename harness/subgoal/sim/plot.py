@@ -32,18 +32,20 @@ def plot_result(result: Result, world: str, path: str | Path, start: State | Non
         axs.set_ylabel("joint speed [rad/s]")
     else:
         fs = result.final_state
-        for t in fs.tables:
-            ax.add_patch(Rectangle((t.x - t.sx / 2, t.y - t.sy / 2), t.sx, t.sy, color="0.8"))
-        for c in fs.cups:
-            ax.plot(c.x, c.y, "o", color="brown", ms=6)
+        for n, t in enumerate(fs.tables):
+            ax.add_patch(Rectangle((t.x - t.sx / 2, t.y - t.sy / 2), t.sx, t.sy, color="0.8",
+                                   label="tables" if n == 0 else None))
+        for n, c in enumerate(fs.cups):
+            ax.plot(c.x, c.y, "o", color="brown", ms=6, label="cups at the end" if n == 0 else None)
         if start is not None:
-            for c in start.cups:
-                ax.plot(c.x, c.y, "o", mfc="none", color="brown", ms=6)
+            for n, c in enumerate(start.cups):
+                ax.plot(c.x, c.y, "o", mfc="none", color="brown", ms=6,
+                        label="cups at the start" if n == 0 else None)
         ax.plot(tr["x"], tr["y"], "b-", label="robot")
         if world == "kitchen":  # base outline at the start and the end, and the final arm
-            for i, style in ((0, ":"), (-1, "-")):
+            for i, style, what in ((0, ":", "base at the start"), (-1, "-", "base at the end")):
                 ax.add_patch(Circle((tr["x"][i], tr["y"][i]), 0.26, fill=False, ls=style,
-                                    color="b"))
+                                    color="b", label=what))
             x0, y0, ph = fs.x, fs.y, fs.phi
             sx, sy = x0 + 0.20 * math.cos(ph), y0 + 0.20 * math.sin(ph)
             ex, ey = sx + 0.50 * math.cos(ph + fs.q[0]), sy + 0.50 * math.sin(ph + fs.q[0])
