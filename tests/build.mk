@@ -8,6 +8,11 @@ $(BUILD)/tests/%: tests/c/%.c $(SG_LIB)
 	@mkdir -p $(@D)
 	$(CC) $(TEST_CFLAGS) $(DEPFLAGS) $< $(SG_LIB) -lm -o $@
 
+# test_model_file tests the file helper, so it links its archive too.
+$(BUILD)/tests/test_model_file: tests/c/test_model_file.c $(SG_FILE_LIB) $(SG_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(DEPFLAGS) $< $(SG_FILE_LIB) $(SG_LIB) -lm -o $@
+
 # The same tests built with AddressSanitizer and UndefinedBehaviorSanitizer over the library's
 # own sources (not the optimised archive), so the library code itself is instrumented.
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -16,14 +21,15 @@ test-sanitizers:
 	@mkdir -p $(BUILD)/san
 	@set -e; for t in $(C_TEST_SRC); do \
 	  n=$$(basename $$t .c); \
-	  $(CC) $(TEST_CFLAGS) -Ilibsubgoal/src $(SAN_FLAGS) $$t $(SG_SRC) -lm -o $(BUILD)/san/$$n; \
+	  $(CC) $(TEST_CFLAGS) -Ilibsubgoal/src $(SAN_FLAGS) $$t $(SG_SRC) $(SG_FILE_SRC) -lm \
+	    -o $(BUILD)/san/$$n; \
 	  echo "== $(BUILD)/san/$$n (ASan+UBSan)"; ASAN_OPTIONS=detect_leaks=1 $(BUILD)/san/$$n; done
 
 # The library must build warning-free with clang too.
 .PHONY: test-clang
 test-clang:
 	@mkdir -p $(BUILD)/clang
-	@set -e; for s in $(SG_SRC); do clang $(WARN) -O2 -I$(SG_INC) -Ilibsubgoal/src -c $$s \
+	@set -e; for s in $(SG_SRC) $(SG_FILE_SRC); do clang $(WARN) -O2 -I$(SG_INC) -Ilibsubgoal/src -c $$s \
 	  -o $(BUILD)/clang/$$(basename $$s .c).o; done; echo "test-clang: libsubgoal builds with clang"
 
 # Install into a scratch prefix and build a firmware-style program with pkg-config.
