@@ -85,29 +85,11 @@ def parse_free_values(text: str, chain: ActionChain, option: str = "--x") -> np.
     return x
 
 
-def check_chain_domains(chain: ActionChain, where: str) -> None:
-    """Every value a chain can give an action parameter lies in the parameter's domain of the
-    action catalogue (ParamInfo.min/max, from libsubgoal): bound values, and the ends of free
-    ranges through the parameter's affine reference s * #id + o."""
-    table = {row[0]: row for row in chain.id_table()}
-    for n, a in enumerate(chain.actions, 1):
-        for p, (i, s, o) in zip(a.type.params, a.refs):
-            _, free, value, lo, hi, _ = table[i]
-            ends = (s * lo + o, s * hi + o) if free else (s * value + o,)
-            low, high = min(ends), max(ends)
-            if low < p.min or high > p.max:
-                what = (f"its free range of id {i} gives [{low:.6g}, {high:.6g}]" if free
-                        else f"id {i} is bound to {low:.6g}")
-                dom = f"[{p.min:g}, {'inf' if p.max >= 1e299 else f'{p.max:g}'}]"
-                raise UsageError(f"{where}: action {n} {a.label} parameter {p.name}: {what}, "
-                                 f"outside its domain {dom} (subgoal actions)")
-
-
 def _cost(args: argparse.Namespace) -> int:
     from subgoal.core.chain import ActionChain
 
     chain = ActionChain.from_json(args.chain)
-    check_chain_domains(chain, args.chain)
+    chain.validate()  # libsubgoal checks every value against the catalogue's domains
     x = parse_free_values(args.x, chain) if args.x is not None else chain.default_x()
     total, per = chain.cost(x)
     print(chain.listing(x))
@@ -141,7 +123,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Print a chain file's listing and the predicted duration of "
                                    "each action for the given free values (default: the "
                                    "chain's defaults). Every value must lie in its free range; "
-                                   "every parameter in its catalogue domain.")
+                                   "libsubgoal checks every parameter against its domain in the "
+                                   "action catalogue (`subgoal actions`).")
     p.add_argument("chain", help="chain file (docs/chain-format.md)")
     p.add_argument("--x", metavar="V1,V2,...",
                    help="comma-separated free values in the chain's free order (ascending id; "

@@ -31,7 +31,6 @@ def _row(name: str, r: RefineResult, n_actions: int) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from subgoal.commands.core import check_chain_domains
     from subgoal.core.chain import ActionChain
     from subgoal.core.refine import defaults, refine
     from subgoal.learn.csvio import atomic_write_text
@@ -43,8 +42,7 @@ def _run(args: argparse.Namespace) -> int:
                                                  and args.accept_fraction >= 0):
         raise UsageError(f"--accept-fraction {args.accept_fraction}: must be a number >= 0")
     chain = ActionChain.from_json(args.chain)
-    chain.validate()
-    check_chain_domains(chain, args.chain)
+    chain.validate()  # libsubgoal checks every value against the catalogue's domains
     if not 0 <= args.first_action < len(chain.actions):
         raise UsageError(f"--first-action {args.first_action}: the chain has actions "
                          f"0..{len(chain.actions) - 1}")

@@ -22,7 +22,8 @@ class _ReportsParser(argparse.ArgumentParser):
         self._reports_loaded = True
         import subgoal.reports as reports
 
-        names = self.add_subparsers(dest="report", metavar="REPORT")
+        names = self.add_subparsers(dest="report", metavar="REPORT",
+                                    parser_class=argparse.ArgumentParser)
         for info in sorted(pkgutil.iter_modules(reports.__path__), key=lambda m: m.name):
             module = importlib.import_module(f"{reports.__name__}.{info.name}")
             if hasattr(module, "register"):  # a report; the others are the reports' helpers
