@@ -32,15 +32,23 @@ test-clang:
 	@set -e; for s in $(SG_SRC) $(SG_FILE_SRC); do clang $(WARN) -O2 -I$(SG_INC) -Ilibsubgoal/src -c $$s \
 	  -o $(BUILD)/clang/$$(basename $$s .c).o; done; echo "test-clang: libsubgoal builds with clang"
 
-# Install into a scratch prefix and build a firmware-style program with pkg-config.
+# Install into a scratch prefix, then build the firmware example (examples/firmware/) as a
+# firmware project would: its own Makefile, pkg-config, the installed headers and archives. Run
+# it on the committed soccer tables, and once with the two tables swapped, which must fail with
+# SG_E_MODEL_TYPE (each table is checked against the action type it is attached to).
+TI := $(abspath $(BUILD)/install-test)
 .PHONY: test-install
 test-install:
-	@rm -rf $(BUILD)/install-test && mkdir -p $(BUILD)/install-test
-	@$(MAKE) --no-print-directory -s install PREFIX=$(abspath $(BUILD)/install-test/prefix) >/dev/null
-	@PKG_CONFIG_PATH=$(abspath $(BUILD)/install-test/prefix)/lib/pkgconfig; export PKG_CONFIG_PATH; \
-	  $(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror tests/install/firmware.c \
-	    $$(pkg-config --cflags --libs subgoal) -o $(BUILD)/install-test/firmware && \
-	  $(BUILD)/install-test/firmware
+	@rm -rf $(TI) && mkdir -p $(TI)
+	@$(MAKE) --no-print-directory -s install PREFIX=$(TI)/prefix >/dev/null
+	@PKG_CONFIG_PATH=$(TI)/prefix/lib/pkgconfig $(MAKE) --no-print-directory -s -C examples/firmware \
+	  CC="$(CC)" OUT=$(TI)/firmware
+	@$(TI)/firmware models/soccer-goto_pose.sgmt models/soccer-dribble_ball.sgmt
+	@if $(TI)/firmware models/soccer-dribble_ball.sgmt models/soccer-goto_pose.sgmt \
+	    >/dev/null 2>$(TI)/swapped.err; then \
+	  echo "test-install: the swapped tables were accepted"; exit 1; fi; \
+	grep -q SG_E_MODEL_TYPE $(TI)/swapped.err || { cat $(TI)/swapped.err; exit 1; }; \
+	echo "test-install: swapped tables refused: $$(cat $(TI)/swapped.err)"
 
 # libFuzzer on sg_model_view + predict, seeded with valid tables written by the Python exporter.
 FUZZ_SECONDS ?= 20
