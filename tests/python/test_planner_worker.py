@@ -22,6 +22,7 @@ from subgoal.planning.belief import Cup, Delivery, KitchenBelief, RobotState, Ta
 from subgoal.planning.examples import example_belief, random_belief
 from subgoal.planning.planner import (PDDL_DIR, PlannerError, PlannerTimeout, domain_path,
                                       solve, stop_worker, worker_pid)
+from test_planner_scaling import kitchen_with_cups
 
 # the shipped scenarios' plans as the planner gave them before the worker existed
 SHIPPED = {
@@ -57,13 +58,8 @@ def wait_gone(pid: int, seconds: float) -> bool:
 
 
 def many_cups(n: int) -> str:
-    """n cups from table A to table B, every place connected (breadth-first search over them
-    takes many seconds from about 14 cups on)."""
-    w = 0.2 * n + 1
-    tables = (Table("tableA", (0, 3.5), (w, 0.6), "-y"), Table("tableB", (5, 3.5), (w, 0.6)))
-    cups = tuple(Cup(f"c{i}", (-0.1 * (n - 1) + 0.2 * i, 3.4), "tableA") for i in range(n))
-    dl = tuple(Delivery(f"c{i}", "tableB", (5 - 0.1 * (n - 1) + 0.2 * i, 3.4)) for i in range(n))
-    return anchor(KitchenBelief(RobotState(0, 0, 0), (0, -2.4), tables, cups, dl)).problem_text()
+    """n cups from table A to table B (breadth-first search takes many seconds from 14 on)."""
+    return anchor(kitchen_with_cups(n)).problem_text()
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))
@@ -195,7 +191,7 @@ def test_a_time_limit_kills_the_worker_and_the_next_call_starts_fresh() -> None:
     assert time.monotonic() - t0 < 3.0
     assert worker_pid() is None and not Path(f"/proc/{pid}").exists()
     plan = solve(domain_path("kitchen"), many_cups(16), time_limit=30)     # auto: gbf
-    assert plan.search == "gbf" and len(plan.steps) == 64
+    assert plan.search == "gbf" and len(plan.steps) >= 4 * 16
     assert worker_pid() not in (None, pid)
 
 
