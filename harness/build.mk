@@ -23,3 +23,11 @@ cdef-gen:
 
 cdef-check:
 	$(PY) harness/subgoal/core/_native/generate.py --check
+
+# The CLI as a whole process: `subgoal --help` (start-up) and `subgoal fit-tree` on a fixed
+# 3000 x 5 CSV, with WEKA M5P's command line beside it when java and WEKA are there.
+.PHONY: bench-cli
+BENCH_STEPS += bench-cli
+bench-cli: build
+	@mkdir -p $(BUILD)/bench
+	@$(PY) tests/bench/bench_cli.py $(BUILD)/bench/cli.json
