@@ -173,6 +173,17 @@ def test_cli_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
                                        "--domain, --problem and --bindings\n")
     assert main(["plan", "--scenario", "soccer", *args[1:]]) == 1
     assert "not both" in capsys.readouterr().err
+    good = _bindings(tmp_path, TEXT)
+    assert main([*args[:5], "--bindings", str(good), "--models", str(tmp_path / "none")]) == 1
+    assert capsys.readouterr().err == (f"subgoal plan: error: --models: {tmp_path}/none: no such "
+                                       f"folder\n")
+    junk = tmp_path / "junk.so"
+    junk.write_text("not an object\n")
+    assert main([*args[:5], "--bindings", str(_bindings(tmp_path, TEXT.replace(
+        TYPES_LINE, f'types = "{junk}"')))]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"subgoal plan: error: {tmp_path}/b.toml: top level types: {junk}: "
+                          f"cannot be loaded: ") and err.count("\n") == 1
 
 
 # --- user types' shared objects ---------------------------------------------------------------

@@ -47,6 +47,15 @@ def _models(world: str, types: list[str], directory: Path) -> dict[str, ModelTab
     return out
 
 
+def _named_folder(path: str | Path | None, what: str) -> Path | None:
+    """A models folder the user named must exist (the default one may be absent)."""
+    if path is None:
+        return None
+    if not Path(path).is_dir():
+        raise ValueError(f"{what}: {path}: no such folder")
+    return Path(path)
+
+
 def _run(args: argparse.Namespace) -> int:
     from subgoal.errors import SubgoalError
     from subgoal.planning.planner import PlannerError
@@ -78,7 +87,7 @@ def _builtin(args: argparse.Namespace) -> tuple[PlanResult, str, Path]:
             raise ValueError(f"--episode must be >= 0, got {args.episode}")
         belief = belief_from_episode(episode(args.scenario, args.episode, args.seed))
         source = f"simulator episode {args.episode} of scenario {args.scenario} (seed {args.seed})"
-    directory = Path(args.models) if args.models else default_models_dir()
+    directory = _named_folder(args.models, "--models") or default_models_dir()
     types = sorted({s.action_type for s in WORLDS[world].schemas.values()})
     models = _models(world, types, directory)
     return plan_chain(world, belief, models, time_limit=args.time_limit), source, directory
@@ -89,7 +98,8 @@ def _own(args: argparse.Namespace) -> tuple[PlanResult, str, Path]:
     from subgoal.planning.bindings import load_bindings
     from subgoal.run.scenarios import default_models_dir
     b = load_bindings(args.bindings, args.domain, args.problem)
-    directory = Path(args.models) if args.models else b.models or default_models_dir()
+    directory = _named_folder(args.models, "--models") or \
+        _named_folder(b.models, f"{args.bindings}: top level models") or default_models_dir()
     types = sorted({s.action_type for s in b.world.schemas.values()})
     models = _models(b.world.name, types, directory)
     result = plan_bindings(b, models, time_limit=args.time_limit)

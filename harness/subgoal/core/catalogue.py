@@ -157,7 +157,8 @@ def load_user_types(path: str | Path) -> tuple[str, ...]:
     try:
         handle = ffi.dlopen(key)
     except OSError as exc:
-        raise UserTypesError(f"{path}: cannot be loaded: {exc}") from None
+        reason = str(exc).split("  Additionally,")[0]     # cffi's ctypes fallback adds nothing
+        raise UserTypesError(f"{path}: cannot be loaded: {reason}") from None
     try:
         entry = handle.sg_user_types
     except AttributeError:

@@ -19,7 +19,7 @@ import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Union
+from typing import Any, Callable, Mapping, Union
 
 from subgoal.core.catalogue import ActionType, action_type, load_user_types, state_vars
 from subgoal.planning.anchoring import Anchoring, ObjectAttributes, SymbolValue
@@ -202,7 +202,7 @@ def _attribute(a: Anchoring, ref: AttributeRef, args: tuple[str, ...], source: s
     return value
 
 
-def _meaning(source: str, name: str, specs: dict[str, Spec | AttributeRef]) -> Meaning:
+def _meaning_of(source: str, name: str, specs: dict[str, Spec | AttributeRef]) -> Meaning:
     where = f"predicates.{name}"
 
     def meaning(u: Use, a: Anchoring) -> dict[str, Spec]:
@@ -214,7 +214,8 @@ def _meaning(source: str, name: str, specs: dict[str, Spec | AttributeRef]) -> M
     return meaning
 
 
-def _settings(source: str, op: str, t: ActionType, values: dict[str, Value]):  # type: ignore[no-untyped-def]
+def _settings(source: str, op: str, t: ActionType,
+              values: dict[str, Value]) -> Callable[[StepContext], dict[str, Ref]]:
     where = f"operators.{op}"
 
     def settings(c: StepContext) -> dict[str, Ref]:
@@ -367,7 +368,7 @@ def load_bindings(bindings: str | Path, domain: str | Path, problem: str | Path)
         params = pred_params.get(pred.lower(), [])
         specs = {_state_var(r, var, where): _spec_source(r, v, var, params, where, var)
                  for var, v in table.items()}
-        meanings[pred.lower()] = _meaning(str(path), pred.lower(), specs)
+        meanings[pred.lower()] = _meaning_of(str(path), pred.lower(), specs)
 
     ops = r.table(data, "operators", "")
     schemas: dict[str, ExecutableSchema] = {}
