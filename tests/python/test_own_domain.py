@@ -123,7 +123,14 @@ def test_refined_beats_default_on_the_models_and_the_robot(readme_run: dict[str,
     default, refined = res["default"], res["refined"]
     assert default["x"] == [0.0, 0.0, 0.0, 0.0]
     assert refined["total"] <= default["total"] - 5.0
-    assert "predicted durations with the default strategy's free values" in str(readme_run["plan"])
+    plan_total = float(str(readme_run["plan"]).split("  total ")[1].split()[0])
+    assert plan_total == pytest.approx(default["total"], abs=5e-4)     # plan's listing: 3 digits
+    cost = subprocess.run([sys.executable, "-m", "subgoal.cli", "cost", str(tmp / "chain.json"),
+                           "--x", ",".join(f"{v:.17g}" for v in refined["x"])],
+                          cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert cost.returncode == 0, cost.stderr
+    assert float(cost.stdout.split("total ")[-1].split()[0]) == pytest.approx(refined["total"],
+                                                                         abs=5e-4)
     # the refined heading at each shelf and at the belt is nearer its face than the default 0
     x = dict(zip(res["free_ids"], refined["x"]))
     assert abs(_wrap(x[13] - math.pi / 2)) < abs(_wrap(0.0 - math.pi / 2)) - 1.0
