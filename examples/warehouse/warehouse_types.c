@@ -33,8 +33,8 @@ static sg_status handle_features(const sg_action_type *t, const sg_real *p, sg_r
     return SG_OK;
 }
 
-/* No structure hook: the wrapped |.| of misalign is affine over a box only piecewise, and the
- * refiner's black-box search is exact enough for two features. */
+/* No structure hook: misalign, a wrapped |.|, is affine in phi only piecewise, so refinement
+ * treats pick and drop as black boxes (its local search, docs/refine.md). */
 static const sg_action_type k_pick = {
     "pick", 3, k_handle_params, 2, k_handle_features, handle_features, NULL, NULL};
 static const sg_action_type k_drop = {
