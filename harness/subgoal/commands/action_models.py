@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 
 from subgoal.commands._lazy import LazyChoices
-from subgoal.commands._outputs import check_output_dir, check_output_file
+from subgoal.paths import check_output_dir, check_output_file
 from subgoal.errors import UsageError
 from subgoal.paths import build_dir, models_dir
 

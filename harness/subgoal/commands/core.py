@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from subgoal.commands._outputs import check_output_file
+from subgoal.paths import check_output_file
 from subgoal.errors import UsageError
 
 if TYPE_CHECKING:

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from subgoal.commands._lazy import LazyChoices, attribute_default, resolve
-from subgoal.commands._outputs import check_output_file, check_output_dir
+from subgoal.paths import check_output_file, check_output_dir
 from subgoal.errors import UsageError
 
 if TYPE_CHECKING:

@@ -9,7 +9,7 @@ import sys
 from typing import TYPE_CHECKING
 
 from subgoal.commands._lazy import LazyChoices
-from subgoal.commands._outputs import check_output_file
+from subgoal.paths import check_output_file
 from subgoal.errors import UsageError
 
 if TYPE_CHECKING:

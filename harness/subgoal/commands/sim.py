@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from subgoal.commands._lazy import LazyChoices
-from subgoal.commands._outputs import check_output_file
+from subgoal.paths import check_output_file
 from subgoal.errors import UsageError
 
 EPILOG = """\

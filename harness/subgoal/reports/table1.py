@@ -139,7 +139,7 @@ def to_markdown(rows: list[Table1Row]) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from subgoal.commands._outputs import check_output_dir
+    from subgoal.paths import check_output_dir
     from subgoal.learn.action_models import LearnConfig
 
     check_output_dir(args.out_dir, "--out-dir")
