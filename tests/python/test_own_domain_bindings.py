@@ -153,7 +153,7 @@ def test_instantiation_errors_name_the_bindings(tmp_path: Path) -> None:
     with pytest.raises(InstantiationError) as e:
         plan_bindings(b)
     assert str(e.value) == (f"{tmp_path}/b.toml: [operators.pick]: ?s.face needs attribute "
-                            f"'face' of object shelfa, and [objects.shelfa] has none")
+                            f"'face' of object shelfA, and [objects.shelfA] has none")
     b = _load(tmp_path, "[start]\nx = 0.5", "[start]\nx = 0.7")
     with pytest.raises(InstantiationError, match=r"start x and \(robot-at dock\) of the initial "
                                                  r"state: bound to both 0.7 and 0.5"):

@@ -196,8 +196,9 @@ def _attribute(a: Anchoring, ref: AttributeRef, args: tuple[str, ...], source: s
     symbol = args[ref.index]
     value = a.attribute(symbol, ref.attribute)
     if value is None:
+        name = a.display.get(symbol, symbol)
         raise InstantiationError(f"{source}: [{where}]: {ref} needs attribute "
-                                 f"{ref.attribute!r} of object {symbol}, and [objects.{symbol}] "
+                                 f"{ref.attribute!r} of object {name}, and [objects.{name}] "
                                  f"has none")
     return value
 
