@@ -18,3 +18,10 @@ class SubgoalError(Exception):
 class UsageError(ValueError):
     """A value a user gave on the command line is wrong; the message names the option, the
     value and what is allowed (subgoal.cli prints it as one line)."""
+
+
+def require_at_least(minimum: int, **options: int | None) -> None:
+    """Each given option (name with _ for -) is at least `minimum` (None: not given)."""
+    for name, value in options.items():
+        if value is not None and value < minimum:
+            raise UsageError(f"--{name.replace('_', '-')} {value}: must be >= {minimum}")

@@ -305,3 +305,18 @@ def test_an_internal_error_is_still_one_line(monkeypatch, capsys) -> None:
     monkeypatch.setenv("SUBGOAL_TRACEBACK", "1")
     with pytest.raises(TypeError, match="boom"):
         main(["actions"])
+
+
+@pytest.mark.parametrize("argv,line", [
+    (["demo", "--episodes", "0"], "subgoal demo: error: --episodes 0: must be >= 1"),
+    (["reproduce", "table2", "--per-letter", "0"],
+     "subgoal reproduce table2: error: --per-letter 0: must be >= 1"),
+    (["reproduce", "fig3", "--episode", "-1"],
+     "subgoal reproduce fig3: error: --episode -1: must be >= 0"),
+    (["babble", "--world", "arm2", "--action", "reach", "--episodes", "0", "--out", "x.csv"],
+     "subgoal babble: error: --episodes 0: must be >= 1"),
+    (["run", "--scenario", "soccer", "--episode", "-1"],
+     "subgoal run: error: --episode -1: must be >= 0"),
+])
+def test_counts_below_their_minimum(argv: list[str], line: str, capsys) -> None:
+    assert one_line_error(capsys, argv) == line

@@ -8,15 +8,12 @@ from pathlib import Path
 
 from subgoal.commands._lazy import LazyChoices
 from subgoal.paths import check_output_dir, check_output_file
-from subgoal.errors import UsageError
+from subgoal.errors import UsageError, require_at_least
 from subgoal.paths import build_dir, models_dir
 
 
 def _check_counts(args: argparse.Namespace, *names: str) -> None:
-    for name in names:
-        value = getattr(args, name)
-        if value is not None and value < 1:
-            raise UsageError(f"--{name.replace('_', '-')} {value}: must be >= 1")
+    require_at_least(1, **{name: getattr(args, name) for name in names})
 
 
 def _babble(args: argparse.Namespace) -> int:

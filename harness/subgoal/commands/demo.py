@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 import time
 
+from subgoal.errors import require_at_least
+
 
 def _run(args: argparse.Namespace) -> int:
     import numpy as np
@@ -16,6 +18,7 @@ def _run(args: argparse.Namespace) -> int:
     from subgoal.run.execute import execute_chain
     from subgoal.run.scenarios import build, default_models_dir, load_models
 
+    require_at_least(1, episodes=args.episodes)
     t0 = time.time()
     models = load_models("soccer", args.models)
     src = args.models or default_models_dir()

@@ -43,6 +43,9 @@ def figure1(episodes: tuple[int, ...] = (0, 1, 2, 3), seed: int = 0, models: str
 
 
 def _run(args: argparse.Namespace) -> int:
+    from subgoal.errors import require_at_least
+
+    require_at_least(0, episodes=min(args.episodes))
     path = figure1(tuple(args.episodes), args.seed, args.models)  # errors: one line from subgoal.cli
     print(f"written: {path}")
     return 0

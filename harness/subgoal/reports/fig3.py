@@ -106,6 +106,9 @@ def figure3(episode: int | None = None, seed: int = 0, models: str | None = None
 
 
 def _run(args: argparse.Namespace) -> int:
+    from subgoal.errors import require_at_least
+
+    require_at_least(0, episode=args.episode)
     path, v = figure3(args.episode, args.seed, args.models)  # errors: one line from subgoal.cli
     print(f"soccer episode {int(v['episode'])} of seed {args.seed}"
           + ("" if args.episode is not None else

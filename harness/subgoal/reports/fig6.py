@@ -49,6 +49,9 @@ def figure6(episode: int = 0, seed: int = 0, models: str | None = None,
 
 
 def _run(args: argparse.Namespace) -> int:
+    from subgoal.errors import require_at_least
+
+    require_at_least(0, episode=args.episode)
     path, times = figure6(args.episode, args.seed, args.models)  # errors: one line from subgoal.cli
     for letter, (d, r) in times.items():
         print(f"{letter}: zero velocities {d:.2f} s, refined {r:.2f} s")

@@ -89,6 +89,10 @@ def reproduce(episodes: int = 100, per_letter: int = 20, seed: int = 0,
 
 
 def _run(args: argparse.Namespace) -> int:
+    from subgoal.errors import require_at_least
+
+    require_at_least(1, episodes=args.episodes, per_letter=args.per_letter,
+                     processes=args.processes)
     groups = parse_groups(args.scenarios)
     rows, md, js = reproduce(args.episodes, args.per_letter, args.seed, args.models,
                              args.processes, groups=groups)

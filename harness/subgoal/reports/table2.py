@@ -285,6 +285,10 @@ def _ints(text: str) -> tuple[int, ...]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from subgoal.errors import require_at_least
+
+    require_at_least(1, episodes=args.episodes, per_letter=args.per_letter,
+                     processes=args.processes, budget=args.budget)
     groups = parse_groups(args.scenarios)  # errors: one line from subgoal.cli
     rows, md, js = reproduce(args.episodes, args.per_letter, _ints(args.seeds),
                              _ints(args.oracle_seeds), args.models, args.budget,
