@@ -12,7 +12,7 @@ import pytest
 
 from subgoal.cli import main
 from subgoal.core import _native
-from subgoal.core.catalogue import UserTypesError, action_type, load_user_types
+from subgoal.core.catalogue import UserTypesError, action_type, load_user_types, user_types
 from subgoal.paths import REPO, build_dir
 from subgoal.planning import plan_bindings, plan_chain
 from subgoal.planning.bindings import BindingsError, load_bindings
@@ -68,7 +68,7 @@ def test_the_example_loads(tmp_path: Path) -> None:
 @pytest.mark.parametrize("old, new, message", [
     ('action_type = "pick"', 'action_type = "pik"',
      "[operators.pick] action_type: unknown action type 'pik'; built-in types: goto_pose, "
-     "dribble_ball, reach, goto_pose_arm, grip, put; user types: pick, drop"),
+     "dribble_ball, reach, goto_pose_arm, grip, put; user types: {USER}"),
     ('writes = ["x", "y", "phi", "v"]', 'writes = ["x", "y", "z", "v"]',
      "[operators.drive] writes: unknown state variable 'z' (planning knows x, y, phi, v, q1, "
      "q2)"),
@@ -116,7 +116,8 @@ def test_the_example_loads(tmp_path: Path) -> None:
 ])
 def test_bindings_errors_name_file_table_and_key(tmp_path: Path, old: str, new: str,
                                                   message: str) -> None:
-    assert _error(tmp_path, old, new) == message
+    # {USER}: the user types loaded in this process so far (pick, drop, and any a test added)
+    assert _error(tmp_path, old, new) == message.replace("{USER}", ", ".join(user_types()))
 
 
 def test_an_operator_without_binding(tmp_path: Path) -> None:
