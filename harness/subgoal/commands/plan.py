@@ -160,7 +160,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the episode generator (default 0)")
     p.add_argument("--example", action="store_true",
                    help="plan the scenario's built-in example belief instead of an episode")
-    p.add_argument("--domain", metavar="D.pddl", help="your own PDDL domain (STRIPS, typing)")
+    p.add_argument("--domain", metavar="D.pddl",
+                   help="your own PDDL domain (the subset of docs/planning.md)")
     p.add_argument("--problem", metavar="P.pddl", help="your own PDDL problem of that domain")
     p.add_argument("--bindings", metavar="B.toml",
                    help="your bindings file: operators -> action types, predicates -> "
