@@ -233,3 +233,23 @@ def test_stop_worker() -> None:
     stop_worker()
     assert worker_pid() is None and not Path(f"/proc/{pid}").exists()
     stop_worker()                   # nothing to stop: no error
+
+
+def test_a_forked_child_starts_its_own_worker() -> None:
+    """The parent's pipes are not the child's to use: the child starts a worker of its own and
+    the parent's keeps serving the parent."""
+    text = (PDDL_DIR / "soccer-example-problem.pddl").read_text()
+    solve(domain_path("soccer"), text)
+    parent_worker = worker_pid()
+    child = os.fork()
+    if child == 0:
+        code = 1
+        try:
+            ok = len(solve(domain_path("soccer"), text).steps) == 2
+            code = 0 if ok and worker_pid() not in (None, parent_worker) else 1
+            stop_worker()
+        finally:
+            os._exit(code)
+    _, status = os.waitpid(child, 0)
+    assert os.waitstatus_to_exitcode(status) == 0
+    assert worker_pid() == parent_worker and len(solve(domain_path("soccer"), text).steps) == 2
