@@ -83,3 +83,37 @@ def test_summarise_pairs_episodes_and_counts_failures() -> None:
     assert v["meets_paper_improvement"] is (row["improvement"] >= 0.066)
     assert not v["p_below_goal_every_seed"]      # two pairs per seed cannot reach p < 0.01
     assert v["efficiency_meets_goal"] is False
+
+
+def test_fig3_heading_gap_wraps_around_pi() -> None:
+    from subgoal.reports.fig3 import heading_gap
+
+    assert heading_gap(0.0, math.radians(40.0)) == pytest.approx(40.0)
+    assert heading_gap(math.radians(170.0), math.radians(-170.0)) == pytest.approx(20.0)
+    assert heading_gap(-math.pi, math.pi) == pytest.approx(0.0, abs=1e-9)
+    assert heading_gap(0.0, math.pi) == pytest.approx(180.0)
+
+
+def test_fig3_episode_is_the_first_whose_choices_differ(tmp_path) -> None:
+    """The default episode of Figure 3 is computed: the first of the seed whose greedy and
+    refined approach headings (sg_refine on the episode's chain, as the figure) differ by more
+    than MIN_HEADING_GAP_DEG; every earlier episode differs by less."""
+    from subgoal.core.refine import refine
+    from subgoal.reports.fig3 import MIN_HEADING_GAP_DEG, figure3
+    from subgoal.run.scenarios import build, load_models
+
+    models = load_models("soccer")
+    _, values = figure3(None, seed=1, out=tmp_path / "fig3.png")
+    chosen = int(values["episode"])
+    assert (tmp_path / "fig3.png").stat().st_size > 10_000
+    gaps = []
+    for k in range(chosen + 1):
+        chain = build("soccer", k, 1, models).chain
+        g = refine(chain, strategy="greedy", seed=1).x[0]
+        r = refine(chain, strategy="refined", seed=1, horizon=1).x[0]
+        d = abs(r - g) % (2 * math.pi)
+        gaps.append(math.degrees(min(d, 2 * math.pi - d)))
+    assert all(gap <= MIN_HEADING_GAP_DEG for gap in gaps[:-1]) and gaps[-1] > MIN_HEADING_GAP_DEG
+    assert math.degrees(abs(values["refined_angle"] - values["greedy_angle"])) > 0
+    _, fixed = figure3(0, seed=1, out=tmp_path / "fig3_0.png")  # --episode K: that episode
+    assert fixed["episode"] == 0.0
