@@ -209,3 +209,17 @@ def test_cli_never_shows_a_traceback(tmp_path: Path) -> None:
                        cwd=REPO, capture_output=True, text=True, timeout=120)
     assert p.returncode == 1 and p.stderr == f"subgoal plan: error: {tmp_path}/none.pddl: " \
                                              f"no such file\n"
+
+
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+def test_user_types_build_warning_free(cc: str, tmp_path: Path) -> None:
+    """warehouse_types.c under the library's warning contract, with both compilers."""
+    import shutil
+    if shutil.which(cc) is None:
+        pytest.skip(f"{cc} is not installed")
+    p = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-fPIC",
+                        "-shared", f"-I{REPO / 'libsubgoal' / 'include'}",
+                        str(EXAMPLE / "warehouse_types.c"), "-o", str(tmp_path / "t.so"),
+                        f"-L{build_dir() / 'lib'}", "-lsubgoal", "-lm"],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and p.stderr == "", p.stderr
