@@ -5,16 +5,12 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
-import matplotlib
+if TYPE_CHECKING:  # matplotlib is imported where a figure is drawn: `subgoal reproduce` loads
+    from matplotlib.axes import Axes  # every report module to register it
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.patches import Circle, Rectangle  # noqa: E402
-
-from subgoal.run.execute import RunResult  # noqa: E402
+    from subgoal.run.execute import RunResult
 
 STYLE = {"default": dict(color="0.45", ls=":"), "greedy": dict(color="tab:green", ls="--"),
          "refined": dict(color="tab:blue", ls="-")}
@@ -64,6 +60,8 @@ def draw_run(ax: Axes, r: RunResult, label: str | None = None, marks: bool = Tru
 def draw_scene(ax: Axes, r: RunResult) -> None:
     """Static parts: the ball and the goal pose (soccer), tables and cups (kitchen), the
     way-points (arm)."""
+    from matplotlib.patches import Circle, Rectangle
+
     s = r.start
     if r.scenario.startswith("arm_"):
         from subgoal.sim.episodes import episode
@@ -101,6 +99,11 @@ def draw_scene(ax: Axes, r: RunResult) -> None:
 
 def plot_runs(runs: Sequence[RunResult], path: Path, title: str = "") -> Path:
     """Runs of one episode (e.g. greedy and refined) in one figure; returns the path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(7, 5.5))
     draw_scene(ax, runs[0])
     for r in runs:
