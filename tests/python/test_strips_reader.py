@@ -257,6 +257,9 @@ def test_a_missing_paren_names_the_open_paren(line: int, old: str, new: str,
     # an extra ')' in grip's effect ends the definition; put's closing ')' is then unbalanced
     (11, "(not (on ?c ?t))))", "(not (on ?c ?t)))))", (11, 49),
      "extra ')': it ends the definition opened at 1:1 early"),
+    # an extra ')' after grip's precondition ends the action before its :effect
+    (10, "(on ?c ?t))", "(on ?c ?t)))", (10, 43),
+     "extra ')': it ends the (:action ...) opened at 8:3 before its :effect at 11:5"),
     # an extra ')' at the very end is its own position
     (15, "(holding ?c)))))", "(holding ?c))))))", (15, 50), "unbalanced ')'"),
 ])

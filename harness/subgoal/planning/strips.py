@@ -104,14 +104,25 @@ def parse_sexprs(text: str, source: str = "<text>", single: bool = False) -> lis
     An unclosed '(' is reported where it is, by the first evidence in the text: a list that
     holds a section or action key it cannot hold (`(:action` inside `(:predicates`, `:effect`
     inside `(and`), or one that holds a line indented no deeper than its own first line; with
-    no evidence, the innermost list still open at the end. With single=True (a PDDL file: one definition) an extra ')' that ends the
-    first definition early, before more sections or another ')', is reported at that ')'."""
+    no evidence, the innermost list still open at the end. With single=True (a PDDL file: one
+    definition) an extra ')' that ends the definition early, before another ')' or a symbol, is
+    reported at that ')'."""
     stack: list[_Open] = []
     top: list[SExpr] = []
     # the first evidence of each kind: (where it is, the list it blames, what it says)
     blame: tuple[tuple[int, int], SList, str] | None = None          # a misplaced key
     indent_blame: tuple[tuple[int, int], SList, str] | None = None   # a line not indented
+    extra: PddlError | None = None      # an (:action ...) closed before one of its keys
     line_indent = 0
+
+    def early_end() -> PddlError | None:
+        """With single=True and the definition already closed: its ')' was an extra one."""
+        first_list = top[0] if single and top else None
+        if not isinstance(first_list, SList) or first_list.end is None:
+            return None
+        return PddlError(source, *first_list.end, f"extra ')': it ends the definition opened "
+                                                  f"at {first_list.line}:{first_list.col} early")
+
     for tok, line, col, first in _tokens(text, source):
         if first:
             line_indent = col - 1
@@ -126,18 +137,18 @@ def parse_sexprs(text: str, source: str = "<text>", single: bool = False) -> lis
             stack.append(_Open(SList([], line, col), line_indent))
         elif tok == ")":
             if not stack:
-                if single and len(top) > 1 and isinstance(top[0], SList) and top[0].end:
-                    el, ec = top[0].end
-                    raise PddlError(source, el, ec, f"extra ')': it ends the definition opened "
-                                                    f"at {top[0].line}:{top[0].col} early")
-                raise PddlError(source, line, col, "unbalanced ')'")
+                # right after the definition's own ')' this one is the extra; later, the
+                # definition's ')' was (it came early, and more text followed it)
+                raise extra or (early_end() if len(top) > 1 else None) or PddlError(
+                    source, line, col, "unbalanced ')'")
             done = stack.pop().lst
             done.end = (line, col)
             (stack[-1].lst.items if stack else top).append(done)
         else:
             sym = Sym(tok.lower(), tok, line, col)
             if not stack:
-                raise PddlError(source, line, col, f"symbol {tok!r} outside any '(...)'")
+                raise extra or early_end() or PddlError(source, line, col,
+                                                        f"symbol {tok!r} outside any '(...)'")
             cur_list = stack[-1].lst
             if blame is None:
                 if not cur_list.items and sym.text in SECTION_KEYS and len(stack) > 2:
@@ -147,6 +158,15 @@ def parse_sexprs(text: str, source: str = "<text>", single: bool = False) -> lis
                         isinstance(cur_list.items[0], Sym)
                         and cur_list.items[0].text in (":action", ":durative-action")):
                     blame = ((line, col), cur_list, f"{sym.raw} at {line}:{col} is inside it")
+                    done = cur_list.items[-1]
+                    if (extra is None and isinstance(done, SList) and done.end and done.items
+                            and isinstance(done.items[0], Sym)
+                            and done.items[0].text in (":action", ":durative-action")):
+                        # the action just before the key was closed early: by an extra ')'
+                        extra = PddlError(source, *done.end,
+                                          f"extra ')': it ends the ({done.items[0].raw} ...) "
+                                          f"opened at {done.line}:{done.col} before its "
+                                          f"{sym.raw} at {line}:{col}")
             cur_list.items.append(sym)
     if stack:
         # the evidence on the earlier line wins; on one line, a misplaced key (sort is stable)
