@@ -253,3 +253,12 @@ def test_a_forked_child_starts_its_own_worker() -> None:
     _, status = os.waitpid(child, 0)
     assert os.waitstatus_to_exitcode(status) == 0
     assert worker_pid() == parent_worker and len(solve(domain_path("soccer"), text).steps) == 2
+
+
+def test_a_request_bigger_than_a_pipe_buffer() -> None:
+    """The request is written in full even when it is far bigger than the pipe's buffer."""
+    text = (PDDL_DIR / "kitchen-s1-example-problem.pddl").read_text()
+    padded = "".join(f"; padding line {i} " + "x" * 80 + "\n" for i in range(12000)) + text
+    assert len(padded) > 1_000_000
+    plan = solve(domain_path("kitchen"), padded)
+    assert [str(s) for s in plan.steps] == SHIPPED["kitchen-s1-example-problem"][1]

@@ -136,15 +136,20 @@ def choose_search(dom: Domain, prob: Problem) -> str:
     return "bfs" if fluent_atoms(dom, prob) <= AUTO_BFS_MAX_FLUENT_ATOMS else "gbf"
 
 
-def _describe_exit(code: int | None) -> str:
-    if code is None:
-        return "still running"
+def _describe_exit(code: int) -> str:
     if code < 0:
         try:
             return f"killed by signal {-code} ({signal.Signals(-code).name})"
         except ValueError:
             return f"killed by signal {-code}"
     return f"exit code {code}"
+
+
+def _write_all(proc: subprocess.Popen[bytes], data: bytes) -> None:
+    assert proc.stdin is not None
+    view = memoryview(data)
+    while view:
+        view = view[proc.stdin.write(view) or 0:]
 
 
 class _Worker:
@@ -155,7 +160,6 @@ class _Worker:
         self.stderr: IO[bytes] | None = None
         self.owner = os.getpid()
         self.lock = threading.Lock()
-        self.started = 0        # how many worker processes this process has started
 
     @property
     def pid(self) -> int | None:
@@ -167,7 +171,6 @@ class _Worker:
             [sys.executable, str(WORKER_SCRIPT), str(os.getpid())], stdin=subprocess.PIPE,
             stdout=subprocess.PIPE, stderr=self.stderr, env={**os.environ, "PYTHONHASHSEED": "0"},
             cwd=tempfile.gettempdir(), bufsize=0)
-        self.started += 1
         return self.proc
 
     def _stderr_tail(self) -> str:
@@ -213,13 +216,11 @@ class _Worker:
             line = json.dumps(req).encode() + b"\n"
             proc = self._ready()
             try:
-                assert proc.stdin is not None
-                proc.stdin.write(line)
+                _write_all(proc, line)
             except BrokenPipeError:         # it died just now, before reading: once more
                 self.stop()
                 proc = self._start()
-                assert proc.stdin is not None
-                proc.stdin.write(line)
+                _write_all(proc, line)
             assert proc.stdout is not None
             fd = proc.stdout.fileno()
             chunks: list[bytes] = []
@@ -315,11 +316,10 @@ def solve(domain: str | Path, problem: str | Path, time_limit: float = 30.0,
     if search == "auto":
         search = "bfs"
     what = f"{dom_src} / {prob_src}"
+    if importlib.util.find_spec("pyperplan") is None:     # found, not imported
+        raise PlannerError(f"pyperplan is not installed for {sys.executable} (run `make setup`)")
     t0 = time.monotonic()
     if warm:
-        if importlib.util.find_spec("pyperplan") is None:
-            raise PlannerError(f"pyperplan is not installed for {sys.executable} "
-                               f"(run `make setup`)")
         answer = _WORKER.request({"domain": plan_dom, "problem": plan_prob, "search": search,
                                   "heuristic": None if search in BLIND_SEARCHES else HEURISTIC},
                                  time_limit, what)
@@ -328,9 +328,6 @@ def solve(domain: str | Path, problem: str | Path, time_limit: float = 30.0,
             raise PlannerError(f"pyperplan failed on {what}: {answer['error']}", output)
         lines = answer["plan"]
     else:
-        if importlib.util.find_spec("pyperplan") is None:
-            raise PlannerError(f"pyperplan is not installed for {sys.executable} "
-                               f"(run `make setup`)")
         lines, output = _plan_once(plan_dom, plan_prob, search, time_limit, what)
     seconds = time.monotonic() - t0
     if lines is None:
