@@ -313,6 +313,11 @@ def test_unused_requirements_are_warnings() -> None:
     assert parse_domain("(define (domain n) (:requirements :strips :typing) (:predicates (p))"
                         " (:action a :effect (p)))", "n.pddl").warnings == [
         "n.pddl:1:43: warning: requirement :typing is declared but never used (accepted)"]
+    assert parse_domain("(define (domain n) (:requirements :typing) (:predicates (p ?x))"
+                        " (:action a :parameters (?x) :effect (p ?x)))", "n.pddl").warnings == [
+        "n.pddl:1:35: warning: requirement :typing is declared but never used (accepted)"]
+    assert parse_domain("(define (domain n) (:requirements :typing) (:types t) (:predicates (p))"
+                        " (:action a :parameters (?x - t) :effect (p)))").warnings == []
 
 
 def test_constructs_used_without_their_requirement_are_warnings() -> None:

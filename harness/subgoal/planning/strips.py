@@ -291,7 +291,6 @@ class Problem:
     init: frozenset[Fact]
     goal: frozenset[Fact]
     goal_neg: frozenset[Fact] = frozenset()  # (not (p ...)) in the goal: must end false
-    warnings: list[str] = field(default_factory=list)
 
 
 # --- reading helpers --------------------------------------------------------------------------
@@ -565,7 +564,8 @@ def _parse_action(r: _Reader, s: SList, dom: Domain,
             act.delete.append(check_atom(lst.items[1], "a deleted atom"))
         else:
             act.add.append(check_atom(lst, "an effect atom"))
-    if params or any(t != "object" for ts in dom.predicates.values() for t in ts):
+    if any(t != "object" for _, t in params) or any(
+            t != "object" for ts in dom.predicates.values() for t in ts):
         used.setdefault("typing", (s.line, s.col))
     dom.display[name.text] = name.raw
     act.line, act.col = s.line, s.col
