@@ -161,3 +161,30 @@ def test_is_number_returns_a_bool() -> None:
 
     assert _is_number(" 1e3 ") is True and _is_number("-inf") is True
     assert _is_number("x1") is False and _is_number("") is False
+
+
+def test_text_table_columns_as_numbers_or_text(tmp_path: Path) -> None:
+    """A text table reads every cell as text; only the columns asked for must be numbers (in
+    the order asked), a column is text when no cell of it is a number, `where` keeps rows with
+    their file lines for later errors."""
+    from subgoal.learn.csvio import read_text_table
+
+    p = tmp_path / "b.csv"
+    p.write_text("k,v,failure,mixed\n0,1.5,none,1\n1,2.5,timeout,x\n\n2,3.5,none,3\n")
+    t = read_text_table(p)
+    assert t.names == ["k", "v", "failure", "mixed"] and t.lines == [2, 3, 5]
+    assert t.is_text("failure") and not t.is_text("mixed") and not t.is_text("v")
+    assert t.numbers(["v", "k"]).data.tolist() == [[1.5, 0.0], [2.5, 1.0], [3.5, 2.0]]
+    assert t.numbers(["v", "k"]).names == ["v", "k"]
+    with pytest.raises(DataError, match=r"b.csv:3: column 4 'mixed': 'x' is not a number"):
+        t.numbers(["mixed"])
+    kept = t.where([True, False, True])
+    assert kept.lines == [2, 5] and kept.numbers(["mixed"]).data[:, 0].tolist() == [1.0, 3.0]
+    with pytest.raises(DataError, match=r"b.csv:3: column 3 'failure': 'timeout' is not a"):
+        t.where([False, True, False]).numbers(["failure"])
+    with pytest.raises(DataError, match=r"b.csv: unknown column 'w' \(columns: k, v, "):
+        t.numbers(["w"])
+    empty = tmp_path / "e.csv"
+    empty.write_text("a,b\n")
+    assert not read_text_table(empty).is_text("a")  # no rows: not text, nothing to ignore
+    assert read_csv(empty).data.shape == (0, 2)
