@@ -309,3 +309,105 @@ def test_refusals_of_the_extractor() -> None:
     cs = causal_links([bare(1)], set(), set())
     with pytest.raises(KeyError, match="no causal link"):
         cs.producer(1, ("p",))
+
+
+# --- negative preconditions: links that keep a fact false ----------------------------------------
+
+def runs_neg(steps: list[GroundStep], order: list[int], init: frozenset, goal: frozenset,
+             goal_neg: frozenset) -> bool:
+    """STRIPS with negative preconditions: a step also needs its pre_neg false before it."""
+    state = init
+    for k in order:
+        s = steps[k - 1]
+        if not s.pre <= state or s.pre_neg & state:
+            return False
+        state = apply(state, s)
+    return goal <= state and not goal_neg & state
+
+
+@st.composite
+def neg_plans(draw: st.DrawFn) -> tuple[list[GroundStep], frozenset, frozenset, frozenset]:
+    """A random plan of 1..5 steps with positive and negative preconditions and goals: mostly
+    valid (drawn from what holds, resp. does not hold, where they are needed), some not."""
+    init = draw(subsets)
+    valid = draw(st.integers(0, 4)) > 0
+    state = init
+    steps = []
+    for k in range(1, draw(st.integers(1, 5)) + 1):
+        pos = sorted(state) if valid else FACTS
+        neg = sorted(set(FACTS) - state) if valid else FACTS
+        pre = frozenset(draw(st.sets(st.sampled_from(pos), max_size=2))) if pos else frozenset()
+        pre_neg = frozenset(draw(st.sets(st.sampled_from(neg), max_size=2))) if neg else frozenset()
+        delete, add = draw(subsets), draw(subsets)
+        if delete and draw(st.integers(0, 2)) == 0:   # deletes and re-adds a fact
+            add = add | {draw(st.sampled_from(sorted(delete)))}
+        s = GroundStep(k, f"a{k}", f"A{k}", (), pre, add, delete, pre_neg)
+        steps.append(s)
+        state = apply(state, s)
+    pos = sorted(state) if valid else FACTS
+    neg = sorted(set(FACTS) - state) if valid else FACTS
+    goal = frozenset(draw(st.sets(st.sampled_from(pos), max_size=2))) if pos else frozenset()
+    goal_neg = frozenset(draw(st.sets(st.sampled_from(neg), max_size=2))) if neg else frozenset()
+    return steps, init, goal, goal_neg
+
+
+@PROPERTY
+@given(plan=neg_plans())
+def test_negative_preconditions_match_brute_force(plan) -> None:
+    """A negated link's producer is the latest step before its consumer that leaves the fact
+    false (deletes it without re-adding it), or the initial state; its threats are the steps
+    that add the fact; InvalidPlan exactly for the plans that do not run; every order the
+    partial order allows runs under the negative semantics."""
+    steps, init, goal, goal_neg = plan
+    n = len(steps)
+    if not runs_neg(steps, list(range(1, n + 1)), init, goal, goal_neg):
+        with pytest.raises(InvalidPlan):
+            causal_links(steps, init, goal, goal_neg)
+        return
+    cs = causal_links(steps, init, goal, goal_neg)
+    want = set(brute_links([GroundStep(s.index, s.action, s.display, (), s.pre, s.add,
+                                       s.delete) for s in steps], init, goal))
+    for c, facts in [(s.index, s.pre_neg) for s in steps] + [(n + 1, goal_neg)]:
+        for f in facts:
+            falsifiers = [k for k in range(1, c) if f in steps[k - 1].delete - steps[k - 1].add]
+            want.add(CausalLink(max(falsifiers) if falsifiers else 0, c, f, True))
+    assert set(cs.links) == want and len(cs.links) == len(want)
+    for l in cs.links:
+        assert cs.producer(l.consumer, l.fact, l.negated) == l.producer
+    threats = set()
+    for l in want:
+        for t in steps:
+            undoes = l.fact in t.add if l.negated else l.fact in t.delete - t.add
+            if t.index in (l.producer, l.consumer) or not undoes:
+                continue
+            threats.add(Threat(t.index, l, "demotion" if t.index < l.producer else "promotion"))
+    assert set(cs.threats) == threats
+    full = closure(set(cs.orderings), n + 2)
+    allowed = [list(p) for p in itertools.permutations(range(1, n + 1))
+               if all((p[j], p[i]) not in full for i in range(n) for j in range(i + 1, n))]
+    assert all(runs_neg(steps, order, init, goal, goal_neg) for order in allowed)
+    assert linearisations(cs) == allowed
+
+
+def test_a_step_that_adds_a_fact_another_needs_false_is_ordered_after_it() -> None:
+    """Step 1 needs (door-open) false, step 2 opens the door: without the negated link's threat
+    the partial order would let step 2 run first, and step 1 would then fail."""
+    door, q = ("door-open",), ("q",)
+    steps = [GroundStep(1, "a", "a", (), frozenset(), frozenset({q}), frozenset(),
+                        frozenset({door})),
+             GroundStep(2, "b", "b", (), frozenset(), frozenset({door}), frozenset())]
+    cs = causal_links(steps, set(), {q, door})
+    assert CausalLink(0, 1, door, True) in cs.links
+    assert [(t.step, t.resolution, t.ordering) for t in cs.threats] == [(2, "promotion", (1, 2))]
+    assert linearisations(cs) == [[1, 2]]
+    assert "  init --(not (door-open))--> 1" in cs.describe()
+    assert "  step 2 adds (door-open) of link init->1: promotion, 1 < 2" in cs.describe()
+    with pytest.raises(InvalidPlan, match=r"^\(not \(door-open\)\), needed by step 1: "
+                                          r"\(door-open\) holds initially"):
+        causal_links(steps, {door}, {q})
+    opens_first = [GroundStep(1, "b", "b", (), frozenset(), frozenset({door}), frozenset()),
+                   GroundStep(2, "a", "a", (), frozenset(), frozenset({q}), frozenset(),
+                              frozenset({door}))]
+    with pytest.raises(InvalidPlan, match=r"^step 1 \(b\) adds \(door-open\), which step 2 "
+                                          r"needs false$"):
+        causal_links(opens_first, set(), {q})

@@ -291,3 +291,24 @@ def test_soccer_as_bindings_gives_the_builtin_chain(tmp_path: Path) -> None:
         own = instantiate(b.world, steps, links, builtin.anchoring)
         assert own.to_chain_dict() == builtin.instantiation.to_chain_dict()
         assert own.describe() == builtin.instantiation.describe()
+
+
+def test_cli_prints_the_domains_warnings_and_the_search(tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    """A requirement the domain declares but never uses is accepted: `subgoal plan` prints the
+    reader's one warning line (file:line:column) on stderr and plans; the listing names the
+    search that ran."""
+    text = (EXAMPLE / "domain.pddl").read_text()
+    assert "(:requirements :strips :typing)" in text
+    domain = tmp_path / "domain.pddl"
+    domain.write_text(text.replace("(:requirements :strips :typing)",
+                                   "(:requirements :strips :typing :adl)"))
+    line = next(k for k, ln in enumerate(text.splitlines(), 1) if ":requirements" in ln)
+    col = text.splitlines()[line - 1].index(":typing") + len(":typing") + 2
+    assert main(["plan", "--domain", str(domain), "--problem", str(EXAMPLE / "problem.pddl"),
+                 "--bindings", str(_bindings(tmp_path, TEXT.replace(
+                     'models = "models"', f'models = "{EXAMPLE / "models"}"')))]) == 0
+    out, err = capsys.readouterr()
+    assert err == f"{domain}:{line}:{col}: warning: requirement :adl is declared but never used " \
+                  f"(accepted)\n"
+    assert "\nplanner: pyperplan (bfs), 8 steps in " in out

@@ -124,8 +124,10 @@ def _plan(args: argparse.Namespace) -> int:
         out = Path(args.chain_out)
         spec: dict[str, Any] = result.instantiation.to_chain_dict(out.resolve().parent)
         out.write_text(json.dumps(spec, indent=1) + "\n")
+    for warning in result.plan.domain.warnings:
+        print(warning, file=sys.stderr)
     print(f"subgoal plan: {source}")
-    print(f"planner: pyperplan, {len(result.plan.steps)} steps in "
+    print(f"planner: pyperplan ({result.plan.search}), {len(result.plan.steps)} steps in "
           f"{result.plan.seconds:.2f} s\n")
     if args.show_problem:
         print(result.anchoring.problem_text())

@@ -66,7 +66,8 @@ def plan_chain(world: str, belief: Belief,
     """Anchor, plan, link and instantiate. `models`: catalogue action type -> model table (or
     None; models can also be attached later with chain.set_model)."""
     anch, plan = plan_abstract(world, belief, time_limit)
-    links = causal_links(plan.steps, plan.problem.init, plan.problem.goal)
+    links = causal_links(plan.steps, plan.problem.init, plan.problem.goal,
+                         plan.problem.goal_neg)
     inst = instantiate(world, plan.steps, links, anch, models)
     return PlanResult(world, anch, plan, links, inst)
 
@@ -76,6 +77,7 @@ def plan_bindings(b: Bindings, models: Mapping[str, ModelTable | None] | None = 
     """Plan a user's domain and problem (subgoal.planning.bindings.load_bindings), link and
     instantiate it by the same path as the built-in worlds."""
     plan = solve(b.domain_path, b.problem_path.read_text(), time_limit=time_limit)
-    links = causal_links(plan.steps, plan.problem.init, plan.problem.goal)
+    links = causal_links(plan.steps, plan.problem.init, plan.problem.goal,
+                         plan.problem.goal_neg)
     inst = instantiate(b.world, plan.steps, links, b.anchoring, models)
     return PlanResult(b.world.name, b.anchoring, plan, links, inst)

@@ -7,6 +7,10 @@ Steps are numbered 1..n; 0 is the initial state and n+1 the goal (pseudo-steps).
   between p and c that deletes f (checked).
 - A threat: a step t (not p, not c) that deletes f. In the sequential plan t lies before p
   (resolved by demotion: t < p) or after c (promotion: c < t).
+- Negative preconditions (strips.GroundStep.pre_neg, Problem.goal_neg): a negated link
+  (p, c, not f) says that step p makes f false for c: p is the latest step before c that deletes
+  f without adding it again (or 0 when no step before c touches f and f is not initially true);
+  its threats are the steps that add f.
 - The partial order: 0 < every step < n+1, p < c for every link, and the threat orderings;
   `orderings` is its transitive reduction. Any linearisation of it executes correctly.
 """
@@ -22,11 +26,16 @@ class CausalLink:
     producer: int       # 0: initial state
     consumer: int       # n+1: the goal
     fact: Fact
+    negated: bool = False   # the consumer needs `fact` false (a negative precondition)
+
+    def label(self, display: dict[str, str] | None = None) -> str:
+        f = fact_str(self.fact, display)
+        return f"(not {f})" if self.negated else f
 
 
 @dataclass(frozen=True, order=True)
 class Threat:
-    step: int           # the step deleting link.fact
+    step: int           # the step deleting link.fact (adding it, for a negated link)
     link: CausalLink
     resolution: str     # "demotion" (step < producer) or "promotion" (consumer < step)
 
@@ -56,11 +65,12 @@ class CausalStructure:
     def goal(self) -> int:
         return self.n + 1
 
-    def producer(self, consumer: int, fact: Fact) -> int:
+    def producer(self, consumer: int, fact: Fact, negated: bool = False) -> int:
         for l in self.links:
-            if l.consumer == consumer and l.fact == fact:
+            if l.consumer == consumer and l.fact == fact and l.negated == negated:
                 return l.producer
-        raise KeyError(f"no causal link for {fact_str(fact)} into step {consumer}")
+        what = f"(not {fact_str(fact)})" if negated else fact_str(fact)
+        raise KeyError(f"no causal link for {what} into step {consumer}")
 
     def links_from(self, producer: int) -> list[CausalLink]:
         return [l for l in self.links if l.producer == producer]
@@ -99,11 +109,12 @@ class CausalStructure:
     def describe(self, display: dict[str, str] | None = None) -> str:
         lines = ["causal links:"]
         for l in self.links:
-            lines.append(f"  {self.name(l.producer):>4} --{fact_str(l.fact, display)}--> "
+            lines.append(f"  {self.name(l.producer):>4} --{l.label(display)}--> "
                          f"{self.name(l.consumer)}")
         lines.append("threats:" + ("" if self.threats else " none"))
         for t in self.threats:
-            lines.append(f"  step {t.step} deletes {fact_str(t.link.fact, display)} of link "
+            verb = "adds" if t.link.negated else "deletes"
+            lines.append(f"  step {t.step} {verb} {fact_str(t.link.fact, display)} of link "
                          f"{self.name(t.link.producer)}->{self.name(t.link.consumer)}: "
                          f"{t.resolution}, {self.name(t.ordering[0])} < {self.name(t.ordering[1])}")
         lines.append("partial order: " + ", ".join(f"{self.name(a)} < {self.name(b)}"
@@ -112,44 +123,58 @@ class CausalStructure:
 
 
 def causal_links(steps: list[GroundStep], init: frozenset[Fact] | set[Fact],
-                 goal: frozenset[Fact] | set[Fact]) -> CausalStructure:
+                 goal: frozenset[Fact] | set[Fact],
+                 goal_neg: frozenset[Fact] | set[Fact] = frozenset()) -> CausalStructure:
+    """The links, threats and partial order of a sequential plan; `goal_neg`: facts the goal
+    needs false. Raises InvalidPlan if the plan does not execute."""
     n = len(steps)
-    consumers: list[tuple[int, frozenset[Fact]]] = [(s.index, s.pre) for s in steps]
-    consumers.append((n + 1, frozenset(goal)))
     for k, s in enumerate(steps, 1):
         if s.index != k:
             raise ValueError(f"plan steps must be numbered 1..n in order; step {k} has {s.index}")
+    consumers: list[tuple[int, frozenset[Fact], bool]] = []
+    for s in steps:
+        consumers += [(s.index, s.pre, False), (s.index, s.pre_neg, True)]
+    consumers += [(n + 1, frozenset(goal), False), (n + 1, frozenset(goal_neg), True)]
     links: list[CausalLink] = []
-    for c, pre in consumers:
+    for c, pre, negated in consumers:
+        who = "the goal" if c == n + 1 else f"step {c}"
         for f in sorted(pre):
             producer = None
             for k in range(c - 1, 0, -1):
                 sk = steps[k - 1]
-                if f in sk.add:
+                # a step that deletes and adds f leaves it true
+                makes, breaks = (f in sk.delete and f not in sk.add, f in sk.add) if negated \
+                    else (f in sk.add, f in sk.delete)
+                if makes:
                     producer = k
                     break
-                if f in sk.delete:
-                    raise InvalidPlan(f"step {k} {sk} deletes {fact_str(f)}, which "
-                                      f"{'the goal' if c == n + 1 else f'step {c}'} needs")
+                if breaks:
+                    if negated:
+                        raise InvalidPlan(f"step {k} {sk} adds {fact_str(f)}, which {who} "
+                                          f"needs false")
+                    raise InvalidPlan(f"step {k} {sk} deletes {fact_str(f)}, which {who} needs")
             if producer is None:
-                if f not in init:
-                    raise InvalidPlan(f"{fact_str(f)}, needed by "
-                                      f"{'the goal' if c == n + 1 else f'step {c}'}, holds "
-                                      f"neither initially nor after an earlier step")
+                if negated and f in init:
+                    raise InvalidPlan(f"(not {fact_str(f)}), needed by {who}: {fact_str(f)} "
+                                      f"holds initially and no earlier step deletes it")
+                if not negated and f not in init:
+                    raise InvalidPlan(f"{fact_str(f)}, needed by {who}, holds neither "
+                                      f"initially nor after an earlier step")
                 producer = 0
-            links.append(CausalLink(producer, c, f))
+            links.append(CausalLink(producer, c, f, negated))
     threats: list[Threat] = []
     for l in links:
         for t in steps:
             k = t.index
-            if k in (l.producer, l.consumer) or l.fact not in t.delete or l.fact in t.add:
+            undoes = l.fact in t.add if l.negated else (l.fact in t.delete and l.fact not in t.add)
+            if k in (l.producer, l.consumer) or not undoes:
                 continue
             if k < l.producer:
                 threats.append(Threat(k, l, "demotion"))
             elif k > l.consumer:
                 threats.append(Threat(k, l, "promotion"))
             else:  # pragma: no cover - excluded by the producer search above
-                raise InvalidPlan(f"step {k} deletes {fact_str(l.fact)} inside its link")
+                raise InvalidPlan(f"step {k} undoes {l.label()} inside its link")
     edges = {(0, k) for k in range(1, n + 2)} | {(k, n + 1) for k in range(1, n + 1)}
     edges |= {(l.producer, l.consumer) for l in links}
     edges |= {t.ordering for t in threats}

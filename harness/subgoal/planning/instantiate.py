@@ -520,7 +520,10 @@ def instantiate(world: str | WorldSchemas, steps: list[GroundStep], links: Causa
         cur[var] = (pid, 1.0, 0.0)
 
     # Links out of the initial state must agree with the belief (anchoring consistency).
+    # A negated link (a negative precondition) has no continuous meaning: it binds nothing.
     for l in links.links_from(0):
+        if l.negated:
+            continue
         consumer = steps[l.consumer - 1] if l.consumer <= len(steps) else None
         meaning = _meaning(ws, l.fact)(Use(l.fact, 0, consumer), anchoring)
         for var, spec in meaning.items():
@@ -551,6 +554,8 @@ def instantiate(world: str | WorldSchemas, steps: list[GroundStep], links: Causa
             if f[0] in sch.purpose:
                 apply(_meaning(ws, f)(Use(f, j, None), anchoring), f"{fact_str(f, anchoring.display)} (purpose)")
         for l in links.links_from(j):
+            if l.negated:
+                continue
             consumer = steps[l.consumer - 1] if l.consumer <= len(steps) else None
             who = "goal" if consumer is None else f"step {l.consumer} {consumer.display}"
             apply(_meaning(ws, l.fact)(Use(l.fact, j, consumer), anchoring),
