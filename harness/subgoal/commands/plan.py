@@ -57,13 +57,9 @@ def _named_folder(path: str | Path | None, what: str) -> Path | None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from subgoal.errors import SubgoalError
-    from subgoal.planning.planner import PlannerError
-    try:
-        return _plan(args)
-    except (PlannerError, SubgoalError, ValueError, OSError) as exc:
-        print(f"subgoal plan: error: {exc}", file=sys.stderr)
-        return 1
+    """Planner, bindings and OS errors become one line in subgoal.cli.main, as for every
+    command."""
+    return _plan(args)
 
 
 def _builtin(args: argparse.Namespace) -> tuple[PlanResult, str, Path]:
@@ -117,6 +113,9 @@ def _plan(args: argparse.Namespace) -> int:
                          "--problem P.pddl --bindings B.toml (see subgoal plan --help)")
     if any(own) and args.example:
         raise ValueError("--example belongs to --scenario")
+    from subgoal.paths import check_output_file
+    check_output_file(args.write_problem, "--write-problem")
+    check_output_file(args.chain_out, "--chain-out")
     result, source, directory = _own(args) if any(own) else _builtin(args)
     if args.write_problem:
         Path(args.write_problem).write_text(result.anchoring.problem_text())
