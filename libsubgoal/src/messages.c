@@ -503,8 +503,17 @@ static sg_status build(const subgoal_chain_request_t *m, const sg_registry *regi
             refs[j].offset = m->param_offset[a][j];
         }
         st = sg_chain_add_action_refs(chain, type, model, refs, (size_t)m->n_params[a]);
+        if (st == SG_E_MODEL_TYPE || st == SG_E_FEATURE_COUNT) /* the model does not fit */
+            return fail(err, st, "model_name", a, -1);
         if (st != SG_OK)
             return fail(err, st, "action_type", a, -1);
+    }
+    if (models) { /* complete: the free ranges within the domains (sg_chain_validate) */
+        size_t fa, fj;
+        st = sg_chain_validate_detail(chain, &fa, &fj);
+        if (st != SG_OK)
+            return fail(err, st, fj != SIZE_MAX ? "param_id" : "model_name", (int32_t)fa,
+                        fj != SIZE_MAX ? (int32_t)fj : -1);
     }
     return SG_OK;
 }

@@ -328,6 +328,29 @@ static void test_build_chain(void)
     /* a model whose feature count does not fit the type */
     models[1].model = &m5;
     CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 1, c, &err), SG_E_NO_MODEL);
+    /* a model of another type: refused at its model_name (both types have 5 features) */
+    models[1].model = &m5b;
+    models[0].model = &m5b;
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 2, c, &err), SG_E_MODEL_TYPE);
+    CHECK(err.status == SG_E_MODEL_TYPE && err.index == 0 && err.sub == -1 &&
+          strcmp(err.field, "model_name") == 0);
+    CHECK_EQ_INT(sg_chain_n_actions(c), 0);
+    models[0].model = &m5;
+    /* a free speed (id 14, slot 7) beyond goto_pose's domain [0, 2] m/s: refused at the first
+     * parameter that reads it, approachBall's vg (action 0, parameter 7); at 2 accepted */
+    g_req.id_hi[7] = nextafter(2.0, 3.0);
+    CHECK_EQ_INT(sg_msg_check_chain_request(&g_req, &g_reg, &err), SG_OK); /* a valid message */
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 2, c, &err), SG_E_RANGE_DOMAIN);
+    CHECK(err.status == SG_E_RANGE_DOMAIN && err.index == 0 && err.sub == 7 &&
+          strcmp(err.field, "param_id") == 0);
+    CHECK_EQ_INT(sg_chain_n_actions(c), 0);
+    g_req.id_hi[7] = 2.0;
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, models, 2, c, &err), SG_OK);
+    /* without models the chain is not complete, so not validated */
+    g_req.id_hi[7] = 5.0;
+    CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, NULL, 0, c, &err), SG_OK);
+    CHECK_EQ_INT(sg_chain_validate(c), SG_E_NO_MODEL);
+    g_req.id_hi[7] = 0.3;
     /* without models */
     CHECK_EQ_INT(sg_msg_build_chain(&g_req, &g_reg, NULL, 0, c, &err), SG_OK);
     CHECK_EQ_INT(sg_chain_validate(c), SG_E_NO_MODEL);

@@ -95,8 +95,11 @@ sg_status sg_msg_decode_chain_request(const void *buf, size_t len, const sg_regi
  * msg->n_actions actions and msg->n_ids ids, e.g. SG_MSG_MAX_ACTIONS and SG_MSG_MAX_IDS): ids
  * are bound or made free, then the actions are added with their references. Each action's model
  * is looked up by name in models[0..n_models): SG_E_NO_MODEL (err->index = the action) if absent.
- * models == NULL adds every action without a model (sg_chain_set_model later). The request is
- * checked first, as by sg_msg_check_chain_request. */
+ * models == NULL adds every action without a model (sg_chain_set_model later). With models the
+ * chain is validated too (sg_chain_validate): a model of another type or feature count is
+ * SG_E_MODEL_TYPE or SG_E_FEATURE_COUNT at model_name[action], a free range outside a
+ * parameter's domain SG_E_RANGE_DOMAIN at param_id[action][param]. The request is checked
+ * first, as by sg_msg_check_chain_request. */
 sg_status sg_msg_build_chain(const subgoal_chain_request_t *msg, const sg_registry *registry,
                              const sg_model_entry *models, size_t n_models, sg_chain *chain,
                              sg_msg_error *err);
