@@ -89,7 +89,9 @@ def _cost(args: argparse.Namespace) -> int:
     from subgoal.core.chain import ActionChain
 
     chain = ActionChain.from_json(args.chain)
-    chain.validate()  # libsubgoal checks every value against the catalogue's domains
+    # libsubgoal checks every free range against the catalogue's domains (bound values are
+    # givens, not checked: docs/chain-format.md)
+    chain.validate()
     x = parse_free_values(args.x, chain) if args.x is not None else chain.default_x()
     total, per = chain.cost(x)
     print(chain.listing(x))

@@ -42,7 +42,9 @@ def _run(args: argparse.Namespace) -> int:
                                                  and args.accept_fraction >= 0):
         raise UsageError(f"--accept-fraction {args.accept_fraction}: must be a number >= 0")
     chain = ActionChain.from_json(args.chain)
-    chain.validate()  # libsubgoal checks every value against the catalogue's domains
+    # libsubgoal checks every free range against the catalogue's domains (bound values are
+    # givens, not checked: docs/chain-format.md)
+    chain.validate()
     if not 0 <= args.first_action < len(chain.actions):
         raise UsageError(f"--first-action {args.first_action}: the chain has actions "
                          f"0..{len(chain.actions) - 1}")
