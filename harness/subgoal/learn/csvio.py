@@ -22,6 +22,14 @@ class DataError(ValueError):
     """Bad input data; the message names the file and, where it applies, line and column."""
 
 
+def _column_index(path: str, names: list[str], name: str) -> int:
+    """The index of column `name` of a CSV file's header, or a DataError listing the columns."""
+    try:
+        return names.index(name)
+    except ValueError:
+        raise DataError(f"{path}: unknown column {name!r} (columns: {', '.join(names)})") from None
+
+
 @dataclass
 class Table:
     path: str
@@ -29,11 +37,7 @@ class Table:
     data: np.ndarray  # (rows, columns)
 
     def column(self, name: str) -> int:
-        try:
-            return self.names.index(name)
-        except ValueError:
-            raise DataError(f"{self.path}: unknown column {name!r} (columns: "
-                            f"{', '.join(self.names)})") from None
+        return _column_index(self.path, self.names, name)
 
 
 def _is_number(text: str) -> bool:
@@ -53,11 +57,7 @@ class TextTable:
     lines: list[int]        # the file line of each row
 
     def column(self, name: str) -> int:
-        try:
-            return self.names.index(name)
-        except ValueError:
-            raise DataError(f"{self.path}: unknown column {name!r} (columns: "
-                            f"{', '.join(self.names)})") from None
+        return _column_index(self.path, self.names, name)
 
     def is_text(self, name: str) -> bool:
         """No cell of the column is a number (a text column such as babble's `failure`); a
