@@ -184,9 +184,16 @@ static void solve(rf_problem *p, sg_refine_mode mode)
         rf_search_ga(p);
     else if (mode == SG_REFINE_EXACT)
         (void)rf_search_exact(p);
-    else if (p->direct)
-        (void)rf_search_exact(p); /* structure known: branch and bound within the budget */
-    else
+    else if (p->direct) { /* structure known: branch and bound within the budget */
+        /* stopped short of the budget uncertified (too deep, a box it could not split): the
+         * local search goes on from its best point with the rest; the lower bound stays
+         * valid, and certifies the result if the search reaches it */
+        if (rf_search_exact(p) != SG_OK && p->err == SG_OK && rf_can_eval(p)) {
+            rf_resume_from_best(p);
+            rf_search_ils(p);
+            p->certified = p->fb - p->lower_bound <= p->opt->tolerance * fabs(p->fb);
+        }
+    } else
         rf_search_ils(p);
 }
 

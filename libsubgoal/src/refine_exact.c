@@ -233,32 +233,6 @@ static sg_real box_bound(rf_problem *p, const sg_real *blo, const sg_real *bhi, 
     return total;
 }
 
-/* Whether the rounded feature at v is <= t, exactly as the chain computes it. */
-static int on_left(const sg_affine *m, sg_real v, sg_real t) { return sg_affine_at(m, v) <= t; }
-
-/* Splits [lo, hi] of a variable where the feature crosses t: the children are [lo, c] and
- * [next(c), hi], each entirely on one side. Returns 0 if the box cannot be split there. */
-static int split_point(const sg_affine *m, sg_real lo, sg_real hi, sg_real t, sg_real *c)
-{
-    int side = on_left(m, lo, t), k;
-    sg_real v = rf_inverse(m, t);
-    if (!isfinite(v))
-        return 0;
-    v = v < lo ? lo : (v > hi ? hi : v);
-    for (k = 0; k < 64 && v > lo && on_left(m, v, t) != side; ++k)
-        v = nextafter(v, -INFINITY);
-    for (k = 0; k < 64; ++k) {
-        sg_real nx = nextafter(v, INFINITY);
-        if (nx > hi || on_left(m, nx, t) != side)
-            break;
-        v = nx;
-    }
-    if (on_left(m, v, t) != side || v >= hi || on_left(m, nextafter(v, INFINITY), t) == side)
-        return 0;
-    *c = v;
-    return 1;
-}
-
 /* Evaluates the box corner picked by the slopes g; updates the incumbent. */
 static void eval_corner(rf_problem *p, const sg_real *g)
 {
@@ -319,16 +293,16 @@ static int split_box(rf_problem *p, bnb_state *s)
 {
     const sg_affine *m = &p->pmap[s->sp.a * SG_MAX_PARAMS + s->sp.j];
     size_t v = (size_t)m->var;
-    sg_real c = 0.0, lb1, lb2, rlo, olo = p->blo[v], ohi = p->bhi[v];
+    sg_real c = 0.0, lb1, lb2, rlo = 0.0, olo = p->blo[v], ohi = p->bhi[v];
     split_t s1, s2;
     rf_frame *fr;
-    if (s->top >= p->max_frames || !split_point(m, olo, ohi, s->sp.t, &c)) {
+    /* the children [lo, c] and [rlo, hi], each entirely on one side of the threshold */
+    if (s->top >= p->max_frames || !rf_crossing(m, olo, ohi, s->sp.t, &c, &rlo)) {
         s->complete = 0;
         keep_bound(s, s->cur_lb);
         return 0;
     }
     fr = &p->frames[s->top++];
-    rlo = nextafter(c, INFINITY);
     p->bhi[v] = c;
     lb1 = box_bound(p, p->blo, p->bhi, &s1, NULL);
     p->bhi[v] = ohi;

@@ -52,15 +52,15 @@ static sg_real feature_at(const rf_problem *p, size_t a, size_t j)
     return m->var >= 0 ? sg_affine_at(m, p->x[p->var[m->var]]) : m->offset;
 }
 
-/* Candidates where a feature (affine in x_i) crosses value t: the last point on the "<= t"
- * side and the first one past it. */
+/* Candidates where a feature (affine in x_i) crosses value t within x_i's range: the last
+ * double on one side and the first on the other, exactly (rf_crossing). */
 static void try_crossing(line_state *ls, const sg_affine *m, sg_real t)
 {
-    sg_real v = rf_inverse(m, t);
-    if (!isfinite(v))
+    sg_real c, n;
+    if (!rf_crossing(m, ls->p->lo[ls->i], ls->p->hi[ls->i], t, &c, &n))
         return;
-    try_value(ls, v);
-    try_value(ls, nextafter(v, rf_increasing(m) ? INFINITY : -INFINITY));
+    try_value(ls, c);
+    try_value(ls, n);
 }
 
 /* Exact line search along active variable i when every window action reading it is

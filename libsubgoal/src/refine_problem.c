@@ -84,6 +84,64 @@ sg_real rf_fix(const rf_problem *p, size_t i, sg_real v)
     return v < lo ? lo : (v > hi ? hi : v);
 }
 
+/* --- crossings of a threshold ----------------------------------------------------------------- */
+
+/* The doubles in their order as unsigned integers: neighbours have consecutive keys (-0 and +0
+ * too, which every feature maps alike). */
+static uint64_t order_key(sg_real v)
+{
+    uint64_t b;
+    memcpy(&b, &v, sizeof b);
+    return (b >> 63) ? ~b : b | 0x8000000000000000ull;
+}
+
+static sg_real from_key(uint64_t k)
+{
+    uint64_t b = (k >> 63) ? k & 0x7FFFFFFFFFFFFFFFull : ~k;
+    sg_real v;
+    memcpy(&v, &b, sizeof v);
+    return v;
+}
+
+int rf_crossing(const sg_affine *m, sg_real lo, sg_real hi, sg_real t, sg_real *left,
+                sg_real *right)
+{
+    int side = sg_affine_at(m, lo) <= t, k;
+    uint64_t a, b;
+    sg_real v = rf_inverse(m, t);
+    if ((sg_affine_at(m, hi) <= t) == side)
+        return 0;
+    if (isfinite(v)) { /* the inverse is off by rounding: accept it or a neighbour, proven */
+        sg_real cand[3];
+        v = v < lo ? lo : (v > hi ? hi : v);
+        cand[0] = v;
+        cand[1] = nextafter(v, -INFINITY);
+        cand[2] = nextafter(v, INFINITY);
+        for (k = 0; k < 3; ++k) {
+            sg_real c = cand[k], n = from_key(order_key(c) + 1u);
+            if (c >= lo && c < hi && (sg_affine_at(m, c) <= t) == side &&
+                (sg_affine_at(m, n) <= t) != side) {
+                *left = c;
+                *right = n;
+                return 1;
+            }
+        }
+    }
+    /* bisection: key a on lo's side, key b on the other; each halving keeps that */
+    a = order_key(lo);
+    b = order_key(hi);
+    for (k = 0; k < 64 && b - a > 1u; ++k) {
+        uint64_t mid = a + (b - a) / 2u;
+        if ((sg_affine_at(m, from_key(mid)) <= t) == side)
+            a = mid;
+        else
+            b = mid;
+    }
+    *left = from_key(a);
+    *right = from_key(b);
+    return 1;
+}
+
 /* --- evaluation ------------------------------------------------------------------------------ */
 
 int rf_can_eval(const rf_problem *p) { return p->err == SG_OK && p->evals < p->budget; }
@@ -194,6 +252,18 @@ int rf_start(rf_problem *p)
     p->certified = 0;
     p->lower_bound = -INFINITY;
     return 1;
+}
+
+void rf_resume_from_best(rf_problem *p)
+{
+    size_t i;
+    for (i = 0; i < p->n_var; ++i)
+        p->x[p->var[i]] = p->xt[p->var[i]] = p->xb[p->var[i]];
+    memcpy(p->act, p->act_b, p->count * sizeof(sg_real));
+    p->f = p->fb;
+    ++p->clock;
+    for (i = 0; i < p->count; ++i)
+        p->astamp[i] = p->clock;
 }
 
 /* --- structure ------------------------------------------------------------------------------- */

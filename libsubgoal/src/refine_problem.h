@@ -36,6 +36,15 @@ static inline sg_real rf_inverse(const sg_affine *m, sg_real t)
     return ((m->negate ? -t : t) - m->offset) / m->scale;
 }
 
+/* Where the rounded feature sg_affine_at(m, x) crosses t over [lo, hi] (finite, lo <= hi):
+ * *left receives the last double of [lo, hi] on lo's side of t ("<= t" or "> t"), *right the
+ * next double, the first on the other side. Exact for every range (across 0 too): the rounded
+ * feature is monotone in x, so the crossing is found by the inverse checked on both neighbours,
+ * else by bisection over the ordered doubles (at most 64 halvings, whatever the values).
+ * Returns 0 if [lo, hi] lies on one side (nothing written). */
+int rf_crossing(const sg_affine *m, sg_real lo, sg_real hi, sg_real t, sg_real *left,
+                sg_real *right);
+
 struct rf_frame; /* a branch-and-bound frame (refine_search.h) */
 
 typedef struct rf_problem {
@@ -129,5 +138,9 @@ void rf_update_best(rf_problem *p);
 /* Moves p->x into the bounds, evaluates it as the current and best point, and resets the
  * search state (stamps, certificate). Returns 0 if the evaluation failed (p->err). */
 int rf_start(rf_problem *p);
+
+/* Makes the best point p->xb the current one (as after rf_start, with every variable due for a
+ * search) and keeps the certificate and lower bound: another search goes on from there. */
+void rf_resume_from_best(rf_problem *p);
 
 #endif

@@ -1003,6 +1003,142 @@ static void test_bnb_random_against_brute_force(void)
     CHECK(n_cert > 100 && n_open > 100);
 }
 
+/* --- crossings through affine references (issue 12) -------------------------------------- */
+
+/* One direct1 action over the reference (id 1, scale, offset), id 1 free in [lo, hi]; with
+ * `opaque`, a second action of the opaque type (below) over bound id 2 makes the objective
+ * unstructured (the local search and its exact line search then run; its cost is 0). The
+ * tree: feature <= t ? 10 : feature, so the optimum is the least feature value above t, at
+ * the double of the "> t" side nearest the crossing. */
+static const sg_action_type k_opaque;
+static sg_chain *crossing_chain(sg_model *m, sg_model *m0, sg_real lo, sg_real hi, int angular,
+                                sg_real scale, sg_real offset, sg_real t, int opaque)
+{
+    static const int f[3] = {0, -1, -1}, f0[1] = {-1};
+    static const uint32_t a[3] = {1, 0, 1}, b[3] = {2, 0, 0}, z0[1] = {0};
+    static const double c0[2] = {0.0, 0.0}, t0[1] = {0};
+    const double coef[4] = {10.0, 0.0, 0.0, 1.0};
+    double thr[3];
+    sg_param_ref ref;
+    const int32_t i2[1] = {2};
+    sg_chain *c = NULL;
+    thr[0] = t;
+    thr[1] = thr[2] = 0.0;
+    ref.id = 1;
+    ref.scale = scale;
+    ref.offset = offset;
+    CHECK_EQ_INT(sg_model_view(g_tbb[0], make_table(g_tbb[0], 1, 3, f, a, b, thr, 2, coef, NULL),
+                               m), SG_OK);
+    CHECK_EQ_INT(sg_model_view(g_tbb[1], make_table(g_tbb[1], 1, 1, f0, z0, z0, t0, 1, c0, NULL),
+                               m0), SG_OK);
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 4, &c), SG_OK);
+    CHECK_EQ_INT(sg_chain_set_free(c, 1, lo, hi, angular), SG_OK);
+    CHECK_EQ_INT(sg_chain_add_action_refs(c, sg_direct_type(1), m, &ref, 1), SG_OK);
+    if (opaque) {
+        CHECK_EQ_INT(sg_chain_bind(c, 2, 0.0), SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action(c, &k_opaque, m0, i2, 1), SG_OK);
+    }
+    return c;
+}
+
+/* The crossing is exact for ranges across 0 (where the old walk of 64 nextafter steps from the
+ * inverse fell short: 0.5 + x rounds to 0.5 over some 2^-54 around 0, thousands of doubles),
+ * angular or not, decreasing maps, denormal crossings and far from 0: the result is on the
+ * "> t" side and its neighbour towards the crossing is not, checked by the definition (the
+ * feature at both doubles) rather than by a second search. Exact mode certifies it, and so
+ * does the default mode's branch and bound; with an unstructured action beside it, the local
+ * search's exact line search reaches the same cost (on a plateau of equal features it may
+ * stop at another double of it). */
+static void test_affine_crossings(void)
+{
+    static const struct {
+        double lo, hi;
+        int angular;
+        double scale, offset, t;
+    } k[] = {
+        {-0.5, 0.5, 0, 1.0, 0.5, 0.5},                  /* crossing inside (-2^-54, 2^-54) */
+        {-0.5, 0.5, 0, 1.0, 0.5, 0.5000000000000001},   /* one ulp of 0.5 up */
+        {-0.5, 0.5, 0, 1.0, 0.5, 0.50003},              /* x = 3e-5: 2000 doubles per ulp */
+        {-0.5, 0.5, 0, 1.0, 0.5, 0.49999999999999994},  /* one ulp below 0.5 */
+        {-0.5, 0.5, 0, -1.0, 0.5, 0.5},                 /* decreasing */
+        {-0.5, 0.5, 0, -1.0, 0.5, 0.7},
+        {-3.14159265358979323846, 3.14159265358979323846, 1, 1.0 / (2.0 * 3.14159265358979323846),
+         0.5, 0.5},                                     /* an angle, theta / 2pi + 0.5 */
+        {-3.14159265358979323846, 3.14159265358979323846, 1, 1.0 / (2.0 * 3.14159265358979323846),
+         0.5, 0.5004},
+        {-1.0, 1.0, 0, 1.0, 0.0, 1e-310},               /* a denormal crossing */
+        {-1.0, 1.0, 0, 1e-300, 0.0, 1e-301},            /* a tiny scale */
+        {1e6, 1e6 + 1.0, 0, 1.0, -1e6, 0.25},           /* far from 0 */
+        {-1e300, 1e300, 0, 1.0, 0.0, -7.0},             /* a huge range */
+    };
+    size_t i;
+    int mode;
+    sg_real best = 0.0;
+    for (i = 0; i < sizeof k / sizeof k[0]; ++i)
+        for (mode = 0; mode < 3; ++mode) {
+            sg_model m, m0;
+            sg_refine_options o;
+            sg_refine_result r;
+            sg_real x[1], xs, fx, fn;
+            sg_chain *c = crossing_chain(&m, &m0, k[i].lo, k[i].hi, k[i].angular, k[i].scale,
+                                         k[i].offset, k[i].t, mode == 2);
+            sg_refine_defaults(&o);
+            o.mode = mode == 0 ? SG_REFINE_EXACT : SG_REFINE_DEFAULT;
+            o.x0 = NULL;
+            CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+            xs = x[0];
+            fx = k[i].scale * xs + k[i].offset;
+            /* the neighbour towards the "<= t" side */
+            fn = k[i].scale * nextafter(xs, k[i].scale > 0.0 ? -INFINITY : INFINITY) +
+                 k[i].offset;
+            CHECK(xs >= k[i].lo && xs <= k[i].hi && fx > k[i].t && r.total == fx);
+            if (mode == 0)
+                best = fx;
+            if (mode < 2) {
+                if (!(fn <= k[i].t))
+                    fprintf(stderr, "case %zu mode %d: x = %.17g\n", i, mode, xs);
+                CHECK(fn <= k[i].t);
+                CHECK(r.certified == 1 && r.lower_bound <= r.total);
+            } else {
+                CHECK(r.total == best);
+            }
+        }
+}
+
+/* The default mode's branch and bound stopped short of its budget (max_depth 1: one split,
+ * then a box it cannot split stays open) hands over to the local search with the rest of the
+ * budget, from its best point, instead of returning the start point: x in [0, 6],
+ * x <= 2 ? 10 : (x <= 4 ? (x <= 3 ? 1 + 0.1 x : 9) : 8), from x0 = 6 (cost 8). The optimum
+ * is the first double past 2, and it meets the branch and bound's lower bound (leaf 1 over the
+ * open box [next(2), 6]), which certifies it. Exact mode keeps its documented answer: the
+ * start point, not converged. */
+static void test_bnb_falls_back_to_local_search(void)
+{
+    static const int f[7] = {0, -1, 0, 0, -1, -1, -1};
+    static const uint32_t a[7] = {1, 0, 3, 4, 1, 2, 3}, b[7] = {2, 0, 6, 5, 0, 0, 0};
+    static const double t[7] = {2.0, 0, 4.0, 3.0, 0, 0, 0};
+    static const double coef[8] = {10, 0, 1, 0.1, 9, 0, 8, 0};
+    sg_model m;
+    sg_chain *c;
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[1], start[1] = {6.0};
+    CHECK_EQ_INT(sg_model_view(g_tbb[0], make_table(g_tbb[0], 1, 7, f, a, b, t, 4, coef, NULL),
+                               &m), SG_OK);
+    c = bb_chain(&m, 1, 0.0, 6.0);
+    sg_refine_defaults(&o);
+    o.x0 = start;
+    o.max_depth = 1;
+    CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_OK);
+    CHECK(x[0] == nextafter(2.0, INFINITY));
+    CHECK(r.total == 1.0 + 0.1 * nextafter(2.0, INFINITY));
+    CHECK(r.certified == 1 && r.lower_bound == 1.0 + 0.1 * nextafter(2.0, INFINITY));
+    CHECK(r.evaluations > 4u && r.evaluations <= o.budget);
+    o.mode = SG_REFINE_EXACT;
+    CHECK_EQ_INT(run(c, &o, x, 1, &r), SG_E_NOT_CONVERGED);
+    CHECK(x[0] == 6.0 && r.total == 8.0 && r.certified == 0);
+}
+
 /* --- exact line searches in mixed objectives ------------------------------------------------ */
 
 /* A type without structure (its feature map is not sg_direct_features and it has no hook): an
@@ -1784,6 +1920,8 @@ int main(void)
     test_scaled_constants_structured();
     test_bnb_traces();
     test_bnb_random_against_brute_force();
+    test_affine_crossings();
+    test_bnb_falls_back_to_local_search();
     test_mixed_line_search();
     test_ils_schedule();
     test_ils_searches_again();
