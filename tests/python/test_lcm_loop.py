@@ -491,8 +491,13 @@ def _into_angular_range(v: float, lo: float, hi: float) -> float:
 
 def test_measured_angle_moved_into_a_range_across_pi(loop, runs):
     url, sim, ctl, lc = loop
-    states: list[robot_state_t] = []
-    lc.subscribe(lcm_io.CHANNEL_STATE, lambda c, d: states.append(lcm_io.decode(c, d)))
+    # the state step 0 ended in, as its final status carries it: the one the controller binds
+    # (docs/lcm-loop.md). Not the last state broadcast seen here: the approach ends at speed,
+    # so the robot moves on until the next request arrives, longer on a loaded machine.
+    ends: list[robot_state_t] = []
+    lc.subscribe(lcm_io.CHANNEL_ACTION_STATUS, lambda c, d: ends.extend(
+        m.state for m in [lcm_io.decode(c, d)] if m.request_id == 1101 and m.step == 0
+        and m.status == action_status_t.STATUS_SUCCEEDED))
     req = _request(runs[0], 1101)
     k = list(req.id[: req.n_ids]).index(13)  # approach heading = dribble start heading
     assert req.id_free[k] and req.id_angular[k]
@@ -502,6 +507,7 @@ def test_measured_angle_moved_into_a_range_across_pi(loop, runs):
     res = send(lc, 1101, req.encode(), timeout=20)
     assert res.step_status[0] == chain_result_t.STEP_SUCCEEDED, lcm_io.result_table(res)
     assert 2.6 <= res.params[0][6] <= 3.8  # the refined approach heading, within its range
-    last = [s for s in states if s.request_id == 1101 and s.step == 0][-1]
+    assert ends, "no SUCCEEDED status of step 0 received"
+    last = ends[0]
     assert res.params[1][2] == pytest.approx(_into_angular_range(last.phi, 2.6, 3.8), abs=1e-9)
     assert 2.6 <= res.params[1][2] <= 3.8  # the measured heading as a value of the range
