@@ -208,3 +208,12 @@ def test_save_writes_table_and_sidecar(rng, tmp_path):
     assert meta["feature_names"] == ["a", "b", "c"] and meta["episodes"] == 300
     assert meta["params"]["min_samples_leaf"] == 4
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json", "m.sgmt"]
+    # what rebuilds it: every parameter, the learner's version, the table's sha256
+    import hashlib
+
+    from subgoal.learn.provenance import LEARNER_VERSION
+
+    assert meta["params"] == model.get_params() and meta["learner_version"] == LEARNER_VERSION
+    assert meta["table_sha256"] == hashlib.sha256((tmp_path / "m.sgmt").read_bytes()).hexdigest()
+    again = ModelTreeRegressor(**meta["params"]).fit(X, y, feature_names=["a", "b", "c"])
+    assert again.to_table("reach", clamp=True) == (tmp_path / "m.sgmt").read_bytes()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import pytest
 
 from subgoal.cli import main
 from subgoal.learn.csvio import read_csv
+from subgoal.learn.provenance import LEARNER_VERSION
 from subgoal.core.tables import ModelTable
 
 FIX = Path(__file__).resolve().parents[1] / "fixtures" / "weka"
@@ -68,7 +70,7 @@ def test_options(tmp_path, capsys):
     t = ModelTable.load(out)
     assert t.has_clamp and t.n_features == 5
     meta = json.loads((tmp_path / "m.json").read_text())
-    assert meta["smoothing"] is False and meta["min_leaf"] == 30
+    assert meta["params"]["smoothing"] is False and meta["params"]["min_samples_leaf"] == 30
 
 
 def test_smoothing_and_pruning_options(tmp_path, capsys):
@@ -87,7 +89,19 @@ def test_smoothing_and_pruning_options(tmp_path, capsys):
     default = ModelTreeRegressor().fit(train.data[:, :5], train.data[:, 5])
     assert out.read_bytes() != default.to_table()
     meta = json.loads((tmp_path / "m.json").read_text())
-    assert meta["smoothing_constant"] == 15.0 and meta["prune_multiplier"] == 2.0
+    assert meta["params"]["smoothing_constant"] == 15.0
+    assert meta["params"]["prune_multiplier"] == 2.0
+    # the sidecar rebuilds the table: every parameter, the learner's version, the digests of
+    # the fit's input (independently: hashlib over the file's numbers) and of the table
+    assert set(meta["params"]) == set(ModelTreeRegressor().get_params())
+    assert meta["learner_version"] == LEARNER_VERSION
+    rebuilt = ModelTreeRegressor(**meta["params"]).fit(train.data[:, :5], train.data[:, 5])
+    assert rebuilt.to_table() == out.read_bytes()
+    assert meta["table_sha256"] == hashlib.sha256(out.read_bytes()).hexdigest()
+    X = np.ascontiguousarray(train.data[:, :5], dtype="<f8")
+    y = np.ascontiguousarray(train.data[:, 5], dtype="<f8")
+    expect = hashlib.sha256(f"{X.shape[0]}x5\n".encode() + X.tobytes() + y.tobytes())
+    assert meta["fit_sha256"] == expect.hexdigest()
     bad = tmp_path / "bad.sgmt"
     assert main(["fit-tree", "--train", str(FIX / "goto_pose_like_train.csv"), "--target",
                  "duration", "--out", str(bad), "--prune-multiplier", "-1"]) != 0

@@ -153,12 +153,17 @@ def _fit_tree(args: argparse.Namespace) -> int:
         test_mae = float(np.mean(np.abs(table_c.predict(Xt) - yt))) if len(yt) else float("nan")
         test_line = f"test MAE {test_mae:.6g} on {len(yt)} rows of {args.test}"
     from subgoal.learn.csvio import FEATURES_KEY
+    from subgoal.learn.provenance import (LEARNER_VERSION, TABLE_DIGEST_KEY, VERSION_KEY,
+                                          fit_digest, learner_params, sha256_hex)
 
     meta = {FEATURES_KEY: features, "target": args.target, "train": str(args.train),
-            "rows": int(len(y)), "dropped_failed": dropped, "min_leaf": args.min_leaf,
-            "smoothing": not args.no_smoothing, "smoothing_constant": smoothing_constant,
-            "prune_multiplier": prune_multiplier,
-            "clamp": bool(args.clamp), "resolution": resolution, "learner": "subgoal M5'"}
+            "rows": int(len(y)), "dropped_failed": dropped,
+            "clamp": bool(args.clamp), "resolution": resolution, "learner": "subgoal M5'",
+            # how to rebuild it: every learner parameter (as ModelTreeRegressor.save), the
+            # learner's version, the digests of the fit's input and of the table
+            # (subgoal.learn.provenance)
+            VERSION_KEY: LEARNER_VERSION, "params": learner_params(model),
+            "fit_sha256": fit_digest(X, y), TABLE_DIGEST_KEY: sha256_hex(table_bytes)}
     write_model(args.out, table_bytes, meta)
     train_mae = float(np.mean(np.abs(model.predict(X) - y)))
     print(f"wrote {args.out} and {sidecar}: {len(features)} features ({', '.join(features)}), "

@@ -15,17 +15,22 @@ Geometric rounds make the rule mean the same at every n: a fixed step of 250 epi
 more data at n = 500 but 6 % at n = 4000, so "less than 3 % better" would stop a still-improving
 curve there.
 
+Learner settings: complete parameter sets (subgoal.learn.specs.learner_candidates: pinned,
+not the learner's defaults), one per smoothing constant.
+
 Outputs: models/<world>-<action>.sgmt (fitted on training + validation episodes, as the paper
 trained its refinement models on all data; name = action type; features clamped to the training
 box; resolution = the last round's validation MAE as the sidecar records it, 10 significant
-digits: the acceptance rule of refinement, subgoal/refine.h), models/<world>-<action>.json (n, MAEs, seeds, simulated data-gathering time, the curve;
+digits: the acceptance rule of refinement, subgoal/refine.h), models/<world>-<action>.json (n,
+MAEs, seeds, simulated data-gathering time, the curve, every learner parameter and the learner's
+version, and the hash chain data -> fit input -> table of subgoal.learn.provenance;
 deterministic: no wall times), and the learning-curve PNG."""
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -34,19 +39,11 @@ import numpy as np
 from subgoal.core.catalogue import action_type
 from subgoal.learn import ModelTreeRegressor
 from subgoal.learn.csvio import atomic_write_bytes, atomic_write_text
+from subgoal.learn.provenance import (LEARNER_VERSION, csv_digest, fit_digest, learner_params,
+                                      sha256_hex)
+from subgoal.learn.specs import learner_candidates
 from subgoal.sim.babble import BabbleData, babble_to_csv, read_babble_csv, sampler_version
 from subgoal.core.tables import ModelTable
-
-#: learner settings tried on the validation set: M5 smoothing with k = 15 (M5's), 5 and 2.
-#: Unsmoothed trees were as accurate as k = 2 on the soccer data but keep the grown tree's
-#: constant leaves (30 % of the soccer leaves): flat regions where the model says a free
-#: parameter does not matter, which subgoal refinement cannot optimise; smoothed leaves all
-#: inherit slopes from their ancestors' models.
-DEFAULT_CANDIDATES: tuple[dict[str, Any], ...] = (
-    {"smoothing_constant": 15.0, "prune_multiplier": 1.0},
-    {"smoothing_constant": 5.0, "prune_multiplier": 1.0},
-    {"smoothing_constant": 2.0, "prune_multiplier": 1.0})
-
 
 @dataclass
 class LearnConfig:
@@ -58,7 +55,9 @@ class LearnConfig:
     patience: int = 2
     n_val: int = 1000
     workers: int = 2
-    candidates: tuple[dict[str, Any], ...] = DEFAULT_CANDIDATES
+    #: learner settings tried on the validation set; empty: the model's
+    #: (subgoal.learn.specs.learner_candidates). Each is completed to every learner parameter.
+    candidates: tuple[dict[str, Any], ...] = ()
 
     def round_size(self, r: int) -> int:
         return int(round(self.first_round * self.growth ** (r - 1)))
@@ -77,8 +76,13 @@ class LearnConfig:
             raise ValueError(f"patience must be >= 1, got {self.patience}")
         if self.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {self.workers}")
-        if not self.candidates:
-            raise ValueError("no learner settings to try")
+
+    def for_model(self, world: str, action: str) -> "LearnConfig":
+        """This configuration with its candidates complete: every learner parameter, the
+        model's own settings when none are given (what the sidecar records)."""
+        given = self.candidates or learner_candidates(world, action)
+        return replace(self, candidates=tuple(learner_params(ModelTreeRegressor(**c))
+                                              for c in given))
 
 
 def data_files(data_dir: Path, world: str, action: str) -> dict[str, Path]:
@@ -133,6 +137,12 @@ class LearnResult:
     depth: int
     table_bytes: int
     feature_names: list[str]
+    resolution: float
+    clamp: bool
+    learner_version: str
+    data_sha256: dict[str, str]   # babble CSV header + the rows used, per data set
+    fit_sha256: str               # the committed table's fit input (provenance.fit_digest)
+    table_sha256: str
     config: dict[str, Any] = field(default_factory=dict)
     model_path: str = ""
     plot_path: str = ""
@@ -159,6 +169,7 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
           paper_mae: float | None = None, log: Callable[[str], None] = print) -> LearnResult:
     """Babble in rounds until the validation MAE stabilises; write the model, sidecar and plot."""
     cfg.check()
+    cfg = cfg.for_model(world, action)
     names = list(action_type(action).feature_names)
     files = data_files(data_dir, world, action)
     val = ensure_data(files["val"], world, action, cfg.n_val, seed + 1, cfg, progress, fresh)
@@ -193,9 +204,11 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
     Xt, yt = xy(test)
     test_mae = mae(model_train.predict(Xt), yt)
     # the committed model: training + validation episodes
-    final = fit(np.vstack([X, Xv]), np.concatenate([y, yv]), params, names)
+    X_fit, y_fit = np.vstack([X, Xv]), np.concatenate([y, yv])
+    final = fit(X_fit, y_fit, params, names)
     # the model's resolution: the validation MAE measured above, exactly as the sidecar has it
-    data = final.to_table(name=action, clamp=True, resolution=table_resolution(last.val_mae))
+    resolution = table_resolution(last.val_mae)
+    data = final.to_table(name=action, clamp=True, resolution=resolution)
     ModelTable(data, f"{world}-{action}")  # the C loader must accept it before it is written
     models_dir = Path(models_dir)
     models_dir.mkdir(parents=True, exist_ok=True)
@@ -206,7 +219,7 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
             fails[f] = fails.get(f, 0) + 1
     res = LearnResult(
         world=world, action=action, seed=seed, rounds=rounds, stop_reason=stop,
-        learner={"class": "subgoal.learn.ModelTreeRegressor", **final.get_params()},
+        learner={"class": "subgoal.learn.ModelTreeRegressor", **learner_params(final)},
         n_train=last.n_train, n_val=cfg.n_val, n_test=n_test,
         success_rate_train=float(np.mean(train.success)),
         failures_train=dict(sorted(fails.items())),
@@ -214,6 +227,11 @@ def learn(world: str, action: str, seed: int, cfg: LearnConfig, models_dir: Path
         total_sim_s=train.sim_seconds + val.sim_seconds + test.sim_seconds,
         val_mae=last.val_mae, test_mae=test_mae, leaves=int(final.n_leaves_),
         depth=int(final.depth_), table_bytes=len(data), feature_names=names,
+        resolution=resolution, clamp=True, learner_version=LEARNER_VERSION,
+        data_sha256={"train": csv_digest(files["train"], last.n_train),
+                     "val": csv_digest(files["val"], cfg.n_val),
+                     "test": csv_digest(files["test"], n_test)},
+        fit_sha256=fit_digest(X_fit, y_fit), table_sha256=sha256_hex(data),
         config={k: v for k, v in asdict(cfg).items() if k != "workers"},
         model_path=str(model_path))
     if plot_dir is not None:
@@ -280,8 +298,10 @@ def learning_curve_figure(res: LearnResult, path: Path, paper_mae: float | None)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     ns = [r.n_train for r in res.rounds]
     n_cand = len(res.rounds[0].val_mae_per_candidate)
+    cands = res.config["candidates"]
+    varying = [k for k in cands[0] if any(c.get(k) != cands[0][k] for c in cands)]
     for c in range(n_cand):
-        label = ", ".join(f"{k}={v}" for k, v in res.config["candidates"][c].items()) or "default"
+        label = ", ".join(f"{k}={cands[c][k]}" for k in varying) or "the one setting"
         ax.plot(ns, [r.val_mae_per_candidate[c] for r in res.rounds], "o-", lw=1, ms=3,
                 label=f"validation MAE ({label})")
     ax.plot([res.n_train], [res.test_mae], "k*", ms=10,

@@ -282,15 +282,20 @@ class ModelTreeRegressor(RegressorMixin, BaseEstimator):
 
     def save(self, path: str | Path, name: str = "", clamp: bool = False,
              resolution: float = 0.0, **meta: object) -> None:
-        """Write the table and its sidecar PATH.json (feature names, parameters, `meta`),
-        each atomically."""
+        """Write the table and its sidecar PATH.json (feature names, every parameter, the
+        learner's version, the table's sha256, `meta`), each atomically."""
         from subgoal.learn.csvio import FEATURES_KEY, write_model
+        from subgoal.learn.provenance import (LEARNER_VERSION, TABLE_DIGEST_KEY, VERSION_KEY,
+                                              learner_params, sha256_hex)
 
+        data = self.to_table(name, clamp, resolution)
         info: dict[str, object] = {FEATURES_KEY: list(self.feature_names_), "clamp": clamp,
-                                   "learner": "subgoal M5'", "params": self.get_params(),
-                                   "leaves": int(self.n_leaves_), "resolution": float(resolution)}
+                                   "learner": "subgoal M5'", VERSION_KEY: LEARNER_VERSION,
+                                   "params": learner_params(self),
+                                   "leaves": int(self.n_leaves_), "resolution": float(resolution),
+                                   TABLE_DIGEST_KEY: sha256_hex(data)}
         info.update(meta)
-        write_model(path, self.to_table(name, clamp, resolution), info)
+        write_model(path, data, info)
 
     def to_text(self) -> str:
         """A readable listing in the style of WEKA's M5P output."""
