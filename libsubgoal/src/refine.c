@@ -28,6 +28,9 @@ void sg_refine_defaults(sg_refine_options *o)
     o->x0 = NULL;
     o->lower = NULL;
     o->upper = NULL;
+    o->clock = NULL;
+    o->clock_user = NULL;
+    o->deadline = 0u;
 }
 
 static int options_ok(const sg_refine_options *o)
@@ -418,6 +421,11 @@ static sg_status solve_objective(refine_call *d, sg_refine_result *r, size_t fir
         memcpy(r->x, d->xdef, d->n * sizeof(sg_real));
         return SG_E_STRUCTURE;
     }
+    if (rf_past_deadline(p)) { /* its variables keep their start values */
+        r->certified = 0;
+        r->deadline_hit = 1;
+        return SG_OK;
+    }
     /* the acceptance rule's evaluations (at most n_var + 1) are reserved from the share */
     thr = accept_threshold(d->chain, o, first, count);
     reserve = thr > 0.0 ? (uint32_t)p->n_var + 1u : 0u;
@@ -429,6 +437,8 @@ static sg_status solve_objective(refine_call *d, sg_refine_result *r, size_t fir
     memcpy(p->x, p->xb, p->n_free * sizeof(sg_real));
     *spent += p->evals;
     r->nodes += p->nodes;
+    if (p->late)
+        r->deadline_hit = 1;
     if (p->err != SG_OK) {
         memcpy(r->x, d->xdef, d->n * sizeof(sg_real));
         r->evaluations = *spent;
@@ -487,7 +497,7 @@ static sg_status report(const refine_call *d, sg_refine_result *r)
     }
     memcpy(r->x, x, n * sizeof(sg_real));
     r->total = total;
-    return (o->mode == SG_REFINE_EXACT && !r->certified && r->objectives > 0u)
+    return (o->mode == SG_REFINE_EXACT && !r->certified && (r->objectives > 0u || r->deadline_hit))
                ? SG_E_NOT_CONVERGED
                : SG_OK;
 }
@@ -506,6 +516,7 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
     r->objectives = 0;
     r->certified = 0;
     r->reverted = 0;
+    r->deadline_hit = 0;
     r->total = NAN;
     r->lower_bound = -INFINITY;
     if (!chain || !o || !r->x)
@@ -519,6 +530,8 @@ sg_status sg_refine(const sg_chain *chain, const sg_refine_options *o, void *ws,
     st = check_call(&d, ws, ws_bytes, &L);
     if (st == SG_OK) {
         bind_workspace(&d, (unsigned char *)ws, &L);
+        if (o->clock) /* the deadline counts from here */
+            d.p.t0 = o->clock(o->clock_user);
         st = start_point(&d);
     }
     if (st != SG_OK) {

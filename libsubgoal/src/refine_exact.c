@@ -213,7 +213,7 @@ static sg_real box_bound(rf_problem *p, const sg_real *blo, const sg_real *bhi, 
     sg_real total = 0.0;
     uint32_t leaf_of[SG_REFINE_MAX_ACTIONS];
     int linear = 1;
-    ++p->evals;
+    rf_count_eval(p);
     sp->found = 0;
     sp->depth = 0xFFFFFFFFu;
     for (a = 0; a < p->count; ++a) {
@@ -341,7 +341,7 @@ static int visit(rf_problem *p, bnb_state *s)
         keep_bound(s, s->cur_lb);
         return BNB_NEXT;
     }
-    if (p->evals + 2u > p->budget) {
+    if (p->evals + 2u > p->budget || p->late) {
         s->complete = 0;
         keep_bound(s, s->cur_lb);
         return BNB_STOP;
@@ -349,6 +349,11 @@ static int visit(rf_problem *p, bnb_state *s)
     if (!s->sp.found) { /* linear over the box: its minimum is a corner */
         sg_real *slope = p->step; /* n_var reals; the exact line searches do not use steps */
         (void)box_bound(p, p->blo, p->bhi, &s->sp, slope);
+        if (p->late) { /* the deadline came: the corner is not evaluated, the box stays open */
+            s->complete = 0;
+            keep_bound(s, s->cur_lb);
+            return BNB_STOP;
+        }
         eval_corner(p, slope);
         return p->err != SG_OK ? BNB_ERROR : BNB_NEXT;
     }

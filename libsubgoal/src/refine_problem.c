@@ -144,7 +144,24 @@ int rf_crossing(const sg_affine *m, sg_real lo, sg_real hi, sg_real t, sg_real *
 
 /* --- evaluation ------------------------------------------------------------------------------ */
 
-int rf_can_eval(const rf_problem *p) { return p->err == SG_OK && p->evals < p->budget; }
+int rf_can_eval(const rf_problem *p)
+{
+    return p->err == SG_OK && p->evals < p->budget && !p->late;
+}
+
+int rf_past_deadline(rf_problem *p)
+{
+    const sg_refine_options *o = p->opt;
+    if (o->clock && !p->late && o->clock(o->clock_user) - p->t0 >= o->deadline)
+        p->late = 1;
+    return p->late;
+}
+
+void rf_count_eval(rf_problem *p)
+{
+    ++p->evals;
+    (void)rf_past_deadline(p);
+}
 
 static sg_real action_cost(rf_problem *p, size_t a, const sg_real *x)
 {
@@ -162,7 +179,7 @@ sg_real rf_eval_trial(rf_problem *p)
 {
     sg_real sum = 0.0;
     size_t a;
-    ++p->evals;
+    rf_count_eval(p);
     for (a = 0; a < p->count; ++a) {
         p->act_t[a] = action_cost(p, a, p->xt);
         sum += p->act_t[a];
@@ -175,7 +192,7 @@ sg_real rf_eval_var(rf_problem *p, size_t i, sg_real v)
     size_t k = p->var[i], a;
     uint64_t m = p->mask[i];
     sg_real sum = 0.0, old = p->xt[k];
-    ++p->evals;
+    rf_count_eval(p);
     p->xt[k] = v;
     for (a = 0; a < p->count; ++a) {
         if ((m >> a) & 1u)

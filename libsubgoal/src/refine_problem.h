@@ -70,6 +70,8 @@ typedef struct rf_problem {
     sg_real f, fb;           /* objective at x and at xb */
     uint32_t clock;
     uint32_t evals, budget;  /* for this objective */
+    uint64_t t0;             /* the deadline's clock at the call's start (options.clock) */
+    int late;                /* the deadline has passed: no evaluation starts */
     uint64_t rng;
     sg_status err;           /* first error of an evaluation */
     /* scratch of the searches: GA */
@@ -115,8 +117,15 @@ size_t rf_setup(rf_problem *p, const sg_real *glo, const sg_real *ghi, const uns
 
 /* --- evaluation within the budget --------------------------------------------------------- */
 
-/* 1 while evaluations are left and no error happened. */
+/* 1 while evaluations are left, the deadline has not passed and no error happened. */
 int rf_can_eval(const rf_problem *p);
+
+/* Counts one evaluation and reads the deadline's clock, if any (sets p->late once it passed).
+ * Every evaluation of every search goes through it. */
+void rf_count_eval(rf_problem *p);
+
+/* Reads the deadline's clock, if any: 1 (and p->late) once the deadline has passed. */
+int rf_past_deadline(rf_problem *p);
 
 /* Evaluates the whole objective at p->xt into p->act_t; returns the total or +inf on error
  * (p->err set). Counts one evaluation. */

@@ -903,65 +903,75 @@ static uint32_t bb_gen(bb_tree *t, uint32_t depth)
     return idx;
 }
 
-static void test_bnb_random_against_brute_force(void)
+/* A random problem of bb_gen's trees over 1..3 variables and 1..3 actions; *n_var its free
+ * variables, *best its optimum by brute force over the grid of range ends, thresholds, the
+ * first doubles past them and the clamp bounds (the cost is linear inside each cell). */
+static sg_chain *bb_random_chain(sg_model *m, uint32_t *n_var_out, double *best_out)
 {
     static const double clamp2[4] = {2.5, 7.5, 1.0, 6.0};
+    sg_chain *c = NULL;
+    uint32_t n_var = 1u + bb_below(3), n_act = 1u + bb_below(3), k, i, i0, i1, i2;
+    double lo[3], hi[3], grid[3][32], best = INFINITY;
+    uint32_t ng[3];
+    CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
+    for (i = 0; i < n_var; ++i) {
+        lo[i] = bb_uni() < 0.5 ? 0.0 : k_bb_thr[bb_below(3)];
+        hi[i] = bb_uni() < 0.5 ? 10.0 : k_bb_thr[3u + bb_below(3)];
+        CHECK_EQ_INT(sg_chain_set_free(c, (int32_t)i + 1, lo[i], hi[i], 0), SG_OK);
+    }
+    for (k = 0; k < n_act; ++k) {
+        bb_tree t;
+        int32_t ids[2];
+        uint32_t nf = n_var > 1u && bb_uni() < 0.6 ? 2u : 1u;
+        int clamped = bb_uni() < 0.3;
+        memset(&t, 0, sizeof t);
+        t.nf = nf;
+        (void)bb_gen(&t, 0);
+        ids[0] = (int32_t)bb_below(n_var) + 1;
+        ids[1] = (int32_t)((uint32_t)(ids[0] - 1 + 1u + bb_below(n_var - 1u > 0u ? n_var - 1u : 1u)) % n_var) + 1;
+        CHECK_EQ_INT(sg_model_view(g_tbb[k], make_table(g_tbb[k], nf, t.nn, t.feat, t.a, t.b,
+                                                        t.thr, t.nl, t.coef,
+                                                        clamped ? clamp2 : NULL), &m[k]),
+                     SG_OK);
+        CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(nf), &m[k], ids, nf), SG_OK);
+    }
+    /* the grid: range ends, thresholds and clamp bounds inside, and the doubles after them */
+    for (i = 0; i < n_var; ++i) {
+        const double pts[10] = {1.0, 2.5, 4.0, 5.0, 6.0, 7.5, 2.5, 7.5, 1.0, 6.0};
+        uint32_t q;
+        ng[i] = 0;
+        grid[i][ng[i]++] = lo[i];
+        grid[i][ng[i]++] = hi[i];
+        for (q = 0; q < 10u; ++q)
+            if (pts[q] >= lo[i] && pts[q] <= hi[i]) {
+                grid[i][ng[i]++] = pts[q];
+                if (nextafter(pts[q], INFINITY) <= hi[i])
+                    grid[i][ng[i]++] = nextafter(pts[q], INFINITY);
+            }
+    }
+    for (i0 = 0; i0 < ng[0]; ++i0)
+        for (i1 = 0; i1 < (n_var > 1u ? ng[1] : 1u); ++i1)
+            for (i2 = 0; i2 < (n_var > 2u ? ng[2] : 1u); ++i2) {
+                sg_real y[3], v;
+                y[0] = grid[0][i0];
+                y[1] = n_var > 1u ? grid[1][i1] : 0.0;
+                y[2] = n_var > 2u ? grid[2][i2] : 0.0;
+                if (sg_chain_cost(c, y, n_var, &v, NULL, 0) == SG_OK && v < best)
+                    best = v;
+            }
+    *n_var_out = n_var;
+    *best_out = best;
+    return c;
+}
+
+static void test_bnb_random_against_brute_force(void)
+{
     int trial, bad_opt = 0, bad_bound = 0, bad_other = 0, n_cert = 0, n_open = 0;
     for (trial = 0; trial < 60; ++trial) {
         sg_model m[3];
-        sg_chain *c = NULL;
-        uint32_t n_var = 1u + bb_below(3), n_act = 1u + bb_below(3), k, i;
-        double lo[3], hi[3], grid[3][32], best = INFINITY;
-        uint32_t ng[3];
-        CHECK_EQ_INT(sg_chain_init(g_chain_mem, sizeof g_chain_mem, 4, 8, &c), SG_OK);
-        for (i = 0; i < n_var; ++i) {
-            lo[i] = bb_uni() < 0.5 ? 0.0 : k_bb_thr[bb_below(3)];
-            hi[i] = bb_uni() < 0.5 ? 10.0 : k_bb_thr[3u + bb_below(3)];
-            CHECK_EQ_INT(sg_chain_set_free(c, (int32_t)i + 1, lo[i], hi[i], 0), SG_OK);
-        }
-        for (k = 0; k < n_act; ++k) {
-            bb_tree t;
-            int32_t ids[2];
-            uint32_t nf = n_var > 1u && bb_uni() < 0.6 ? 2u : 1u;
-            int clamped = bb_uni() < 0.3;
-            memset(&t, 0, sizeof t);
-            t.nf = nf;
-            (void)bb_gen(&t, 0);
-            ids[0] = (int32_t)bb_below(n_var) + 1;
-            ids[1] = (int32_t)((uint32_t)(ids[0] - 1 + 1u + bb_below(n_var - 1u > 0u ? n_var - 1u : 1u)) % n_var) + 1;
-            CHECK_EQ_INT(sg_model_view(g_tbb[k], make_table(g_tbb[k], nf, t.nn, t.feat, t.a, t.b,
-                                                            t.thr, t.nl, t.coef,
-                                                            clamped ? clamp2 : NULL), &m[k]),
-                         SG_OK);
-            CHECK_EQ_INT(sg_chain_add_action(c, sg_direct_type(nf), &m[k], ids, nf), SG_OK);
-        }
-        /* the grid: range ends, thresholds and clamp bounds inside, and the doubles after them */
-        for (i = 0; i < n_var; ++i) {
-            const double pts[10] = {1.0, 2.5, 4.0, 5.0, 6.0, 7.5, 2.5, 7.5, 1.0, 6.0};
-            uint32_t q;
-            ng[i] = 0;
-            grid[i][ng[i]++] = lo[i];
-            grid[i][ng[i]++] = hi[i];
-            for (q = 0; q < 10u; ++q)
-                if (pts[q] >= lo[i] && pts[q] <= hi[i]) {
-                    grid[i][ng[i]++] = pts[q];
-                    if (nextafter(pts[q], INFINITY) <= hi[i])
-                        grid[i][ng[i]++] = nextafter(pts[q], INFINITY);
-                }
-        }
-        {
-            uint32_t i0, i1, i2;
-            for (i0 = 0; i0 < ng[0]; ++i0)
-                for (i1 = 0; i1 < (n_var > 1u ? ng[1] : 1u); ++i1)
-                    for (i2 = 0; i2 < (n_var > 2u ? ng[2] : 1u); ++i2) {
-                        sg_real y[3], v;
-                        y[0] = grid[0][i0];
-                        y[1] = n_var > 1u ? grid[1][i1] : 0.0;
-                        y[2] = n_var > 2u ? grid[2][i2] : 0.0;
-                        if (sg_chain_cost(c, y, n_var, &v, NULL, 0) == SG_OK && v < best)
-                            best = v;
-                    }
-        }
+        uint32_t n_var = 0;
+        double best = INFINITY;
+        sg_chain *c = bb_random_chain(m, &n_var, &best);
         {
             static const uint32_t budgets[6] = {1, 3, 6, 10, 25, 4000};
             static const uint32_t depths[3] = {1, 3, 128};
@@ -1001,6 +1011,130 @@ static void test_bnb_random_against_brute_force(void)
     CHECK_EQ_INT(bad_bound, 0);
     CHECK_EQ_INT(bad_other, 0);
     CHECK(n_cert > 100 && n_open > 100);
+}
+
+/* --- the deadline (issue 12) --------------------------------------------------------------- */
+
+/* A clock that ticks once per reading: the deadline then counts the refiner's clock readings
+ * (one at the call's start, one per objective, one per evaluation), deterministically. */
+static uint64_t tick_clock(void *user)
+{
+    uint64_t *t = (uint64_t *)user;
+    return (*t)++;
+}
+
+/* Anytime under a deadline, on bb_random_chain's problems in every mode: deadline 0 or 1 (no
+ * evaluation starts) returns the start point with deadline_hit; a tiny deadline returns a point
+ * within the bounds, no worse than the start, after at most deadline + 1 evaluations, with a
+ * lower bound at or below the brute-force optimum; exact mode's result only improves as the
+ * deadline grows (its search is one sequence of boxes, cut at the deadline), so its status is
+ * SG_E_NOT_CONVERGED while cut and SG_OK once certified; a deadline that never comes gives the
+ * result of the same call without a clock, bit for bit. */
+/* Counts a failed property of test_deadline_anytime and says where. */
+#define BAD(cond)                                                                           \
+    do {                                                                                    \
+        if (cond) {                                                                         \
+            ++bad;                                                                          \
+            fprintf(stderr, "deadline: trial %d mode %u deadline %lu: %s\n", trial,          \
+                    (unsigned)mi, (unsigned long)deadlines[di], #cond);                     \
+        }                                                                                   \
+    } while (0)
+
+static void test_deadline_anytime(void)
+{
+    static const uint64_t deadlines[9] = {0, 1, 2, 3, 5, 8, 13, 40, 1000000000000ull};
+    static const int modes[4] = {SG_REFINE_EXACT, SG_REFINE_DEFAULT, SG_REFINE_DEFAULT,
+                                 SG_REFINE_GA};
+    int trial, bad = 0, n_cut = 0, n_cert_cut = 0;
+    for (trial = 0; trial < 30; ++trial) {
+        sg_model m[3];
+        uint32_t n_var = 0, mi, di, i;
+        double best = INFINITY;
+        sg_chain *c = bb_random_chain(m, &n_var, &best);
+        sg_real x0[3], start_cost = 0.0;
+        CHECK_EQ_INT(sg_chain_default_x(c, x0, n_var), SG_OK);
+        CHECK_EQ_INT(sg_chain_cost(c, x0, n_var, &start_cost, NULL, 0), SG_OK);
+        for (mi = 0; mi < 4u; ++mi) {
+            sg_refine_options o;
+            sg_refine_result free_run, r;
+            sg_real xf[3], x[3], prev = INFINITY;
+            uint64_t ticks = 0;
+            sg_refine_defaults(&o);
+            o.mode = (sg_refine_mode)modes[mi];
+            o.flags = mi == 2u ? SG_REFINE_FLAG_BLACK_BOX : 0u; /* the local search */
+            o.budget = 300;
+            (void)run(c, &o, xf, n_var, &free_run);
+            o.clock = tick_clock;
+            o.clock_user = &ticks;
+            for (di = 0; di < 9u; ++di) {
+                sg_status st;
+                o.deadline = deadlines[di];
+                st = run(c, &o, x, n_var, &r);
+                BAD(!in_bounds(c, x) || !(r.total <= start_cost) ||
+                    (st != SG_OK && st != SG_E_NOT_CONVERGED));
+                if (deadlines[di] <= 1u) { /* the start point itself */
+                    for (i = 0; i < n_var; ++i)
+                        BAD(x[i] != x0[i]);
+                    BAD(r.evaluations != 0u || !r.deadline_hit || r.total != start_cost);
+                    BAD(o.mode == SG_REFINE_EXACT && st != SG_E_NOT_CONVERGED);
+                } else if (di < 8u) {
+                    BAD(r.evaluations > deadlines[di] + 1u);
+                }
+                if (r.deadline_hit) {
+                    ++n_cut;
+                    BAD(r.certified && !(r.lower_bound <= r.total));
+                    n_cert_cut += r.certified;
+                }
+                BAD(!(r.lower_bound <= best + 1e-12) || !(r.total >= best - 1e-12));
+                if (o.mode == SG_REFINE_EXACT) {
+                    BAD(r.total > prev);
+                    BAD((st == SG_OK) != (r.certified == 1));
+                    prev = r.total;
+                }
+                if (di == 8u) { /* never reached: the call without a clock */
+                    BAD(r.deadline_hit || r.evaluations != free_run.evaluations ||
+                           r.nodes != free_run.nodes || r.total != free_run.total ||
+                           r.certified != free_run.certified);
+                    for (i = 0; i < n_var; ++i)
+                        BAD(x[i] != xf[i]);
+                }
+            }
+        }
+    }
+    CHECK_EQ_INT(bad, 0);
+    CHECK(n_cut > 300);
+    (void)n_cert_cut;
+}
+#undef BAD
+
+/* The deadline over several objectives (greedy, one per action): once it has passed, the
+ * remaining objectives keep their start values; deadline 0 returns the start point. */
+static void test_deadline_greedy(void)
+{
+    sg_model m;
+    sg_chain *c = direct_chain(&m);
+    sg_refine_options o;
+    sg_refine_result r, full;
+    sg_real x[3], xd[3], xf[3];
+    uint64_t ticks = 0;
+    size_t i;
+    CHECK_EQ_INT(sg_chain_default_x(c, xd, 3), SG_OK);
+    for (i = 0; i < 3u; ++i) /* into the free ranges ([1, 9] for id 3) */
+        xd[i] = xd[i] < (i == 2u ? 1.0 : 0.0) ? (i == 2u ? 1.0 : 0.0) : xd[i];
+    sg_refine_defaults(&o);
+    o.strategy = SG_STRATEGY_GREEDY;
+    CHECK_EQ_INT(run(c, &o, xf, 3, &full), SG_OK);
+    CHECK(full.objectives == 2u && full.deadline_hit == 0);
+    o.clock = tick_clock;
+    o.clock_user = &ticks;
+    o.deadline = 0;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK(r.objectives == 0u && r.evaluations == 0u && r.deadline_hit == 1 && r.certified == 0);
+    for (i = 0; i < 3u; ++i)
+        CHECK(x[i] == xd[i]);
+    o.deadline = 1000000u;
+    CHECK_EQ_INT(run(c, &o, x, 3, &r), SG_OK);
+    CHECK(r.deadline_hit == 0 && r.total == full.total && r.evaluations == full.evaluations);
 }
 
 /* --- crossings through affine references (issue 12) -------------------------------------- */
@@ -1922,6 +2056,8 @@ int main(void)
     test_bnb_random_against_brute_force();
     test_affine_crossings();
     test_bnb_falls_back_to_local_search();
+    test_deadline_anytime();
+    test_deadline_greedy();
     test_mixed_line_search();
     test_ils_schedule();
     test_ils_searches_again();

@@ -60,6 +60,17 @@
  * validation MAE (a change must gain a tenth of the model's typical error), not tuned to any
  * result.
  *
+ * Deadline (anytime): with options.clock, a caller's clock (libsubgoal reads no clock of its
+ * own), no evaluation starts once options.deadline ticks have passed since the call read the
+ * clock first; at most one evaluation in flight, and at most two box bounds and one corner of
+ * the branch and bound, run past it. The result is then the best point so far (never worse than
+ * the start point; objectives not reached keep their start values; the acceptance rule stops
+ * too, so a point may keep changes within its threshold), result.deadline_hit = 1,
+ * result.lower_bound the proven bound when the branch and bound ran (one objective), and the
+ * status that of an early stop: SG_OK (DEFAULT, GA) or SG_E_NOT_CONVERGED (EXACT). The clock is
+ * read once per evaluation: docs/refine.md has its cost and the cost per evaluation against
+ * the models' leaf counts, to choose a budget and a deadline for a control slot.
+ *
  * Guarantees in every mode: results lie within the bounds (free ranges intersected with the
  * optional limits), evaluations never exceed the budget (plus one final evaluation of the whole
  * chain for the report), and the same inputs and seed give the same result. On an error, x holds
@@ -96,6 +107,11 @@ typedef enum sg_refine_strategy {
     SG_STRATEGY_DEFAULT = 2
 } sg_refine_strategy;
 
+/* The caller's clock for the deadline: a tick count that does not go backwards (any unit:
+ * microseconds, cycles), read through user (options.clock_user). Differences are taken modulo
+ * 2^64, so one wrap-around is harmless. */
+typedef uint64_t (*sg_refine_clock_fn)(void *user);
+
 typedef struct sg_refine_options {
     sg_refine_mode mode;
     sg_refine_strategy strategy;
@@ -117,6 +133,10 @@ typedef struct sg_refine_options {
                               may be result->x itself, must not overlap it otherwise */
     const sg_real *lower;  /* optional extra limits per free parameter (n_free values) or NULL */
     const sg_real *upper;  /*   intersected with the free ranges; empty -> SG_E_INFEASIBLE */
+    sg_refine_clock_fn clock; /* optional: the deadline's clock, or NULL (no deadline) */
+    void *clock_user;      /* passed to clock */
+    uint64_t deadline;     /* with clock: ticks after the call's first clock reading after
+                              which no evaluation starts (0: the start point only) */
 } sg_refine_options;
 
 typedef struct sg_refine_result {
@@ -136,6 +156,7 @@ typedef struct sg_refine_result {
     uint32_t objectives;       /* how many objectives the strategy solved */
     uint32_t reverted;         /* variables the acceptance rule set back to their start values
                                   (summed over the objectives); 0: the rule did not move x */
+    int deadline_hit;          /* 1 if the deadline (options.clock) ended the search early */
     int certified;             /* 1 if every objective's search proved its optimum within
                                   tolerance; after the acceptance rule the returned x is within
                                   that objective's threshold of the proven optimum (x is the
@@ -145,7 +166,8 @@ typedef struct sg_refine_result {
 
 /* Fills the defaults: DEFAULT mode, REFINED strategy over the whole rest of the chain,
  * budget 4000, seed 1, first_action 0, max_actions 16, population 32, stall 24,
- * max_depth 128, tolerance 1e-9, accept_fraction 0.1, no warm start, no extra limits. */
+ * max_depth 128, tolerance 1e-9, accept_fraction 0.1, no warm start, no extra limits, no
+ * deadline (clock NULL). */
 void sg_refine_defaults(sg_refine_options *options);
 
 /* Bytes of workspace sg_refine needs for a chain with n_free free parameters (0 if the options

@@ -308,6 +308,7 @@ typedef enum sg_refine_strategy
   SG_STRATEGY_GREEDY = 1,
   SG_STRATEGY_DEFAULT = 2
 } sg_refine_strategy;
+typedef uint64_t (*sg_refine_clock_fn)(void *user);
 typedef struct sg_refine_options
 {
   sg_refine_mode mode;
@@ -326,6 +327,9 @@ typedef struct sg_refine_options
   const sg_real *x0;
   const sg_real *lower;
   const sg_real *upper;
+  sg_refine_clock_fn clock;
+  void *clock_user;
+  uint64_t deadline;
 } sg_refine_options;
 typedef struct sg_refine_result
 {
@@ -339,6 +343,7 @@ typedef struct sg_refine_result
   uint32_t nodes;
   uint32_t objectives;
   uint32_t reverted;
+  int deadline_hit;
   int certified;
   sg_status status;
 } sg_refine_result;
