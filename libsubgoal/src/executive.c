@@ -137,11 +137,16 @@ static void prepare_step(sg_executive *ex, uint32_t k)
     size_t n_free = sg_chain_n_free(ex->chain), n_act = sg_chain_n_actions(ex->chain), i;
     sg_real rest = 0.0;
     sg_status st, refined;
+    int warm;
     o.first_action = k;
     o.seed = ex->opt.seed + k;
-    /* the default strategy recomputes its values (a HOLD follows the measured start), unless the
-     * caller fixed them */
-    o.x0 = ex->have_x && n_free == ex->n_x && (o.strategy != SG_STRATEGY_DEFAULT || ex->fixed)
+    /* warm start: the previous solution's values of the remaining ids are the start point, so
+     * the first incumbent of the branch and bound (COLD_START: the default values after step 0,
+     * for comparisons). The default strategy recomputes its values (a HOLD follows the measured
+     * start), unless the caller fixed them */
+    warm = k == 0u || !(o.flags & SG_REFINE_FLAG_COLD_START);
+    o.x0 = ex->have_x && n_free == ex->n_x &&
+                   ((o.strategy != SG_STRATEGY_DEFAULT && warm) || ex->fixed)
                ? ex->x : NULL;
     memset(&r, 0, sizeof r);
     r.x = ex->x;
@@ -172,6 +177,7 @@ static void prepare_step(sg_executive *ex, uint32_t k)
     s->predicted_rest = rest;
     s->evaluations = r.evaluations;
     s->certified = r.certified;
+    s->deadline_hit = r.deadline_hit;
     s->refine_status = refined; /* not st: that is sg_chain_action_params' */
     if (k == 0u)
         ex->sum.predicted_total = r.total;

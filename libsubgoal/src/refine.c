@@ -44,7 +44,7 @@ static int options_ok(const sg_refine_options *o)
         return 0;
     if (o->mode != SG_REFINE_GA && (o->max_depth == 0u || o->max_depth > 65536u))
         return 0;
-    if (!isfinite(o->tolerance) || o->tolerance < 0.0 || (o->flags & ~SG_REFINE_FLAG_BLACK_BOX))
+    if (!isfinite(o->tolerance) || o->tolerance < 0.0 || (o->flags & ~(SG_REFINE_FLAG_BLACK_BOX | SG_REFINE_FLAG_COLD_START)))
         return 0;
     if (!isfinite(o->accept_fraction) || o->accept_fraction < 0.0)
         return 0;

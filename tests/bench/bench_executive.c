@@ -9,6 +9,11 @@
  *            x / y, the lateral positions s, the arm postures while driving free.
  * The measured state after each step is the plan's (the next step's bound start values, else
  * the step's goal values) plus small noise from a fixed seed.
+ * Warm vs cold (issue 12): the same runs again with SG_REFINE_FLAG_COLD_START (every later step
+ * refined from the default values instead of the previous solution), with the same noise, side
+ * by side: evaluations, refinement time per step, and how often the chosen values differ.
+ * The deadline's clock: sg_refine with a clock_gettime callback and a deadline never reached
+ * against the same call without, per evaluation.
  * Usage: bench_executive MODELS_DIR OUT.json */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -85,6 +90,8 @@ static int load_models(const char *dir)
 }
 
 static double g_chain_mem[8192];
+static char g_warm_cold_json[2048];
+static int g_warm_cold_json_len;
 static double g_exec_mem[1 << 16];
 
 typedef struct ref3 {
@@ -200,16 +207,23 @@ typedef struct result {
     int n_steps, n_starts, n_refining;
     double evals, bound, clamped;
     int failed;
+    /* per re-refined step, in order (for warm vs cold) */
+    uint32_t step_evals[MAX_SAMPLES];
+    int step_run[MAX_SAMPLES];
+    sg_real step_params[MAX_SAMPLES][SG_MAX_PARAMS];
+    uint32_t step_n_params[MAX_SAMPLES];
+    double executed[RUNS];
 } result;
 
-static result g_res[2];
+static result g_res[2], g_cold[2];
 
-static int bench(sg_chain *(*make)(void), result *out)
+static int bench(sg_chain *(*make)(void), result *out, uint32_t flags)
 {
     sg_refine_options o;
     sg_executive *ex = NULL;
     int run;
     sg_refine_defaults(&o);
+    o.flags = flags;
     if (sg_exec_size(16, 64, &o) > sizeof g_exec_mem ||
         sg_exec_init(g_exec_mem, sizeof g_exec_mem, 16, 64, &o, &ex) != SG_OK)
         return 0;
@@ -256,6 +270,10 @@ static int bench(sg_chain *(*make)(void), result *out)
                 out->step_us[out->n_steps++] = us;
                 if (sg_exec_current(ex, &next, &k) != SG_OK)
                     return 0;
+                out->step_evals[out->n_steps - 1] = next.evaluations;
+                out->step_run[out->n_steps - 1] = run;
+                out->step_n_params[out->n_steps - 1] = next.n_params;
+                memcpy(out->step_params[out->n_steps - 1], next.params, sizeof next.params);
                 out->evals += next.evaluations;
                 if (next.evaluations > 0u) /* the rest had free parameters left */
                     out->refining_us[out->n_refining++] = us;
@@ -270,8 +288,92 @@ static int bench(sg_chain *(*make)(void), result *out)
         }
         out->bound += sum.n_bound;
         out->clamped += sum.n_clamped;
+        out->executed[run] = sum.executed_total;
     }
     return 1;
+}
+
+/* Warm vs cold over the same runs: evaluations of the re-refined steps (both ways, summed),
+ * their refinement times, steps whose values differ, runs with any such step, and the largest
+ * relative difference of a run's executed total (the durations reported are the predictions). */
+typedef struct warm_cold {
+    double evals_warm, evals_cold, us_warm[2 * MAX_SAMPLES], us_cold[2 * MAX_SAMPLES];
+    int n_us, steps, steps_differ, runs_differ, runs;
+    double total_rel_max, total_rel_mean;
+} warm_cold;
+
+static void compare(const result *w, const result *c, warm_cold *wc)
+{
+    int i, run, last = -1;
+    static int run_differs[RUNS];
+    memset(run_differs, 0, sizeof run_differs);
+    for (i = 0; i < w->n_steps && i < c->n_steps; ++i) {
+        int differ = w->step_n_params[i] != c->step_n_params[i] ||
+                     memcmp(w->step_params[i], c->step_params[i],
+                            w->step_n_params[i] * sizeof(sg_real)) != 0;
+        if (w->step_evals[i] > 0u || c->step_evals[i] > 0u) { /* something was refined */
+            wc->evals_warm += w->step_evals[i];
+            wc->evals_cold += c->step_evals[i];
+            wc->us_warm[wc->n_us] = w->step_us[i];
+            wc->us_cold[wc->n_us++] = c->step_us[i];
+        }
+        ++wc->steps;
+        wc->steps_differ += differ;
+        if (differ && w->step_run[i] != last)
+            run_differs[w->step_run[i]] = 1;
+    }
+    for (run = 0; run < RUNS; ++run) {
+        double rel = fabs(w->executed[run] - c->executed[run]) / fabs(c->executed[run]);
+        wc->runs_differ += run_differs[run];
+        wc->total_rel_max = rel > wc->total_rel_max ? rel : wc->total_rel_max;
+        wc->total_rel_mean += rel / (2.0 * RUNS);
+        ++wc->runs;
+    }
+}
+
+static uint64_t clock_ns(void *user)
+{
+    struct timespec ts;
+    (void)user;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
+/* ns per evaluation that the deadline's clock adds: the kitchen chain refined REPEATS times
+ * in turns with and without a clock (deadline never reached), medians. */
+static double g_ws[1 << 15];
+static double clock_cost_ns(double *us_plain)
+{
+    enum { REPEATS = 301 };
+    static double with[REPEATS], without[REPEATS];
+    sg_refine_options o;
+    sg_refine_result r;
+    sg_real x[64];
+    sg_chain *c = kitchen_chain();
+    uint32_t evals = 0;
+    int i, pass;
+    if (!c)
+        return -1.0;
+    for (i = 0; i < REPEATS; ++i)
+        for (pass = 0; pass < 2; ++pass) {
+            double t0;
+            sg_refine_defaults(&o);
+            o.max_actions = 16;
+            if (pass) {
+                o.clock = clock_ns;
+                o.deadline = 1000000000000ull;
+            }
+            memset(&r, 0, sizeof r);
+            r.x = x;
+            r.n_x = 64;
+            t0 = now_us();
+            if (sg_refine(c, &o, g_ws, sizeof g_ws, &r) != SG_OK)
+                return -1.0;
+            (pass ? with : without)[i] = now_us() - t0;
+            evals = r.evaluations;
+        }
+    *us_plain = quantile(without, REPEATS, 0.5);
+    return 1e3 * (quantile(with, REPEATS, 0.5) - *us_plain) / (evals > 0u ? evals : 1u);
 }
 
 int main(int argc, char **argv)
@@ -287,9 +389,57 @@ int main(int argc, char **argv)
     }
     if (!load_models(argv[1]))
         return 1;
-    if (!bench(soccer_chain, &g_res[0]) || !bench(kitchen_chain, &g_res[1])) {
-        fprintf(stderr, "bench_executive: a chain did not build or run\n");
-        return 1;
+    {
+        unsigned long long seed0 = g_seed, seed1;
+        warm_cold wc;
+        static double uw[2 * MAX_SAMPLES], uc[2 * MAX_SAMPLES];
+        double clock_ns_eval, refine_us = 0.0;
+        if (!bench(soccer_chain, &g_res[0], 0u) || !bench(kitchen_chain, &g_res[1], 0u)) {
+            fprintf(stderr, "bench_executive: a chain did not build or run\n");
+            return 1;
+        }
+        seed1 = g_seed;
+        g_seed = seed0; /* the same noise, run by run */
+        if (!bench(soccer_chain, &g_cold[0], SG_REFINE_FLAG_COLD_START) ||
+            !bench(kitchen_chain, &g_cold[1], SG_REFINE_FLAG_COLD_START)) {
+            fprintf(stderr, "bench_executive: a cold chain did not build or run\n");
+            return 1;
+        }
+        g_seed = seed1;
+        memset(&wc, 0, sizeof wc);
+        compare(&g_res[0], &g_cold[0], &wc);
+        compare(&g_res[1], &g_cold[1], &wc);
+        memcpy(uw, wc.us_warm, (size_t)wc.n_us * sizeof uw[0]);
+        memcpy(uc, wc.us_cold, (size_t)wc.n_us * sizeof uc[0]);
+        clock_ns_eval = clock_cost_ns(&refine_us);
+        g_warm_cold_json_len = snprintf(
+            g_warm_cold_json, sizeof g_warm_cold_json,
+            " \"exec_warm_start_evals_ratio\": %.4f,\n"
+            " \"exec_refine_us_p50_warm\": %.1f, \"exec_refine_us_p99_warm\": %.1f,\n"
+            " \"exec_refine_us_p50_cold\": %.1f, \"exec_refine_us_p99_cold\": %.1f,\n"
+            " \"exec_evals_per_step_warm\": %.1f, \"exec_evals_per_step_cold\": %.1f,\n"
+            " \"exec_warm_cold_steps_differ\": %.4f, \"exec_warm_cold_runs_differ\": %.4f,\n"
+            " \"exec_warm_cold_total_rel_diff_mean\": %.3g,"
+            " \"exec_warm_cold_total_rel_diff_max\": %.3g,\n"
+            " \"refine_deadline_clock_ns_per_eval\": %.1f,\n",
+            wc.evals_warm / (wc.evals_cold > 0.0 ? wc.evals_cold : 1.0),
+            wc.n_us ? quantile(uw, wc.n_us, 0.5) : 0.0, wc.n_us ? quantile(uw, wc.n_us, 0.99) : 0.0,
+            wc.n_us ? quantile(uc, wc.n_us, 0.5) : 0.0, wc.n_us ? quantile(uc, wc.n_us, 0.99) : 0.0,
+            wc.n_us ? wc.evals_warm / wc.n_us : 0.0, wc.n_us ? wc.evals_cold / wc.n_us : 0.0,
+            (double)wc.steps_differ / (wc.steps > 0 ? wc.steps : 1),
+            (double)wc.runs_differ / (wc.runs > 0 ? wc.runs : 1), wc.total_rel_mean,
+            wc.total_rel_max, clock_ns_eval);
+        printf("warm vs cold start (%d re-refined steps of %d runs, same noise): evaluations "
+               "%.0f vs %.0f (ratio %.3f), refine us p50 %.1f vs %.1f, p99 %.1f vs %.1f; values "
+               "differ on %d of %d steps, %d of %d runs; executed total rel. diff mean %.3g, "
+               "max %.3g\n",
+               wc.n_us, wc.runs, wc.evals_warm, wc.evals_cold,
+               wc.evals_warm / (wc.evals_cold > 0.0 ? wc.evals_cold : 1.0),
+               quantile(uw, wc.n_us, 0.5), quantile(uc, wc.n_us, 0.5), quantile(uw, wc.n_us, 0.99),
+               quantile(uc, wc.n_us, 0.99), wc.steps_differ, wc.steps, wc.runs_differ, wc.runs,
+               wc.total_rel_mean, wc.total_rel_max);
+        printf("deadline clock (clock_gettime callback): %.1f ns per evaluation (kitchen "
+               "refinement %.1f us without)\n", clock_ns_eval, refine_us);
     }
     for (i = 0; i < 2; ++i) {
         result *r = &g_res[i];
@@ -320,7 +470,8 @@ int main(int argc, char **argv)
     if (!f)
         return 1;
     fprintf(f,
-            "{\"exec_step_us_p50\": %.1f, \"exec_step_us_p99\": %.1f,\n"
+            "{\n%.*s"
+            " \"exec_step_us_p50\": %.1f, \"exec_step_us_p99\": %.1f,\n"
             " \"exec_step_us_p50_soccer\": %.1f, \"exec_step_us_p99_soccer\": %.1f,\n"
             " \"exec_step_us_p50_kitchen\": %.1f, \"exec_step_us_p99_kitchen\": %.1f,\n"
             " \"exec_start_us_p50_soccer\": %.1f, \"exec_start_us_p50_kitchen\": %.1f,\n"
@@ -329,6 +480,16 @@ int main(int argc, char **argv)
             "step (bind the measured state, re-refine the rest), soccer and kitchen1 chains with "
             "the committed models, default budget\",\n"
             "  \"exec_step_us_p99\": \"99th percentile of the same (issue 11)\",\n"
+            "  \"exec_warm_start_evals_ratio\": \"evaluations of the re-refined steps, warm "
+            "start (the previous solution) over cold (SG_REFINE_FLAG_COLD_START), same runs and "
+            "noise (issue 12)\",\n"
+            "  \"exec_refine_us_p50_warm\": \"median us of a re-refined step (bind + refine) "
+            "warm; _cold the same cold; p99 both\",\n"
+            "  \"exec_warm_cold_steps_differ\": \"share of steps whose values differ bit for bit "
+            "between warm and cold (runs_differ: share of runs with such a step; "
+            "total_rel_diff: relative difference of a run's executed total)\",\n"
+            "  \"refine_deadline_clock_ns_per_eval\": \"ns per evaluation a clock_gettime "
+            "deadline clock adds (kitchen chain, median of 301 calls each way)\",\n"
             "  \"exec_step_us_p50_refining\": \"median over the steps whose re-refinement had "
             "free parameters (the others only bind: under 2 us)\",\n"
             "  \"exec_step_us_p50_soccer\": \"approachBall + dribbleBall, goal heading and speed "
@@ -336,7 +497,8 @@ int main(int argc, char **argv)
             "  \"exec_step_us_p50_kitchen\": \"goToPose, grip, goToPose, put (%d steps)\",\n"
             "  \"exec_start_us_p50_soccer\": \"median us of sg_exec_start (the first "
             "refinement)\"}}\n",
-            all50, all99, p50[0], p99[0], p50[1], p99[1], s50[0], s50[1], r50, r99,
+            g_warm_cold_json_len, g_warm_cold_json, all50, all99, p50[0], p99[0], p50[1], p99[1],
+            s50[0], s50[1], r50, r99,
             g_res[0].n_steps,
             g_res[1].n_steps);
     fclose(f);

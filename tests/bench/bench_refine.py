@@ -30,9 +30,10 @@ from tqdm import tqdm as _tqdm
 from subgoal.core import _native
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 from random_trees import random_tree  # noqa: E402  (tests/python/random_trees.py)
-from refine_problems import random_problem, relative_gap  # noqa: E402
+from refine_problems import (affine_optimum, affine_problem, random_problem,  # noqa: E402
+                             relative_gap)
 
-from subgoal.core.refine import Refiner, options  # noqa: E402
+from subgoal.core.refine import Refiner, commit, options  # noqa: E402
 
 SEED = 20261212
 N_PROBLEMS = 100
@@ -337,6 +338,123 @@ def real_arm_bench(n: int) -> dict[str, Any] | None:
             "certified_default": float(np.mean([Refiner(ch).run().certified for ch in problems]))}
 
 
+AFFINE_PROBLEMS = 200
+AFFINE_GAP = 1e-9  # "finds the enumerated optimum": within rounding of the numpy reference
+
+
+def affine_bench(n: int) -> dict[str, Any]:
+    """refine_problems.affine_problem (10 free ids over ranges across 0, affine references with
+    offset 0.5, angles among them) at the default options against the exact optimum by
+    enumeration (affine_optimum, numpy's predictor)."""
+    rng = np.random.default_rng(SEED + 12)
+    gaps, evals, us, cert = [], [], [], []
+    for _ in tqdm(range(n), desc="affine 10-D", leave=False):
+        chain, trees, kinds = affine_problem(rng)
+        ref = affine_optimum(trees, kinds)
+        r = Refiner(chain)
+        us.append(median_us(r))
+        res = r.run()
+        gaps.append(relative_gap(res.total, ref))
+        evals.append(res.evaluations)
+        cert.append(res.certified)
+    g = np.array(gaps)
+    return {"n": n, "success": float(np.mean(g <= AFFINE_GAP)), "certified": float(np.mean(cert)),
+            "gap_max": float(g.max()), "evals_median": float(np.median(evals)),
+            "evals_min": int(min(evals)), "us_median": float(np.median(us)),
+            "us_p95": float(np.percentile(us, 95))}
+
+
+def receding(make: Callable[[], Any], warm: bool, noise_seed: int) -> list[tuple[int, float,
+                                                                                   np.ndarray]]:
+    """The executive's loop on a chain of direct types (subgoal/executive.h), by hand: refine
+    from step k with seed 1 + k, commit step k's values, bind them as measured (+ N(0, 0.02),
+    clipped into the free range; direct types have no state roles, so this stands in for the
+    measured state), and refine the rest warm-started with the remaining decision vector (the
+    executive's warm start) or from the default values (cold, SG_REFINE_FLAG_COLD_START).
+    Returns (evaluations, median us, x) of every re-refinement after step 0."""
+    chain = make()
+    noise = np.random.default_rng(noise_seed)
+    x: np.ndarray | None = None
+    out = []
+    for k in range(len(chain.actions)):
+        if chain.n_free == 0:
+            break
+        r = Refiner(chain, first_action=k, seed=1 + k)
+        r.set_arrays(x0=x if warm or k == 0 else None)
+        us = median_us(r)
+        res = r.run()
+        if k > 0:
+            out.append((res.evaluations, us, res.x.copy()))
+        before = {chain.free_info(i)[0]: (res.x[i], chain.free_info(i)[1:3])
+                  for i in range(chain.n_free)}
+        x = commit(chain, k, res.x)
+        for i in set(before) - set(chain.free_ids):
+            v, (lo, hi) = before[i]
+            chain.bind(i, float(np.clip(v + noise.normal(0.0, 0.02), lo, hi)))
+    return out
+
+
+def warm_start_bench(n: int) -> dict[str, Any]:
+    """Warm vs cold re-refinement in the receding-horizon loop (receding) on n random_problem
+    and n affine_problem chains (3 direct5 actions, branch and bound), the same noise both
+    ways."""
+    out: dict[str, Any] = {}
+    for label, gen, base in (("random", lambda rng: random_problem(rng), SEED + 100),
+                             ("affine", lambda rng: affine_problem(rng)[0], SEED + 400)):
+        ev: dict[bool, list[int]] = {True: [], False: []}
+        us: dict[bool, list[float]] = {True: [], False: []}
+        differ = steps = 0
+        for i in tqdm(range(n), desc=f"warm vs cold {label}", leave=False):
+            res = {w: receding(lambda: gen(np.random.default_rng(base + i)), w, i)
+                   for w in (True, False)}
+            for (ew, uw, xw), (ec, uc, xc) in zip(res[True], res[False]):
+                ev[True].append(ew)
+                ev[False].append(ec)
+                us[True].append(uw)
+                us[False].append(uc)
+                steps += 1
+                differ += xw.shape != xc.shape or not np.array_equal(xw, xc)
+        out[label] = {"evals_ratio": float(np.sum(ev[True]) / max(1, np.sum(ev[False]))),
+                      "evals_median_warm": float(np.median(ev[True])),
+                      "evals_median_cold": float(np.median(ev[False])),
+                      "us_p50_warm": float(np.percentile(us[True], 50)),
+                      "us_p99_warm": float(np.percentile(us[True], 99)),
+                      "us_p50_cold": float(np.percentile(us[False], 50)),
+                      "us_p99_cold": float(np.percentile(us[False], 99)),
+                      "steps": steps, "steps_differ": differ}
+    return out
+
+
+LEAF_COUNTS = (8, 64, 512, 4096)
+
+
+def per_eval_bench(n: int) -> dict[str, Any]:
+    """The cost of one evaluation against the trees' size: random_problem with every tree of
+    exactly L leaves, at the default budget; us per evaluation = the call's median time over
+    its evaluations, for the branch and bound (an evaluation is a box bound over the trees'
+    reachable leaves, or a point) and the black-box local search (a point evaluation). The
+    worst case of a call is about budget x the largest cost per evaluation."""
+    rng = np.random.default_rng(SEED + 13)
+    out: dict[str, Any] = {}
+    for leaves in tqdm(LEAF_COUNTS, desc="cost per evaluation", leave=False):
+        problems = [random_problem(rng, n_leaves=(leaves, leaves)) for _ in range(n)]
+        for label, kw in (("bnb", {}), ("ils", {"black_box": True})):
+            per, evals, us, cert = [], [], [], []
+            for ch in problems:
+                r = Refiner(ch, **kw)
+                t = median_us(r)
+                res = r.run()
+                per.append(t / max(1, res.evaluations))
+                evals.append(res.evaluations)
+                us.append(t)
+                cert.append(res.certified)
+            out[f"{label}_{leaves}"] = {
+                "us_per_eval_median": float(np.median(per)), "us_per_eval_max": float(max(per)),
+                "evals_median": float(np.median(evals)), "us_median": float(np.median(us)),
+                "us_max": float(max(us)), "certified": float(np.mean(cert))}
+    return out
+
+
 def figure(path: Path, curves: dict[str, tuple[list[int], list[float]]]) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -398,6 +516,9 @@ def main(argv: list[str]) -> int:
     reach = reach_bench(10 if quick else 50)
     real_soccer = real_soccer_bench(10 if quick else 50)
     real_arm = real_arm_bench(10 if quick else 50)
+    affine = affine_bench(20 if quick else AFFINE_PROBLEMS)
+    per_eval = per_eval_bench(3 if quick else 10)
+    warm = warm_start_bench(10 if quick else 100)
 
     # --- scipy DE and pycma CMA-ES on the same cost function ----------------------------------
     de = baseline(problems, refs, "scipy DE", run_de)
@@ -446,6 +567,17 @@ def main(argv: list[str]) -> int:
         "refine_reach_blackbox_success": reach["blackbox"]["success"],
         "refine_reach_ga_success": reach["ga"]["success"],
         "refine_reach_reference_certified": reach["certified"],
+        "refine_affine_success_10d": affine["success"],
+        "refine_affine_certified_10d": affine["certified"],
+        "refine_affine_evals_10d": affine["evals_median"],
+        "refine_affine_us_10d": affine["us_median"],
+        **{f"refine_us_per_eval_{k.split('_')[0]}_leaves_{k.split('_')[1]}":
+           v["us_per_eval_median"] for k, v in per_eval.items()},
+        **{f"refine_us_max_bnb_leaves_{n}": per_eval[f"bnb_{n}"]["us_max"] for n in LEAF_COUNTS},
+        **{f"refine_receding_{k}_{label}": v[k] for label, v in warm.items()
+           for k in ("evals_ratio", "us_p50_warm", "us_p99_warm", "us_p50_cold", "us_p99_cold")},
+        **{f"refine_receding_steps_differ_{label}": v["steps_differ"] / max(1, v["steps"])
+           for label, v in warm.items()},
         "refine_reference_certified": certified / n_problems,
         "refine_reference_violations": int(violations + de["violations"] + cm["violations"]),
     }
@@ -509,12 +641,34 @@ def main(argv: list[str]) -> int:
         "refine_real_arm_certified": "share certified at the default budget",
         "refine_reference_certified": "share of reference optima with a branch-and-bound "
                                       "certificate",
+        "refine_affine_success_10d": f"goal 1.0; {affine['n']} generated 10-D problems, free "
+                                     "ranges across 0 ([-pi, pi] as theta/2pi + 0.5, [-0.5, 0.5] "
+                                     "as x + 0.5; tests/python/refine_problems.py affine_problem): "
+                                     "share where the default refine is within 1e-9 of the exact "
+                                     "optimum by enumeration",
+        "refine_affine_certified_10d": "share of those certified by the branch and bound",
+        "refine_us_per_eval_bnb_leaves_8": "us per evaluation of the default mode's branch and "
+                                           "bound (a box bound or a point), 3 trees of exactly 8 "
+                                           "leaves, 10 problems, median (also _64, _512, _4096); "
+                                           "_ils_: the black-box local search (points)",
+        "refine_us_max_bnb_leaves_8": "the slowest of those calls at the default budget, us",
+        "refine_receding_evals_ratio_random": "the executive's warm start in its receding loop "
+                                              "(bench_refine.py receding: 3 direct5 actions, "
+                                              "commit, measured values = plan + N(0, 0.02)), "
+                                              "100 chains: evaluations of the re-refinements "
+                                              "warm over cold; _affine: affine_problem chains",
+        "refine_receding_us_p50_warm_random": "us per re-refinement, warm (median of 7 calls "
+                                              "per step; p50/p99 over steps; _cold: from the "
+                                              "default values)",
+        "refine_receding_steps_differ_random": "share of re-refinements whose x differs bit for "
+                                               "bit between warm and cold",
         "refine_reference_violations": "runs (200k search, DE, CMA-ES) that beat the reference "
                                        "(must be 0)",
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(metrics, indent=2) + "\n")
     detail = {"modes": modes, "soccer": soccer, "reach": reach, "real_soccer": real_soccer,
+              "affine": affine, "per_eval": per_eval, "warm_start": warm,
               "real_arm": real_arm, "curves": {"default": [cx_default, curve_default],
                                          "blackbox": [cx_bb, curve_bb], "ga": [cx_ga, curve_ga],
                                          "de": [de["curve_x"], de["curve"]],
@@ -542,6 +696,18 @@ def main(argv: list[str]) -> int:
                 print(f"{label} {name:>8}: success {m['success']:.0%}, gap p95 "
                       f"{m['gap_p95']:.2e}, evals median {m['evals_median']:.0f}, "
                       f"{m['us_median']:.0f} us median")
+    print(f"affine 10-D: {affine['success']:.1%} optimal, {affine['certified']:.1%} certified "
+          f"({affine['n']}), evals median {affine['evals_median']:.0f} (min "
+          f"{affine['evals_min']}), {affine['us_median']:.0f} us median")
+    for label, v in warm.items():
+        print(f"receding {label}: warm/cold evaluations {v['evals_ratio']:.3f} (median "
+              f"{v['evals_median_warm']:.0f} vs {v['evals_median_cold']:.0f}), us p50 "
+              f"{v['us_p50_warm']:.1f} vs {v['us_p50_cold']:.1f}, p99 {v['us_p99_warm']:.1f} vs "
+              f"{v['us_p99_cold']:.1f}; x differs on {v['steps_differ']} of {v['steps']} steps")
+    for k, v in per_eval.items():
+        print(f"per evaluation {k:>9}: {v['us_per_eval_median']:.3f} us (max "
+              f"{v['us_per_eval_max']:.3f}), evals median {v['evals_median']:.0f}, call median "
+              f"{v['us_median']:.0f} us, max {v['us_max']:.0f} us, certified {v['certified']:.0%}")
     for name, m in soccer.items():
         print(f"soccer {name:>7}: success {m['success']:.0%}, gap p95 {m['gap_p95']:.2e}, "
               f"evals median {m['evals_median']:.0f}, {m['us_median']:.0f} us median")

@@ -506,10 +506,13 @@ static int same_params(const sg_exec_step *s, const double *p, size_t n)
     return s->n_params == n && memcmp(s->params, p, n * sizeof p[0]) == 0;
 }
 
+/* Each step's refinement is sg_refine on the chain as bound so far, from that step, with the
+ * seed + step, warm-started with the rest of the previous solution; mode 2: COLD_START, from
+ * the default values (x0 NULL) after step 0. */
 static void test_rerefine_reference(void)
 {
     int mode;
-    for (mode = 0; mode < 2; ++mode) {
+    for (mode = 0; mode < 3; ++mode) {
         sg_refine_options o, ro;
         sg_refine_result r;
         sg_executive *ex;
@@ -521,7 +524,8 @@ static void test_rerefine_reference(void)
         size_t n = 4, n2 = 0;
         uint32_t k;
         sg_refine_defaults(&o);
-        o.mode = mode ? SG_REFINE_GA : SG_REFINE_DEFAULT;
+        o.mode = mode == 1 ? SG_REFINE_GA : SG_REFINE_DEFAULT;
+        o.flags = mode == 2 ? SG_REFINE_FLAG_COLD_START : 0u;
         o.budget = 60;
         o.seed = 11;
         o.first_action = 2; /* ignored by sg_exec_start */
@@ -557,7 +561,7 @@ static void test_rerefine_reference(void)
         /* refine from step 1 with seed + 1, warm-started with the rest of the plan */
         ro.first_action = 1;
         ro.seed = o.seed + 1u;
-        ro.x0 = x;
+        ro.x0 = mode == 2 ? NULL : x;
         memset(&r, 0, sizeof r);
         r.x = x;
         r.n_x = 8;
@@ -913,6 +917,59 @@ static void run_c(unsigned char fill, sg_exec_step *steps, sg_exec_summary *sum)
     CHECK_EQ_INT(sg_exec_get_summary(ex, sum), SG_OK);
 }
 
+/* A clock that ticks once per reading (deterministic deadlines in readings). */
+static uint64_t tick_clock(void *user)
+{
+    uint64_t *t = (uint64_t *)user;
+    return (*t)++;
+}
+
+/* A deadline holds for every step's refinement, counted from its own start: deadline 0 runs
+ * each step at its start point (no evaluation, not certified, deadline_hit where something
+ * was free) and the chain
+ * still ends SUCCEEDED; a deadline never reached gives the steps of the run without one. */
+static void test_deadline_per_step(void)
+{
+    int pass;
+    sg_exec_step first[3];
+    for (pass = 0; pass < 3; ++pass) {
+        sg_refine_options o;
+        sg_executive *ex;
+        sg_chain *c = chain_c(g_chain_mem, sizeof g_chain_mem);
+        sg_exec_summary sum;
+        uint64_t ticks = 0;
+        uint32_t k;
+        sg_refine_defaults(&o);
+        o.budget = 200;
+        if (pass > 0) {
+            o.clock = tick_clock;
+            o.clock_user = &ticks;
+            o.deadline = pass == 1 ? 0u : 1000000000u;
+        }
+        ex = new_exec(&o);
+        CHECK_EQ_INT(sg_exec_start(ex, c, &o), SG_OK);
+        for (k = 0; sg_exec_phase_of(ex) == SG_EXEC_READY; ++k) {
+            sg_exec_step s;
+            sg_state m;
+            uint32_t at;
+            CHECK_EQ_INT(sg_exec_current(ex, &s, &at), SG_OK);
+            if (pass == 0 && k < 3u)
+                first[k] = s;
+            if (pass == 1) { /* a step whose rest has nothing free left refines nothing */
+                CHECK(s.evaluations == 0u && s.certified == 0);
+                CHECK(s.deadline_hit == (k < 3u && first[k].evaluations > 0u));
+            } else if (k < 3u) {
+                CHECK(s.deadline_hit == 0 && same_step(&s, &first[k]));
+            }
+            m = pose_state(2.0 + k, 1.0, 0.1, 0.2);
+            CHECK_EQ_INT(report(ex, at, 1, 1.0, &m), SG_OK);
+        }
+        CHECK_EQ_INT(sg_exec_get_summary(ex, &sum), SG_OK);
+        CHECK_EQ_INT(sum.end, SG_EXEC_SUCCEEDED);
+        CHECK_EQ_INT(k, 3);
+    }
+}
+
 static void test_determinism(void)
 {
     sg_exec_step a[3], b[3];
@@ -1129,6 +1186,7 @@ int main(void)
     test_affine_and_clamps();
     test_partial_state();
     test_rerefine_reference();
+    test_deadline_per_step();
     test_default_hold();
     test_default_fixed_values();
     test_failures();

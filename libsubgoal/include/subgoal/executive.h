@@ -22,10 +22,13 @@
  *      free range (an angle moved by whole turns first, in constant time), because that range
  *      is the next action's precondition; an id the chain had bound takes the value as it is;
  *   3. re-refines the rest of the chain from step k + 1, warm-started with the remaining
- *      decision vector (the default strategy recomputes its defaults: a HOLD default follows the
- *      measured start), with the seed options.seed + k + 1.
+ *      decision vector, the previous solution's values of the ids still free (the branch and
+ *      bound's first incumbent; options.flags SG_REFINE_FLAG_COLD_START starts from the default
+ *      values instead, for comparisons; the default strategy recomputes its defaults: a HOLD
+ *      default follows the measured start), with the seed options.seed + k + 1.
  * The refinement before step k uses options.first_action = k and seed options.seed + k; the
- * other options (strategy, mode, budget, horizon, ...) are the ones given to sg_exec_start.
+ * other options (strategy, mode, budget, horizon, a deadline, ...) are the ones given to
+ * sg_exec_start; a deadline (options.clock) holds for each refinement, counted from its start.
  *
  * Memory: no heap; one caller-owned block from sg_exec_size() (the refinement workspace, the
  * decision vector, the chain's free ranges as started, one record per step). The chain is the
@@ -81,6 +84,7 @@ typedef struct sg_exec_step {
     sg_real executed;              /* s, as reported (0 if it did not run) */
     uint32_t evaluations;          /* cost evaluations of the refinement before the step */
     int certified;                 /* that refinement was proven optimal */
+    int deadline_hit;              /* the deadline (options.clock) ended that refinement early */
     sg_status refine_status;       /* SG_OK or SG_E_NOT_CONVERGED */
     uint32_t n_bound;              /* ids bound from the state measured after the step */
     uint32_t n_clamped;            /* of them, moved into a free range or a domain */

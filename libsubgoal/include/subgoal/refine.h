@@ -94,6 +94,9 @@ extern "C" {
 #define SG_REFINE_MAX_ACTIONS 64u  /* actions in one objective window, at most */
 #define SG_REFINE_MAX_FREE 1024u   /* free parameters, at most */
 #define SG_REFINE_FLAG_BLACK_BOX 1u /* ignore the types' structure (for comparisons) */
+#define SG_REFINE_FLAG_COLD_START 2u /* the executive (subgoal/executive.h) refines each later
+                                        step from the default values, not from the previous
+                                        step's solution (for comparisons); sg_refine ignores it */
 
 typedef enum sg_refine_mode {
     SG_REFINE_DEFAULT = 0,

@@ -25,6 +25,7 @@ CDEF = r'''
 #define SG_MSG_NAME_BYTES 32
 #define SG_MSG_TEXT_BYTES 64
 #define SG_REFINE_FLAG_BLACK_BOX 1
+#define SG_REFINE_FLAG_COLD_START 2
 #define SG_REFINE_HORIZON_ALL 4294967295
 #define SG_REFINE_MAX_ACTIONS 64
 #define SG_REFINE_MAX_FREE 1024
@@ -388,6 +389,7 @@ typedef struct sg_exec_step
   sg_real executed;
   uint32_t evaluations;
   int certified;
+  int deadline_hit;
   sg_status refine_status;
   uint32_t n_bound;
   uint32_t n_clamped;
