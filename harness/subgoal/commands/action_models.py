@@ -97,7 +97,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "stop when the validation MAE improves by less than --rel-tol per round "
                     "in each of --patience rounds (after --min-rounds). Writes "
                     "models/<world>-<action>.sgmt, its .json sidecar (n, MAE, seeds, simulated "
-                    "data-gathering time) and a learning-curve PNG. The test MAE uses n/3 "
+                    "data-gathering time, every learner parameter and the learner's version, "
+                    "the sha256 of the data, the fit's input and the table: what rebuilds it "
+                    "byte for byte, docs/models.md) and a learning-curve PNG. The test MAE uses n/3 "
                     "further episodes from a fresh seed.")
     _common(p)
     p.add_argument("--seed", type=int, default=None,
