@@ -12,7 +12,8 @@ import pytest
 
 from subgoal.cli import main
 from subgoal.core import _native
-from subgoal.core.catalogue import UserTypesError, action_type, load_user_types, user_types
+from subgoal.core.catalogue import (UserTypesError, action_type, builtin_types, load_user_types,
+                                   user_types)
 from subgoal.paths import REPO, build_dir
 from subgoal.planning import plan_bindings, plan_chain
 from subgoal.planning.bindings import BindingsError, load_bindings
@@ -312,3 +313,20 @@ def test_cli_prints_the_domains_warnings_and_the_search(tmp_path: Path,
     assert err == f"{domain}:{line}:{col}: warning: requirement :adl is declared but never used " \
                   f"(accepted)\n"
     assert "\nplanner: pyperplan (bfs), 8 steps in " in out
+
+
+def test_actions_lists_user_types(capsys: pytest.CaptureFixture[str]) -> None:
+    """`subgoal actions --types SO` lists the built-in types, then the shared object's, with
+    their rows as the catalogue reads them from C."""
+    assert main(["actions", "--types", str(SO)]) == 0
+    out = capsys.readouterr().out
+    names = [ln for ln in out.splitlines() if ln and not ln.startswith(" ")]
+    assert names[-2:] == ["pick", "drop"] and names[:-2] == list(builtin_types())
+    pick = action_type("pick")
+    block = out.split("\npick\n")[1].split("\ndrop\n")[0].splitlines()
+    assert block == [f"    param   {p.describe()}" for p in pick.params] + \
+        [f"    features {', '.join(pick.feature_names)}"]
+    assert [p.name for p in pick.params] == ["phi", "face", "height"]
+    assert main(["actions", "--types", "/nonexistent/lib.so"]) == 1
+    assert capsys.readouterr().err == ("subgoal actions: error: /nonexistent/lib.so: no such "
+                                       "file (user action types; built by `make build`?)\n")

@@ -40,9 +40,12 @@ def _export_c(args: argparse.Namespace) -> int:
 
 
 def _actions(args: argparse.Namespace) -> int:
-    from subgoal.core.catalogue import builtin_types
+    from subgoal.core.catalogue import action_type, builtin_types, load_user_types
 
-    for t in builtin_types().values():
+    types = list(builtin_types().values())
+    for so in args.types or []:
+        types += [action_type(name) for name in load_user_types(so)]
+    for t in types:
         print(f"{t.name}")
         for p in t.params:
             print(f"    param   {p.describe()}")
@@ -118,7 +121,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("actions", help="list the built-in action types, parameters and features",
                        description="The action catalogue of libsubgoal: each type's parameters "
-                                   "(role, unit, default, domain) and model features.")
+                                   "(role, unit, default, domain) and model features; with "
+                                   "--types also a user's own types (docs/actions.md, \"Your own "
+                                   "action types\").")
+    p.add_argument("--types", action="append", metavar="SO",
+                   help="also list the types of this shared object (it exports sg_user_types); "
+                        "may be given more than once")
     p.set_defaults(run=_actions)
 
     p = sub.add_parser("cost", help="predicted cost of a chain file (JSON) for given free values",
