@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from subgoal.learn.action_models import (data_files, ensure_data, fit, read_sidecar,
-                                         table_resolution, xy)
+from subgoal.learn.action_models import (LearnConfig, data_files, ensure_data, fit,
+                                         read_sidecar, table_resolution, xy)
 from subgoal.learn.provenance import (LEARNER_VERSION, TABLE_DIGEST_KEY, VERSION_KEY,
                                       csv_digest, fit_digest, sha256_hex)
 
@@ -34,7 +34,6 @@ def rebuild_check(key: str, models_dir: Path, data_dir: Path, workers: int = 2,
                   progress: bool = False) -> RebuildCheck:
     """Regenerate the training and validation data of models_dir/<key>.sgmt into data_dir
     (existing files of the same run are continued), refit and compare every link."""
-    from subgoal.learn.action_models import LearnConfig
     from subgoal.sim.babble import sampler_version
 
     side_path = Path(models_dir) / f"{key}.json"
