@@ -11,7 +11,7 @@ side by side in the same run.
 models_rebuild_identical: 1 if `subgoal learn` (the rounds of `make models`, fresh data in a
 temporary directory) writes every rebuilt model's table and sidecar byte for byte as committed,
 else 0 (models_rebuild_differing lists them). By default only REBUILD_DEFAULT, the cheapest
-(about 30 s); --all rebuilds all six (about 8 min on 2 cores, too slow for `make bench`).
+(16 s); --all rebuilds all six (325 s on 2 cores, too slow for `make bench`).
 models_rebuild_checked lists what was rebuilt.
 
 learn_max_jump_s_<world>_<action> / learn_median_jump_s_<...>: the largest and the median jump
