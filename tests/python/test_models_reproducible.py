@@ -33,7 +33,7 @@ HEX64 = re.compile(r"[0-9a-f]{64}")
 KEYS = [s.key for s in MODEL_SPECS]
 
 #: the cheapest committed model to rebuild from regenerated data (arm2 reach: its episodes
-#: are the fastest to simulate; babbling its 9000 episodes takes about 15 s on 2 workers)
+#: are the fastest to simulate; babbling its 9000 episodes and the fit take 11-16 s on 2 workers)
 CHEAPEST = "arm2-reach"
 
 
