@@ -44,7 +44,8 @@ static int options_ok(const sg_refine_options *o)
         return 0;
     if (o->mode != SG_REFINE_GA && (o->max_depth == 0u || o->max_depth > 65536u))
         return 0;
-    if (!isfinite(o->tolerance) || o->tolerance < 0.0 || (o->flags & ~(SG_REFINE_FLAG_BLACK_BOX | SG_REFINE_FLAG_COLD_START)))
+    if (!isfinite(o->tolerance) || o->tolerance < 0.0 ||
+        (o->flags & ~(SG_REFINE_FLAG_BLACK_BOX | SG_REFINE_FLAG_COLD_START)))
         return 0;
     if (!isfinite(o->accept_fraction) || o->accept_fraction < 0.0)
         return 0;
@@ -497,7 +498,8 @@ static sg_status report(const refine_call *d, sg_refine_result *r)
     }
     memcpy(r->x, x, n * sizeof(sg_real));
     r->total = total;
-    return (o->mode == SG_REFINE_EXACT && !r->certified && (r->objectives > 0u || r->deadline_hit))
+    return (o->mode == SG_REFINE_EXACT && !r->certified &&
+            (r->objectives > 0u || r->deadline_hit))
                ? SG_E_NOT_CONVERGED
                : SG_OK;
 }

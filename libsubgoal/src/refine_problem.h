@@ -27,9 +27,6 @@
  * variable (subgoal/catalogue.h, sg_affine), exactly as the chain and the feature map compute
  * it, from the type's structure hook. */
 
-/* 1 if the feature grows with x. */
-static inline int rf_increasing(const sg_affine *m) { return (m->scale > 0.0) != (m->negate != 0); }
-
 /* The x where the feature equals t (before rounding). */
 static inline sg_real rf_inverse(const sg_affine *m, sg_real t)
 {

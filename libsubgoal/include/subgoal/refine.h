@@ -159,7 +159,9 @@ typedef struct sg_refine_result {
     uint32_t objectives;       /* how many objectives the strategy solved */
     uint32_t reverted;         /* variables the acceptance rule set back to their start values
                                   (summed over the objectives); 0: the rule did not move x */
-    int deadline_hit;          /* 1 if the deadline (options.clock) ended the search early */
+    int deadline_hit;          /* 1 if the deadline (options.clock) passed during the call:
+                                  the search stopped there (certified may still be 1 if it
+                                  had just finished) */
     int certified;             /* 1 if every objective's search proved its optimum within
                                   tolerance; after the acceptance rule the returned x is within
                                   that objective's threshold of the proven optimum (x is the
