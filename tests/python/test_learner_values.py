@@ -556,9 +556,14 @@ def test_export_and_save(tmp_path) -> None:
     ModelTable(model.to_table("g", True, 0.5))  # the C loader accepts it
     model.save(tmp_path / "m.sgmt", episodes=80)
     meta = json.loads((tmp_path / "m.json").read_text())
+    import hashlib
+
+    from subgoal.learn.provenance import LEARNER_VERSION
+
     assert meta == {"feature_names": ["a", "b", "c"], "clamp": False, "learner": "subgoal M5'",
                     "params": model.get_params(), "leaves": model.n_leaves_,
-                    "resolution": 0.0, "episodes": 80}
+                    "resolution": 0.0, "episodes": 80, "learner_version": LEARNER_VERSION,
+                    "table_sha256": hashlib.sha256(model.to_table()).hexdigest()}
     assert (tmp_path / "m.sgmt").read_bytes() == model.to_table()
 
 
