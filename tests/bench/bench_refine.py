@@ -291,42 +291,52 @@ def real_soccer_bench(n: int) -> dict[str, Any] | None:
             "gain_vs_greedy_pct": float(np.mean(gains))}
 
 
-def real_arm_bench(n: int) -> dict[str, Any] | None:
-    """Chains of 5 reach actions of the 2-joint arm with the learned models/arm2-reach.sgmt
-    through 6 random way-points; free: the joint velocities at the 4 inner way-points (8, in
-    [-1.4, 1.4], inside the model's training ranges). Structured: branch and bound."""
+def real_arm_chain(rng: np.random.Generator, model: Any) -> Any:
+    """A chain of 5 reach actions of the 2-joint arm with the learned model through 6 random
+    way-points; free: the joint velocities at the 4 inner way-points (8, in [-1.4, 1.4],
+    inside the model's training ranges). Structured: branch and bound."""
     from subgoal.core.chain import ActionChain
+    chain = ActionChain(max_actions=5, max_ids=64)
+    q = np.zeros((6, 2))
+    q[0] = rng.uniform(-0.8, 0.8, 2)
+    for k in range(1, 6):
+        q[k] = np.clip(q[k - 1] + rng.uniform(-0.8, 0.8, 2), -1.2, 1.2)
+    for k in range(6):
+        chain.bind(10 * k + 1, float(q[k, 0]))
+        chain.bind(10 * k + 2, float(q[k, 1]))
+        for j in (3, 4):
+            if k in (0, 5):
+                chain.bind(10 * k + j, 0.0)
+            else:
+                chain.set_free(10 * k + j, -1.4, 1.4)
+    chain.bind(100, 1.0)
+    chain.bind(101, 1.0)
+    chain.bind(200, 2.0)
+    chain.bind(201, 2.0)
+    for k in range(5):
+        ids = [10 * k + 1, 10 * k + 2, 10 * k + 3, 10 * k + 4, 100, 101, 10 * (k + 1) + 1,
+               10 * (k + 1) + 2, 10 * (k + 1) + 3, 10 * (k + 1) + 4, 200, 201]
+        chain.add("reach", ids, model, f"reach{k + 1}")
+    return chain
+
+
+def arm_model() -> Any:
+    """models/arm2-reach.sgmt, or None when it is missing."""
     from subgoal.paths import models_dir
     from subgoal.core.tables import ModelTable
     try:
-        model = ModelTable.load(models_dir() / "arm2-reach.sgmt")
+        return ModelTable.load(models_dir() / "arm2-reach.sgmt")
     except (FileNotFoundError, OSError):
         return None
+
+
+def real_arm_bench(n: int) -> dict[str, Any] | None:
+    """real_arm_chain with the learned models/arm2-reach.sgmt (481 leaves), n chains."""
+    model = arm_model()
+    if model is None:
+        return None
     rng = np.random.default_rng(SEED + 4)
-    problems = []
-    for _ in range(n):
-        chain = ActionChain(max_actions=5, max_ids=64)
-        q = np.zeros((6, 2))
-        q[0] = rng.uniform(-0.8, 0.8, 2)
-        for k in range(1, 6):
-            q[k] = np.clip(q[k - 1] + rng.uniform(-0.8, 0.8, 2), -1.2, 1.2)
-        for k in range(6):
-            chain.bind(10 * k + 1, float(q[k, 0]))
-            chain.bind(10 * k + 2, float(q[k, 1]))
-            for j in (3, 4):
-                if k in (0, 5):
-                    chain.bind(10 * k + j, 0.0)
-                else:
-                    chain.set_free(10 * k + j, -1.4, 1.4)
-        chain.bind(100, 1.0)
-        chain.bind(101, 1.0)
-        chain.bind(200, 2.0)
-        chain.bind(201, 2.0)
-        for k in range(5):
-            ids = [10 * k + 1, 10 * k + 2, 10 * k + 3, 10 * k + 4, 100, 101, 10 * (k + 1) + 1,
-                   10 * (k + 1) + 2, 10 * (k + 1) + 3, 10 * (k + 1) + 4, 200, 201]
-            chain.add("reach", ids, model, f"reach{k + 1}")
-        problems.append(chain)
+    problems = [real_arm_chain(rng, model) for _ in range(n)]
     ref = [Refiner(ch, mode="exact", budget=20_000_000, max_depth=4096).run()
            for ch in tqdm(problems, desc="real arm reference (exact)", leave=False)]
     refs = np.array([r.total for r in ref])
@@ -364,14 +374,15 @@ def affine_bench(n: int) -> dict[str, Any]:
             "us_p95": float(np.percentile(us, 95))}
 
 
-def receding(make: Callable[[], Any], warm: bool, noise_seed: int) -> list[tuple[int, float,
-                                                                                   np.ndarray]]:
+def receding(make: Callable[[], Any], warm: bool,
+             noise_seed: int) -> list[tuple[int, float, np.ndarray, bool, float]]:
     """The executive's loop on a chain of direct types (subgoal/executive.h), by hand: refine
     from step k with seed 1 + k, commit step k's values, bind them as measured (+ N(0, 0.02),
     clipped into the free range; direct types have no state roles, so this stands in for the
     measured state), and refine the rest warm-started with the remaining decision vector (the
     executive's warm start) or from the default values (cold, SG_REFINE_FLAG_COLD_START).
-    Returns (evaluations, median us, x) of every re-refinement after step 0."""
+    Returns (evaluations, median us, x, certified, total) of every re-refinement after step 0.
+    """
     chain = make()
     noise = np.random.default_rng(noise_seed)
     x: np.ndarray | None = None
@@ -384,7 +395,7 @@ def receding(make: Callable[[], Any], warm: bool, noise_seed: int) -> list[tuple
         us = median_us(r)
         res = r.run()
         if k > 0:
-            out.append((res.evaluations, us, res.x.copy()))
+            out.append((res.evaluations, us, res.x.copy(), res.certified, res.total))
         before = {chain.free_info(i)[0]: (res.x[i], chain.free_info(i)[1:3])
                   for i in range(chain.n_free)}
         x = commit(chain, k, res.x)
@@ -394,20 +405,34 @@ def receding(make: Callable[[], Any], warm: bool, noise_seed: int) -> list[tuple
     return out
 
 
-def warm_start_bench(n: int) -> dict[str, Any]:
+def warm_start_bench(n: int, n_arm: int) -> dict[str, Any]:
     """Warm vs cold re-refinement in the receding-horizon loop (receding) on n random_problem
-    and n affine_problem chains (3 direct5 actions, branch and bound), the same noise both
-    ways."""
+    and n affine_problem chains (3 direct5 actions) and n_arm real_arm_chain chains (5 reach
+    actions, the learned 481-leaf model), all branch and bound, the same noise both ways."""
     out: dict[str, Any] = {}
-    for label, gen, base in (("random", lambda rng: random_problem(rng), SEED + 100),
-                             ("affine", lambda rng: affine_problem(rng)[0], SEED + 400)):
+    model = arm_model()
+    families: list[tuple[str, Callable[[np.random.Generator], Any], int, int]] = [
+        ("random", lambda rng: random_problem(rng), SEED + 100, n),
+        ("affine", lambda rng: affine_problem(rng)[0], SEED + 400, n)]
+    if model is not None:
+        families.append(("arm", lambda rng: real_arm_chain(rng, model), SEED + 700, n_arm))
+    for label, gen, base, count in families:
         ev: dict[bool, list[int]] = {True: [], False: []}
         us: dict[bool, list[float]] = {True: [], False: []}
         differ = steps = 0
-        for i in tqdm(range(n), desc=f"warm vs cold {label}", leave=False):
+        cert = {True: 0, False: 0}
+        # relative excess of warm's total over cold's at step 1, the one problem both ways see
+        # (later ones differ once a committed value differs)
+        worse: list[float] = []
+        for i in tqdm(range(count), desc=f"warm vs cold {label}", leave=False):
             res = {w: receding(lambda: gen(np.random.default_rng(base + i)), w, i)
                    for w in (True, False)}
-            for (ew, uw, xw), (ec, uc, xc) in zip(res[True], res[False]):
+            for j, ((ew, uw, xw, cw, tw), (ec, uc, xc, cc, tc)) in enumerate(
+                    zip(res[True], res[False])):
+                cert[True] += cw
+                cert[False] += cc
+                if j == 0:
+                    worse.append((tw - tc) / abs(tc))
                 ev[True].append(ew)
                 ev[False].append(ec)
                 us[True].append(uw)
@@ -421,7 +446,11 @@ def warm_start_bench(n: int) -> dict[str, Any]:
                       "us_p99_warm": float(np.percentile(us[True], 99)),
                       "us_p50_cold": float(np.percentile(us[False], 50)),
                       "us_p99_cold": float(np.percentile(us[False], 99)),
-                      "steps": steps, "steps_differ": differ}
+                      "steps": steps, "steps_differ": differ,
+                      "certified_warm": cert[True] / max(1, steps),
+                      "certified_cold": cert[False] / max(1, steps),
+                      "total_rel_warm_minus_cold_min": float(min(worse)),
+                      "total_rel_warm_minus_cold_max": float(max(worse))}
     return out
 
 
@@ -518,7 +547,7 @@ def main(argv: list[str]) -> int:
     real_arm = real_arm_bench(10 if quick else 50)
     affine = affine_bench(20 if quick else AFFINE_PROBLEMS)
     per_eval = per_eval_bench(3 if quick else 10)
-    warm = warm_start_bench(10 if quick else 100)
+    warm = warm_start_bench(10 if quick else 100, 5 if quick else 30)
 
     # --- scipy DE and pycma CMA-ES on the same cost function ----------------------------------
     de = baseline(problems, refs, "scipy DE", run_de)
@@ -656,7 +685,8 @@ def main(argv: list[str]) -> int:
                                               "(bench_refine.py receding: 3 direct5 actions, "
                                               "commit, measured values = plan + N(0, 0.02)), "
                                               "100 chains: evaluations of the re-refinements "
-                                              "warm over cold; _affine: affine_problem chains",
+                                              "warm over cold; _affine: affine_problem chains; "
+                                              "_arm: 30 real_arm_chain (learned reach model)",
         "refine_receding_us_p50_warm_random": "us per re-refinement, warm (median of 7 calls "
                                               "per step; p50/p99 over steps; _cold: from the "
                                               "default values)",
@@ -703,7 +733,10 @@ def main(argv: list[str]) -> int:
         print(f"receding {label}: warm/cold evaluations {v['evals_ratio']:.3f} (median "
               f"{v['evals_median_warm']:.0f} vs {v['evals_median_cold']:.0f}), us p50 "
               f"{v['us_p50_warm']:.1f} vs {v['us_p50_cold']:.1f}, p99 {v['us_p99_warm']:.1f} vs "
-              f"{v['us_p99_cold']:.1f}; x differs on {v['steps_differ']} of {v['steps']} steps")
+              f"{v['us_p99_cold']:.1f}; x differs on {v['steps_differ']} of {v['steps']} steps; "
+              f"certified {v['certified_warm']:.0%} vs {v['certified_cold']:.0%}; total warm - "
+              f"cold at step 1 in [{v['total_rel_warm_minus_cold_min']:.2e}, "
+              f"{v['total_rel_warm_minus_cold_max']:.2e}] relative")
     for k, v in per_eval.items():
         print(f"per evaluation {k:>9}: {v['us_per_eval_median']:.3f} us (max "
               f"{v['us_per_eval_max']:.3f}), evals median {v['evals_median']:.0f}, call median "
