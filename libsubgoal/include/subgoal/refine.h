@@ -61,9 +61,10 @@
  * result.
  *
  * Deadline (anytime): with options.clock, a caller's clock (libsubgoal reads no clock of its
- * own), no evaluation starts once options.deadline ticks have passed since the call read the
- * clock first; at most one evaluation in flight, and at most two box bounds and one corner of
- * the branch and bound, run past it. The result is then the best point so far (never worse than
+ * own), read at the call's start, per objective and after every evaluation: once a reading
+ * finds options.deadline ticks passed since the first, no evaluation starts. Past the deadline
+ * run at most the evaluation in flight and, in the branch and bound, the second child's bound
+ * of a split under way. The result is then the best point so far (never worse than
  * the start point; objectives not reached keep their start values; the acceptance rule stops
  * too, so a point may keep changes within its threshold), result.deadline_hit = 1,
  * result.lower_bound the proven bound when the branch and bound ran (one objective), and the
