@@ -188,3 +188,16 @@ def test_text_table_columns_as_numbers_or_text(tmp_path: Path) -> None:
     empty.write_text("a,b\n")
     assert not read_text_table(empty).is_text("a")  # no rows: not text, nothing to ignore
     assert read_csv(empty).data.shape == (0, 2)
+
+
+def test_a_binary_file_is_not_a_text_file(tmp_path: Path) -> None:
+    """Bytes that are not UTF-8 (0xff never is) in the header or in a later line: one line
+    naming the file and the decoder's reason, found while reading the header or the rows."""
+    p = tmp_path / "b.csv"
+    p.write_bytes(b"\xff\xfe\x00a,b\n1,2\n")
+    with pytest.raises(DataError, match=r"b.csv: not a text file \(invalid start byte\)$"):
+        read_csv(p)
+    # the header decodes; the invalid byte comes after the reader's first buffer (8 KiB)
+    p.write_bytes(b"a,b\n" + b"1,2\n" * 4096 + b"3,\xff\n")
+    with pytest.raises(DataError, match=r"b.csv: not a text file \(invalid start byte\)$"):
+        read_csv(p)
