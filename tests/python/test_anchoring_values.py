@@ -8,8 +8,8 @@ import math
 
 import pytest
 
-from subgoal.planning.anchoring import (AT_BALL_TOL, STOPPED_TOL, PlacePoint, anchor,
-                                        goal_pose_facing)
+from subgoal.planning.anchoring import (AT_BALL_TOL, STOPPED_TOL, Anchoring, PlacePoint,
+                                        anchor, goal_pose_facing)
 from subgoal.planning.belief import KitchenBelief, Pose2D, RobotState, SoccerBelief, WayPoint
 from subgoal.planning.examples import example_belief
 
@@ -78,3 +78,24 @@ def test_symbols_of_the_wrong_kind() -> None:
         a.table("hall")
     with pytest.raises(TypeError, match="is not a cup"):
         a.cup("tablea")
+
+
+def test_attributes_of_points_and_of_other_symbols() -> None:
+    """A point has x, y and phi and nothing else; a table or a cup has no point attributes."""
+    a = anchor(example_belief("kitchen", 1))
+    hall = a.point("hall")
+    assert (a.attribute("hall", "x"), a.attribute("hall", "y")) == (hall.x, hall.y)
+    assert a.attribute("hall", "phi") == hall.phi
+    assert a.attribute("hall", "z") is None and a.attribute("hall", "values") is None
+    assert a.attribute("tablea", "x") is None and a.attribute("tablea", "y") is None
+
+
+def test_a_domain_without_belief_has_no_robot() -> None:
+    """A user's domain anchors without a belief: its start comes from the bindings, and asking
+    for the robot is a TypeError naming the world, also from start_values without a start."""
+    a = Anchoring("shelves", None, {}, [], [], {}, start={"x": 1.5})
+    assert a.start_values() == {"x": 1.5}
+    with pytest.raises(TypeError, match=r"^the shelves anchoring has no belief state$"):
+        a.robot
+    with pytest.raises(TypeError, match=r"^the shelves anchoring has no belief state$"):
+        Anchoring("shelves", None, {}, [], [], {}).start_values()
