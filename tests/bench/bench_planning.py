@@ -34,7 +34,7 @@ WARM_RUNS = 41
 COLD_RUNS = 5
 ONESHOT_RUNS = 5
 GROWTH_CUPS = (2, 6, 10, 14, 20)
-BFS_LIMIT_S = 15.0
+BFS_LIMIT_S = 3.0   # bfs at 14 cups takes 5-9 s here: past this the growth is shown
 SCENARIOS = (("soccer", 1, "soccer"), ("kitchen", 1, "kitchen1"), ("kitchen", 2, "kitchen2"))
 
 
@@ -116,15 +116,20 @@ def twenty_cups(metrics: dict[str, object], notes: dict[str, str]) -> None:
 def growth(metrics: dict[str, object], notes: dict[str, str]) -> None:
     dom = domain_path("kitchen")
     rows: dict[str, dict[str, object]] = {}
+    stopped: set[str] = set()
     for n in GROWTH_CUPS:
         text = anchor(kitchen_with_cups(n)).problem_text()
         row: dict[str, object] = {}
         for search in ("bfs", "gbf"):
+            if search in stopped:        # it grows with the cups: stopped before, stops again
+                row[f"{search}_s"], row[f"{search}_steps"] = None, None
+                continue
             t0 = time.perf_counter()
             try:
                 plan = solve(dom, text, search=search, time_limit=BFS_LIMIT_S)
             except PlannerTimeout:
                 row[f"{search}_s"], row[f"{search}_steps"] = None, None
+                stopped.add(search)
                 continue
             row[f"{search}_s"] = round(time.perf_counter() - t0, 4)
             row[f"{search}_steps"] = len(plan.steps)
@@ -132,7 +137,8 @@ def growth(metrics: dict[str, object], notes: dict[str, str]) -> None:
     metrics["plan_growth_kitchen"] = rows
     notes["plan_growth_kitchen"] = (f"cups -> s and plan steps of one warm solve() with "
                                     f"search=bfs and with gbf + hFF (None: stopped at "
-                                    f"{BFS_LIMIT_S:g} s); auto uses bfs up to 6 cups")
+                                    f"{BFS_LIMIT_S:g} s, or not run after it stopped at fewer "
+                                    f"cups); auto uses bfs up to 6 cups")
 
 
 def main(argv: list[str]) -> int:
