@@ -430,3 +430,83 @@ def test_problem_requirements_are_checked_and_accepted() -> None:
     assert p.goal == {("done",)}
     with pytest.raises(PddlError, match="unknown requirement :fast"):
         parse_problem("(define (problem q) (:domain n) (:requirements :fast) (:goal (done)))", d)
+
+
+# --- where an unbalanced text is blamed (parse_sexprs' evidence, one case each) ---------------
+
+@pytest.mark.parametrize("text, single, where, message", [
+    # a line no deeper than the line its list opened on; the first line may be indented too
+    ("   (a (b\n  c)", False, (1, 7), "'(' is never closed: line 2 is not indented inside it"),
+    # indentation counts the line's first token only: (b opens at column 6 of a line indented 2
+    ("(d\n  (a (b\n   c)\n", False, (2, 3), "'(' is never closed"),
+    # the outermost list is exempt: sections at column 1 are common
+    ("(define\n(a b)", False, (1, 1), "'(' is never closed"),
+    # a ')' at its list's own indentation is the usual layout; one shallower is evidence
+    ("(d\n  (a\n  )\n  (b\n", False, (4, 3), "'(' is never closed"),
+    ("(d\n  (a\n )\n  (b\n", False, (2, 3),
+     "'(' is never closed: line 3 is not indented inside it"),
+    ("(d\n    (a\n  )\n  (b\n", False, (2, 5),
+     "'(' is never closed: line 3 is not indented inside it"),
+    # a symbol one column deeper is inside; at the list's indentation it is not
+    ("(d\n  (a\n   b)\n  (c\n", False, (4, 3), "'(' is never closed"),
+    ("(d\n  (a\n  b)\n  (c\n", False, (2, 3),
+     "'(' is never closed: line 3 is not indented inside it"),
+    # an action key right after a list's head: the list (and ...) is blamed
+    ("(a (and :effect", False, (1, 4), "'(' is never closed: :effect at 1:9 is inside it"),
+    # an (:action ...) closed just before its key: that ')' is the extra one, even when the
+    # action has no name or a list in its place
+    ("(d (:action) :effect ()))", True, (1, 12),
+     "extra ')': it ends the (:action ...) opened at 1:4 before its :effect at 1:14"),
+    ("(d (:action (x) :parameters ()) :effect ()))", True, (1, 31),
+     "extra ')': it ends the (:action ...) opened at 1:4 before its :effect at 1:33"),
+    # a symbol between the closed action and the key: no evidence of an early ')'
+    ("(d (:action a :parameters (x)) zz :effect (p)))", False, (1, 47), "unbalanced ')'"),
+])
+def test_where_an_unbalanced_text_is_blamed(text: str, single: bool, where: tuple[int, int],
+                                            message: str) -> None:
+    with pytest.raises(PddlError) as e:
+        parse_sexprs(text, "t.pddl", single=single)
+    assert (e.value.source, e.value.line, e.value.col, e.value.message) == ("t.pddl", *where,
+                                                                            message)
+
+
+def test_a_section_after_an_early_end_of_the_definition() -> None:
+    """Balanced, but the domain's ')' came before a section: that ')' is the extra one (and
+    the missing '(' later balanced it); text that is no section is just text after the end."""
+    with pytest.raises(PddlError) as e:
+        parse_domain("(define (domain d) (:requirements :strips) (:predicates (p)))\n"
+                     "(:action a :effect (p))", "d.pddl")
+    assert (e.value.line, e.value.col, e.value.message) == (
+        1, 61, "extra ')': it ends the definition opened at 1:1 before (:action ...) at 2:1")
+    with pytest.raises(PddlError) as e:
+        parse_domain("(define (domain d) (:predicates (p)) (:action a :effect (p)))\n(x)", "d.pddl")
+    assert (e.value.line, e.value.col, e.value.message) == (
+        2, 1, "text after the end of the definition")
+
+
+PQ_DOMAIN = ("(define (domain d) (:requirements :strips) (:predicates (p ?x))"
+             " (:action a :parameters (?x) :effect (p ?x)))")
+
+
+def test_a_problem_ended_early_and_empty_atoms() -> None:
+    d = parse_domain(PQ_DOMAIN)
+    # a problem is one definition too: its early ')' is named, not the last one
+    with pytest.raises(PddlError) as e:
+        parse_problem("(define (problem q) (:domain d) (:objects o))\n"
+                      "  (:init (p o)) (:goal (p o)))", d, "q.pddl")
+    assert (e.value.line, e.value.col, e.value.message) == (
+        1, 45, "extra ')': it ends the definition opened at 1:1 early")
+    for text, where, what in [
+            ("(define (problem q) (:domain d) (:objects o) (:init () (p o)) (:goal (p o)))",
+             (1, 53), "an initial fact"),
+            ("(define (problem q) (:domain d) (:objects o) (:init (p o)) (:goal (and () (p o))))",
+             (1, 72), "a goal atom")]:
+        with pytest.raises(PddlError) as e:
+            parse_problem(text, d, "q.pddl")
+        assert (e.value.line, e.value.col, e.value.message) == (*where, f"empty {what}")
+
+
+def test_a_types_section_uses_typing() -> None:
+    """(:types ...) alone, with untyped predicates and parameters, uses :typing."""
+    assert parse_domain("(define (domain n) (:requirements :strips :typing) (:types room)"
+                        " (:predicates (p)) (:action a :effect (p)))").warnings == []
