@@ -15,8 +15,9 @@ from subgoal.planning.anchoring import anchor
 from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,
                                      SoccerBelief, Table)
 from subgoal.planning.examples import example_belief, random_belief
-from subgoal.planning.instantiate import (KITCHEN_Q2_HOLDING, KITCHEN_REST, arm_ik, Bound, Free, InstantiationError,
-                                          intersect)
+from subgoal.planning.instantiate import (KITCHEN_Q2_HOLDING, KITCHEN_REST, WORLDS, arm_ik, Bound,
+                                          ExecutableSchema, Free, InstantiationError,
+                                          WorldSchemas, instantiate, intersect)
 from paper_chain import soccer_example_chain
 from subgoal.core.tables import ModelTable
 
@@ -283,3 +284,74 @@ def test_default_strategy_values() -> None:
     xv = r.instantiation.default_x()
     bx, by, bphi, tx, ty = r.chain.action_params(1, xv)[:5]
     assert -math.sin(bphi) * (tx - bx) + math.cos(bphi) * (ty - by) == pytest.approx(0.0)  # ahead
+
+
+# --- step-local constants and the schema's errors, in a kitchen whose grip is replaced ---------
+
+def _kitchen_with_grip(grip: ExecutableSchema, name: str = "kitchen-test") -> WorldSchemas:
+    k = WORLDS["kitchen"]
+    return WorldSchemas(k.state, k.meanings, {**k.schemas, "grip": grip}, name, k.step_rule)
+
+
+def _scenario1():
+    r = plan_chain("kitchen", example_belief("kitchen", 1))
+    assert [str(s) for s in r.plan.steps][1] == "(grip cup1 tablea)"   # grip is step 2
+    return r
+
+
+def _grip_with_locals(n: int, writes: tuple[str, ...] = ()) -> ExecutableSchema:
+    """grip whose settings take n step-local constants 1.0, 2.0, ... (the first with a reason)
+    and give the first two as its target."""
+    def settings(c) -> dict:
+        refs = [c.local(1.0, "the first one")] + [c.local(float(k)) for k in range(2, n + 1)]
+        return {"tx": refs[0], "ty": refs[1]}
+    return ExecutableSchema("grip", "grip", "grip", writes, (), {}, settings)
+
+
+def test_step_local_constants_fill_the_ids_of_their_step_downwards() -> None:
+    """Step 2 writes nothing: its 9 local ids are 29 down to 21; a 10th would be 20, step 1's
+    range, and is refused."""
+    r = _scenario1()
+    inst = instantiate(_kitchen_with_grip(_grip_with_locals(9)), r.plan.steps, r.links,
+                       r.anchoring)
+    ids = [i for i in inst.params if 20 < i < 30]
+    assert sorted(ids) == list(range(21, 30))
+    assert [inst.params[i].spec for i in range(29, 20, -1)] == [Bound(float(k))
+                                                               for k in range(1, 10)]
+    assert inst.params[29].reasons == ["the first one"]
+    assert inst.params[28].reasons == ["geometry of (grip cup1 tablea) (anchoring)"]
+    grip = inst.chain.actions[1]
+    assert grip.refs[3:5] == [(29, 1.0, 0.0), (28, 1.0, 0.0)]      # tx, ty
+    with pytest.raises(InstantiationError) as e:
+        instantiate(_kitchen_with_grip(_grip_with_locals(10)), r.plan.steps, r.links, r.anchoring)
+    assert str(e.value) == ("step 2 (grip cup1 tablea): too many constants for the ids 21..29 "
+                            "of the step")
+
+
+def test_step_local_constants_stop_at_the_steps_own_variables() -> None:
+    """grip writing q1, q2 (ids 25, 26): locals 29, 28, 27 fit, a 4th would take 26."""
+    r = _scenario1()
+    inst = instantiate(_kitchen_with_grip(_grip_with_locals(3, ("q1", "q2"))), r.plan.steps,
+                       r.links, r.anchoring)
+    assert [inst.params[i].var for i in (25, 26, 27, 28, 29)] == ["q1", "q2", "const", "const",
+                                                                  "const"]
+    with pytest.raises(InstantiationError, match=r"^step 2 \(grip cup1 tablea\): too many "
+                                                 r"constants for the ids 21\.\.29 of the step$"):
+        instantiate(_kitchen_with_grip(_grip_with_locals(4, ("q1", "q2"))), r.plan.steps,
+                    r.links, r.anchoring)
+
+
+def test_a_setting_nothing_gives_and_an_operator_without_schema() -> None:
+    r = _scenario1()
+    no_target = ExecutableSchema("grip", "grip", "grip", (), (), {}, lambda c: {})
+    with pytest.raises(InstantiationError) as e:
+        instantiate(_kitchen_with_grip(no_target), r.plan.steps, r.links, r.anchoring)
+    assert str(e.value) == ("step 2 (grip cup1 tablea): grip needs tx (tx) as a setting of the "
+                            "step, and nothing gives it")
+    k = WORLDS["kitchen"]
+    no_grip = WorldSchemas(k.state, k.meanings,
+                           {o: s for o, s in k.schemas.items() if o != "grip"}, "gripless")
+    with pytest.raises(InstantiationError) as e:
+        instantiate(no_grip, r.plan.steps, r.links, r.anchoring)
+    assert str(e.value) == ("step 2 (grip cup1 tablea): no executable action for operator grip "
+                            "in world gripless")
