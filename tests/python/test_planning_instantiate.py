@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 
 import numpy as np
 import pytest
@@ -10,10 +12,13 @@ import pytest
 from subgoal.core.catalogue import action_type
 from subgoal.cli import main
 from random_trees import random_tree
-from subgoal.planning import plan_chain
+from subgoal.paths import REPO, build_dir
+from subgoal.planning import plan_bindings, plan_chain
 from subgoal.planning.anchoring import anchor
 from subgoal.planning.belief import (Cup, Delivery, KitchenBelief, Pose2D, RobotState,
                                      SoccerBelief, Table)
+from subgoal.planning.bindings import load_bindings
+from subgoal.planning.causal_links import causal_links
 from subgoal.planning.examples import example_belief, random_belief
 from subgoal.planning.instantiate import (KITCHEN_Q2_HOLDING, KITCHEN_REST, WORLDS, arm_ik, Bound,
                                           ExecutableSchema, Free, InstantiationError,
@@ -355,3 +360,39 @@ def test_a_setting_nothing_gives_and_an_operator_without_schema() -> None:
         instantiate(no_grip, r.plan.steps, r.links, r.anchoring)
     assert str(e.value) == ("step 2 (grip cup1 tablea): no executable action for operator grip "
                             "in world gripless")
+
+
+def test_a_negated_link_out_of_a_step_binds_nothing() -> None:
+    """grip needing (not (at start)), which step 1 deletes: a negated link 1 -> 2 that has no
+    continuous meaning (were it read as (at start), step 1 would end at the start point and at
+    tablea at once). The chain is the one without it."""
+    r = _scenario1()
+    steps = list(r.plan.steps)
+    steps[1] = dataclasses.replace(steps[1], pre_neg=frozenset({("at", "start")}))
+    p = r.plan.problem
+    links = causal_links(steps, p.init, p.goal, p.goal_neg)
+    assert [(l.producer, l.consumer, l.fact) for l in links.links if l.negated] == [
+        (1, 2, ("at", "start"))]
+    inst = instantiate("kitchen", steps, links, r.anchoring)
+    assert inst.chain.listing() == r.chain.listing()
+    assert {i: q.spec for i, q in inst.params.items()} == \
+        {i: q.spec for i, q in r.instantiation.params.items()}
+
+
+def test_the_chain_dict_names_the_user_types_shared_object(tmp_path) -> None:
+    """The warehouse's pick and drop come from its shared object: the chain file lists it, as
+    given or relative to the file's folder."""
+    so = build_dir() / "examples" / "warehouse" / "libwarehouse_types.so"
+    example = REPO / "examples" / "warehouse"
+    text = (example / "bindings.toml").read_text()
+    line = 'types = "../../build/examples/warehouse/libwarehouse_types.so"'
+    assert line in text
+    (tmp_path / "b.toml").write_text(text.replace(line, f'types = "{so}"'))
+    r = plan_bindings(load_bindings(tmp_path / "b.toml", example / "domain.pddl",
+                                    example / "problem.pddl"))
+    d = r.instantiation.to_chain_dict()
+    assert {a["type"] for a in d["actions"]} == {"goto_pose", "pick", "drop"}
+    assert d["types"] == [str(so)]
+    assert r.instantiation.to_chain_dict(tmp_path)["types"] == [os.path.relpath(so, tmp_path)]
+    # a chain of built-in types only has no "types"
+    assert "types" not in _scenario1().instantiation.to_chain_dict()
