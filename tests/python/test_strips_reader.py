@@ -510,3 +510,27 @@ def test_a_types_section_uses_typing() -> None:
     """(:types ...) alone, with untyped predicates and parameters, uses :typing."""
     assert parse_domain("(define (domain n) (:requirements :strips :typing) (:types room)"
                         " (:predicates (p)) (:action a :effect (p)))").warnings == []
+
+
+@pytest.mark.parametrize("text, where, message", [
+    # a predicate's or constant's type must be declared in (:types ...), like a parameter's
+    ("(define (domain d) (:requirements :strips :typing) (:predicates (at ?p - place))"
+     " (:action a :parameters (?x) :effect (at ?x)))", (1, 69),
+     "predicate at: undeclared type place"),
+    ("(define (domain d) (:requirements :typing) (:predicates (p ?x ?y - object ?z - room))"
+     " (:action a :effect (p)))", (1, 75), "predicate p: undeclared type room"),
+    ("(define (domain d) (:requirements :typing) (:constants Home - place) (:predicates (p))"
+     " (:action a :effect (p)))", (1, 56), "constant Home: undeclared type place"),
+    # declared after its use is not declared yet (sections are read in order)
+    ("(define (domain d) (:requirements :typing) (:predicates (at ?p - place)) (:types place)"
+     " (:action a :effect (p)))", (1, 61), "predicate at: undeclared type place"),
+])
+def test_undeclared_types_of_predicates_and_constants(text: str, where: tuple[int, int],
+                                                       message: str) -> None:
+    with pytest.raises(PddlError) as e:
+        parse_domain(text, "d.pddl")
+    assert (e.value.line, e.value.col, e.value.message) == (*where, message)
+    # declared, they read (and object needs no declaration)
+    fixed = text.replace("(:requirements", "(:types place room) (:requirements").replace(
+        " (:types place)", "").replace("(:action a :effect (p))", "(:action a :effect (and))")
+    assert parse_domain(fixed, "d.pddl").warnings == []

@@ -451,6 +451,8 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
         if key.text == ":requirements":
             _read_requirements(r, body, declared)
         elif key.text == ":types":
+            # the only use of :typing: a typed constant, predicate or parameter needs its type
+            # declared here first
             used.setdefault("typing", (key.line, key.col))
             for tsym, parent in r.typed_list(body, variables=False):
                 if tsym.text == "object":
@@ -460,6 +462,8 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
                 dom.types.setdefault(parent, "object" if parent != "object" else None)
         elif key.text == ":constants":
             for csym, ctype in r.typed_list(body, variables=False):
+                if ctype not in dom.types:
+                    raise r.err(csym, f"constant {csym.raw}: undeclared type {ctype}")
                 dom.constants[csym.text] = ctype
                 dom.display[csym.text] = csym.raw
         elif key.text == ":predicates":
@@ -470,7 +474,11 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
                 pname = r.sym(lst.items[0], "a predicate name")
                 if pname.text in dom.predicates:
                     raise r.err(pname, f"predicate {pname.raw} declared twice")
-                dom.predicates[pname.text] = [typ for _, typ in r.typed_list(lst.items[1:], True)]
+                typed = r.typed_list(lst.items[1:], True)
+                for v, typ in typed:
+                    if typ not in dom.types:
+                        raise r.err(v, f"predicate {pname.raw}: undeclared type {typ}")
+                dom.predicates[pname.text] = [typ for _, typ in typed]
                 dom.display[pname.text] = pname.raw
         elif key.text == ":action":
             a = _parse_action(r, s, dom, used)
@@ -564,9 +572,6 @@ def _parse_action(r: _Reader, s: SList, dom: Domain,
             act.delete.append(check_atom(lst.items[1], "a deleted atom"))
         else:
             act.add.append(check_atom(lst, "an effect atom"))
-    if any(t != "object" for _, t in params) or any(
-            t != "object" for ts in dom.predicates.values() for t in ts):
-        used.setdefault("typing", (s.line, s.col))
     dom.display[name.text] = name.raw
     act.line, act.col = s.line, s.col
     return act
