@@ -380,9 +380,9 @@ def test_a_negated_link_out_of_a_step_binds_nothing() -> None:
 
 
 def test_the_chain_dict_names_the_user_types_shared_object(tmp_path) -> None:
-    """The warehouse's pick and drop come from its shared object: the chain file lists it, as
-    given or relative to the file's folder."""
-    so = build_dir() / "examples" / "warehouse" / "libwarehouse_types.so"
+    """The warehouse's pick and drop come from its shared object: the chain file lists it by
+    its resolved path, or relative to the file's folder."""
+    so = (build_dir() / "examples" / "warehouse" / "libwarehouse_types.so").resolve()
     example = REPO / "examples" / "warehouse"
     text = (example / "bindings.toml").read_text()
     line = 'types = "../../build/examples/warehouse/libwarehouse_types.so"'
