@@ -40,12 +40,16 @@ SHIPPED = {
 
 
 def running(pid: int) -> bool:
-    """Is pid a live process (a zombie has exited: it counts as not running)?"""
+    """Is pid a live process? A zombie has exited, but only once its last thread has: the
+    worker has a watcher thread, and a killed multi-threaded process shows its leader as a
+    zombie while the other threads still exit, when its parent cannot reap it yet (waitpid
+    sees it running)."""
     try:
         state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        threads = len(os.listdir(f"/proc/{pid}/task"))
     except (FileNotFoundError, ProcessLookupError):
         return False
-    return state != "Z"
+    return state != "Z" or threads > 1
 
 
 def wait_gone(pid: int, seconds: float) -> bool:
