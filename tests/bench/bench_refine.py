@@ -205,6 +205,19 @@ def soccer_bench(n: int) -> dict[str, Any]:
             "ga": run_mode(problems, refs_a, "soccer GA", mode="ga")}
 
 
+def _bind_waypoints(chain: Any, q: np.ndarray, vmax: float) -> None:
+    """Six way-points of a reach chain: joint angles bound (ids 10k+1, 10k+2), the joint
+    velocities (10k+3, 10k+4) at rest at both ends and free in [-vmax, vmax] in between."""
+    for k in range(6):
+        chain.bind(10 * k + 1, float(q[k, 0]))
+        chain.bind(10 * k + 2, float(q[k, 1]))
+        for j in (3, 4):
+            if k in (0, 5):
+                chain.bind(10 * k + j, 0.0)
+            else:
+                chain.set_free(10 * k + j, -vmax, vmax)
+
+
 def reach_problem(rng: np.random.Generator) -> Any:
     """Manipulation (the paper's letters): five reach actions of the 2-joint arm through six
     bound way-points; free: the joint velocities at the four inner way-points (in [-1, 1]) and
@@ -216,14 +229,7 @@ def reach_problem(rng: np.random.Generator) -> Any:
 
     chain = ActionChain(max_actions=5, max_ids=64)
     q = rng.uniform(-1.5, 1.5, (6, 2))
-    for k in range(6):
-        chain.bind(10 * k + 1, float(q[k, 0]))
-        chain.bind(10 * k + 2, float(q[k, 1]))
-        for j in (3, 4):
-            if k in (0, 5):
-                chain.bind(10 * k + j, 0.0)
-            else:
-                chain.set_free(10 * k + j, -1.0, 1.0)
+    _bind_waypoints(chain, q, 1.0)
     for k in range(5):
         for j in (0, 1):
             if (k, j) in ((1, 0), (3, 1)):
@@ -301,14 +307,7 @@ def real_arm_chain(rng: np.random.Generator, model: Any) -> Any:
     q[0] = rng.uniform(-0.8, 0.8, 2)
     for k in range(1, 6):
         q[k] = np.clip(q[k - 1] + rng.uniform(-0.8, 0.8, 2), -1.2, 1.2)
-    for k in range(6):
-        chain.bind(10 * k + 1, float(q[k, 0]))
-        chain.bind(10 * k + 2, float(q[k, 1]))
-        for j in (3, 4):
-            if k in (0, 5):
-                chain.bind(10 * k + j, 0.0)
-            else:
-                chain.set_free(10 * k + j, -1.4, 1.4)
+    _bind_waypoints(chain, q, 1.4)
     chain.bind(100, 1.0)
     chain.bind(101, 1.0)
     chain.bind(200, 2.0)
