@@ -25,8 +25,7 @@ from subgoal.core.catalogue import ActionType, action_type, load_user_types, sta
 from subgoal.planning.anchoring import Anchoring, ObjectAttributes, SymbolValue
 from subgoal.planning.instantiate import (SLOTS, Bound, ExecutableSchema, Free, InstantiationError,
                                           Meaning, Ref, Spec, StepContext, Use, WorldSchemas)
-from subgoal.planning.strips import Domain, Problem, SList, Sym, parse_sexprs, read_domain, \
-    read_problem
+from subgoal.planning.strips import Domain, Problem, read_domain, read_problem
 
 __all__ = ["Bindings", "BindingsError", "load_bindings"]
 
@@ -132,24 +131,6 @@ class _Reader:
             known = ", ".join(f"?{p}" for p in params) or "none"
             raise self.err(where, key, f"{v!r}: no parameter ?{name} (parameters: {known})")
         return AttributeRef(name, params.index(name), m.group(2))
-
-
-def _predicate_params(domain_path: Path) -> dict[str, list[str]]:
-    """The parameter names of each predicate of the domain (without the "?"): the STRIPS reader
-    keeps only their types, the bindings refer to them by name."""
-    out: dict[str, list[str]] = {}
-    for top in parse_sexprs(domain_path.read_text(), str(domain_path)):
-        if not isinstance(top, SList):
-            continue
-        for sec in top.items:
-            if not (isinstance(sec, SList) and sec.items and isinstance(sec.items[0], Sym)
-                    and sec.items[0].text == ":predicates"):
-                continue
-            for p in sec.items[1:]:
-                if isinstance(p, SList) and p.items and isinstance(p.items[0], Sym):
-                    out[p.items[0].text] = [s.text[1:] for s in p.items[1:]
-                                            if isinstance(s, Sym) and s.text.startswith("?")]
-    return out
 
 
 def _state_var(r: _Reader, var: str, where: str, key: str | None = None) -> str:
@@ -357,7 +338,6 @@ def load_bindings(bindings: str | Path, domain: str | Path, problem: str | Path)
         symbols[obj.lower()] = ObjectAttributes({k: r.number(v, where, k)
                                                  for k, v in attrs.items()})
 
-    pred_params = _predicate_params(dpath)
     meanings: dict[str, Meaning] = {}
     for pred, table in r.table(data, "predicates", "").items():
         where = f"predicates.{pred}"
@@ -366,7 +346,7 @@ def load_bindings(bindings: str | Path, domain: str | Path, problem: str | Path)
                                      f"(predicates: {', '.join(sorted(dom.predicates))})")
         if not isinstance(table, dict):
             raise r.err("predicates", pred, "must be a table (empty: no continuous meaning)")
-        params = pred_params.get(pred.lower(), [])
+        params = dom.predicate_params[pred.lower()]
         specs = {_state_var(r, var, where): _spec_source(r, v, var, params, where, var)
                  for var, v in table.items()}
         meanings[pred.lower()] = _meaning_of(str(path), pred.lower(), specs)

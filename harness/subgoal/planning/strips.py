@@ -230,6 +230,7 @@ class Domain:
     actions: dict[str, Action]
     display: dict[str, str] = field(default_factory=dict)  # lower -> spelling, for symbols
     warnings: list[str] = field(default_factory=list)      # "file:line:col: warning: ..."
+    predicate_params: dict[str, list[str]] = field(default_factory=dict)  # name -> ?args, no "?"
 
     @property
     def negated_predicates(self) -> set[str]:
@@ -479,6 +480,7 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
                     if typ not in dom.types:
                         raise r.err(v, f"predicate {pname.raw}: undeclared type {typ}")
                 dom.predicates[pname.text] = [typ for _, typ in typed]
+                dom.predicate_params[pname.text] = [v.text[1:] for v, _ in typed]
                 dom.display[pname.text] = pname.raw
         elif key.text == ":action":
             a = _parse_action(r, s, dom, used)
